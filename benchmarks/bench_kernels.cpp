@@ -1,0 +1,55 @@
+// riverblock — kernel benchmarks (Google Benchmark). Figures of merit:
+//   hex8 internal forces: elements per second (2×2×2 Gauss, St Venant–Kirchhoff)
+//   EOS kernel: cells per second
+// Run: cmake --build build --target benchmarks   (start-up excluded by the framework)
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "euler/eos.hpp"
+#include "lagrange/block_mesh.hpp"
+#include "lagrange/hex8.hpp"
+
+namespace {
+
+void BM_hex8_internal_forces(benchmark::State& state) {
+  using namespace rb::lagrange;
+  rb::SourceRockConfig cfg;
+  cfg.size = {10, 10, 10};
+  cfg.k = state.range(0) - 1;  // (k+1)^3 single-element blocks
+  cfg.m = 1;
+  cfg.material = 0;
+  BlockMesh mesh;
+  mesh.add_source_rock(cfg);
+  for (auto& z : mesh.z) z *= 1.001;  // a small strain so the kernel does real work
+  const auto law = StVenantKirchhoff::from_young_poisson(10e9, 0.25, 2500);
+  const Hex8Reference ref({mesh.X, mesh.Y, mesh.Z}, mesh.hex);
+  std::vector<double> fx(mesh.nodes()), fy(mesh.nodes()), fz(mesh.nodes());
+  const ElementRange all{0, rb::Index(mesh.elements())};
+  for (auto _ : state) {
+    auto r = internal_forces(ref, mesh.hex, law, all, {mesh.x, mesh.y, mesh.z}, {fx, fy, fz});
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(fx.data());
+  }
+  state.counters["elements/s"] =
+      benchmark::Counter(double(mesh.elements()) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_hex8_internal_forces)->Arg(10)->Arg(20);
+
+void BM_eos_kernel(benchmark::State& state) {
+  const rb::euler::MieGruneisen eos{1000, 1500, 1.79, 1.65, 0};
+  const std::size_t n = std::size_t(state.range(0));
+  std::vector<double> rho(n), e(n, 1e3), p(n), c(n);
+  for (std::size_t i = 0; i < n; ++i) rho[i] = 1000 + double(i % 100);
+  for (auto _ : state) {
+    auto r = rb::euler::eos_kernel(eos, rho, e, p, c);
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(p.data());
+  }
+  state.counters["cells/s"] = benchmark::Counter(double(n) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_eos_kernel)->Arg(1 << 16);
+
+}  // namespace
+
+BENCHMARK_MAIN();

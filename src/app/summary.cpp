@@ -1,0 +1,82 @@
+#include "app/summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "euler/eos.hpp"
+#include "euler/water_grid.hpp"
+#include "lagrange/block_mesh.hpp"
+
+namespace rb {
+
+namespace {
+
+std::string bytes(double b) {
+  const char* unit[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  int u = 0;
+  while (b >= 1024 && u < 4) b /= 1024, ++u;
+  return fmt::format("{:.1f} {}", b, unit[u]);
+}
+
+// Water volume of the primitives clipped to the grid (their union is at most the sum).
+double water_volume_bound(const EulerConfig& e) {
+  const Vec3 lo = e.origin, hi = e.upper();
+  double v = 0;
+  for (const auto& r : e.water) {
+    double box = 1;
+    for (int a = 0; a < 3; ++a) {
+      const double l = r.type == WaterRegion::Type::Box ? std::max(r.min[a], lo[a]) : lo[a];
+      const double h = r.type == WaterRegion::Type::Box ? std::min(r.max[a], hi[a]) : (a == 2 ? std::min(r.level, hi[a]) : hi[a]);
+      box *= std::max(0.0, h - l);
+    }
+    v += box;
+  }
+  return std::min(v, (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]));
+}
+
+}  // namespace
+
+std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
+  std::vector<std::string> out;
+  double memory = 0;
+  double dt = INFINITY;
+  std::string dt_who = "time.dt_max";
+  out.push_back(fmt::format("time: end {:.6g} s, cfl factor {:.3g}, max growth {:.3g}/step{}", cfg.time.end_time,
+                            cfg.time.cfl, cfg.time.dt_growth,
+                            cfg.time.max_steps > 0 ? fmt::format(", at most {} steps", cfg.time.max_steps) : ""));
+  if (cfg.euler) {
+    const auto& e = *cfg.euler;
+    const Vec3 hi = e.upper();
+    out.push_back(fmt::format("euler grid: {} x {} x {} = {} cells of h = {:.6g} m, box [{:.6g}, {:.6g}] x [{:.6g}, "
+                              "{:.6g}] x [{:.6g}, {:.6g}] m",
+                              e.cells[0], e.cells[1], e.cells[2], e.cell_count(), e.h, e.origin[0], hi[0], e.origin[1],
+                              hi[1], e.origin[2], hi[2]));
+    const double vw = water_volume_bound(e);
+    out.push_back(fmt::format("water: {} region(s), at most {:.6g} m^3 ({:.0f} cells' worth), rho0 = {:.6g} kg/m^3, "
+                              "c0 = {:.6g} m/s",
+                              e.water.size(), vw, vw / (e.h * e.h * e.h), e.material.rho0, e.material.c0));
+    const euler::MieGruneisen eos{e.material.rho0, e.material.c0, e.material.s, e.material.gamma0, e.material.p_min};
+    const double dte = e.h / eos.sound_speed(e.material.rho0, 0.0);
+    if (dte < dt) dt = dte, dt_who = "euler.cfl (h / c0, water at rest)";
+    memory += double(e.cell_count()) * euler::WaterGrid::bytes_per_cell;
+  }
+  if (cfg.lagrange) {
+    const auto c = lagrange::count_solids(*cfg.lagrange);
+    out.push_back(fmt::format("solids: {} material(s), {:.0f} blocks, {:.0f} nodes, {:.0f} hexahedra, {:.0f} interface "
+                              "face pairs on structural planes",
+                              cfg.lagrange->materials.size(), c.blocks, c.nodes, c.elements, c.interface_faces));
+    const StableStep s = lagrange::estimate_stable_step(*cfg.lagrange);
+    if (s.dt < dt) dt = s.dt, dt_who = s.who + " (" + s.where + ")";
+    memory += c.nodes * lagrange::bytes_per_node + c.elements * lagrange::bytes_per_element;
+  }
+  if (std::isfinite(dt))
+    out.push_back(fmt::format("estimated stable step: {:.4g} s x cfl {:.3g} = {:.4g} s, set by {}; about {:.3g} steps",
+                              dt, cfg.time.cfl, dt * cfg.time.cfl, dt_who, cfg.time.end_time / (dt * cfg.time.cfl)));
+  out.push_back(fmt::format("memory estimate (field storage, all ranks): {}", bytes(memory)));
+  out.push_back(fmt::format("output: {} (history every {:.3g} s, fields every {:.3g} s)", cfg.output.dir,
+                            cfg.output.history_interval, cfg.output.field_interval));
+  return out;
+}
+
+}  // namespace rb

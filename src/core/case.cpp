@@ -1,0 +1,200 @@
+#include "core/case.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/schema.hpp"
+
+namespace rb {
+
+namespace {
+
+int line_of(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+Vec3 vec3(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
+Int3 int3(const YAML::Node& n) { return {n[0].as<long>(), n[1].as<long>(), n[2].as<long>()}; }
+
+BoundaryKind boundary(const YAML::Node& n) {
+  const std::string s = n.as<std::string>();
+  if (s == "open") return BoundaryKind::Open;
+  if (s == "sponge") return BoundaryKind::Sponge;
+  return BoundaryKind::Wall;
+}
+
+// Cross-key checks and conversion to the typed model. The tree is already validated and complete.
+CaseConfig build(const YAML::Node& root, const std::string& file) {
+  CaseConfig c;
+  c.file = file;
+  c.name = root["case"]["name"].as<std::string>();
+  if (!std::regex_match(c.name, std::regex("[A-Za-z0-9_-]+")))
+    throw InputError(file, line_of(root["case"]["name"]), "case.name",
+                     "'" + c.name + "' may contain only letters, digits, '_' and '-'");
+  c.description = root["case"]["description"].as<std::string>();
+
+  const YAML::Node t = root["time"];
+  c.time.end_time = t["end_time"].as<double>();
+  c.time.max_steps = t["max_steps"].as<long>();
+  c.time.cfl = t["cfl"].as<double>();
+  c.time.dt_growth = t["dt_growth"].as<double>();
+  c.time.dt_max = t["dt_max"].as<double>();
+  c.gravity = vec3(root["gravity"]);
+
+  const YAML::Node o = root["output"];
+  c.output.dir = o["dir"].as<std::string>();
+  if (c.output.dir.empty()) c.output.dir = "results/" + c.name;
+  c.output.history_interval = o["history_interval"].as<double>();
+  c.output.field_interval = o["field_interval"].as<double>();
+  c.output.float32 = o["field_precision"].as<std::string>() == "float32";
+  c.output.compress = o["compress"].as<bool>();
+  c.output.progress_interval = o["progress_interval"].as<double>();
+
+  if (const YAML::Node e = root["euler"]; e.IsDefined()) {
+    EulerConfig ec;
+    ec.origin = vec3(e["origin"]);
+    ec.cells = int3(e["cells"]);
+    ec.h = e["h"].as<double>();
+    const double cells = double(ec.cells[0]) * double(ec.cells[1]) * double(ec.cells[2]);
+    if (cells > 2.0e9)
+      throw InputError(file, line_of(e["cells"]), "euler.cells",
+                       "the grid has " + std::to_string(cells) + " cells, more than the 2e9 that 32-bit PETSc indices hold");
+    const YAML::Node m = e["material"];
+    ec.material = {m["rho0"].as<double>(), m["c0"].as<double>(),        m["s"].as<double>(),
+                   m["gamma0"].as<double>(), m["viscosity"].as<double>(), m["p_min"].as<double>()};
+    ec.bulk_linear = e["bulk_viscosity"]["linear"].as<double>();
+    ec.bulk_quadratic = e["bulk_viscosity"]["quadratic"].as<double>();
+    const char* faces[6] = {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
+    for (int f = 0; f < 6; ++f) ec.boundaries[f] = boundary(e["boundaries"][faces[f]]);
+    ec.samples = e["samples"].as<int>();
+    const Vec3 lo = ec.origin, hi = ec.upper();
+    if (const YAML::Node w = e["water"]; w.IsDefined()) {
+      for (std::size_t i = 0; i < w.size(); ++i) {
+        const std::string key = "euler.water[" + std::to_string(i) + "]";
+        WaterRegion r;
+        if (w[i]["type"].as<std::string>() == "box") {
+          r.type = WaterRegion::Type::Box;
+          r.min = vec3(w[i]["min"]);
+          r.max = vec3(w[i]["max"]);
+          for (int a = 0; a < 3; ++a)
+            if (!(r.min[a] < r.max[a]))
+              throw InputError(file, line_of(w[i]), key, "box min must be below max on every axis (empty box)");
+          bool inside = true;
+          for (int a = 0; a < 3; ++a) inside = inside && r.min[a] < hi[a] && r.max[a] > lo[a];
+          if (!inside) throw InputError(file, line_of(w[i]), key, "water outside the grid: the box does not overlap the Euler grid");
+          for (int a = 0; a < 3; ++a)
+            if (r.min[a] < lo[a] - 1e-9 * ec.h || r.max[a] > hi[a] + 1e-9 * ec.h)
+              throw InputError(file, line_of(w[i]), key,
+                               "water outside the grid: the box reaches beyond the Euler grid on axis " +
+                                   std::string(1, char('x' + a)));
+        } else {
+          r.type = WaterRegion::Type::Below;
+          r.level = w[i]["level"].as<double>();
+          if (!(r.level > lo[2]))
+            throw InputError(file, line_of(w[i]), key + ".level", "water outside the grid: the level is below the grid's bottom");
+        }
+        ec.water.push_back(r);
+      }
+    }
+    c.euler = ec;
+  }
+
+  if (const YAML::Node l = root["lagrange"]; l.IsDefined()) {
+    LagrangeConfig lc;
+    const YAML::Node mats = l["materials"];
+    for (std::size_t i = 0; i < mats.size(); ++i) {
+      SolidMaterial sm{mats[i]["name"].as<std::string>(), mats[i]["E"].as<double>(), mats[i]["nu"].as<double>(),
+                       mats[i]["rho"].as<double>()};
+      for (const auto& other : lc.materials)
+        if (other.name == sm.name)
+          throw InputError(file, line_of(mats[i]["name"]), "lagrange.materials[" + std::to_string(i) + "].name",
+                           "material '" + sm.name + "' is defined twice");
+      lc.materials.push_back(sm);
+    }
+    if (const YAML::Node src = l["source_rock"]; src.IsDefined()) {
+      for (std::size_t i = 0; i < src.size(); ++i) {
+        const std::string key = "lagrange.source_rock[" + std::to_string(i) + "]";
+        SourceRockConfig s;
+        s.name = src[i]["name"].as<std::string>();
+        const std::string mat = src[i]["material"].as<std::string>();
+        for (std::size_t j = 0; j < lc.materials.size(); ++j)
+          if (lc.materials[j].name == mat) s.material = int(j);
+        if (s.material < 0)
+          throw InputError(file, line_of(src[i]["material"]), key + ".material",
+                           "unknown material '" + mat + "' (define it in lagrange.materials)");
+        s.size = vec3(src[i]["size"]);
+        s.center = vec3(src[i]["center"]);
+        s.rotation_deg = vec3(src[i]["rotation"]);
+        s.k = src[i]["k"].as<long>();
+        s.m = src[i]["m"].as<long>();
+        const double blocks = double(s.k + 1) * double(s.k + 1) * double(s.k + 1);
+        const double elems = blocks * double(s.m) * double(s.m) * double(s.m);
+        if (elems > 1.0e9)
+          throw InputError(file, line_of(src[i]), key, "(k+1)^3 m^3 = " + std::to_string(elems) + " elements is more than 1e9");
+        lc.source_rocks.push_back(s);
+      }
+    }
+    c.lagrange = lc;
+  }
+
+  if (!c.euler && !c.lagrange)
+    throw InputError(file, 0, "euler", "empty domain: the case has neither an euler nor a lagrange section");
+
+  YAML::Emitter out;
+  out << root;
+  c.effective_yaml = out.c_str();
+  return c;
+}
+
+}  // namespace
+
+CaseConfig parse_case(const std::string& yaml_text, const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "YAML syntax error: " + e.msg);
+  }
+  if (!root.IsDefined() || root.IsNull()) throw InputError(file, 0, "", "the case file is empty");
+  try {
+    validate_and_fill(root, case_schema(), file);
+    return build(root, file);
+  } catch (const YAML::Exception& e) {
+    // Only reached if the schema and the typed model disagree: a programming error, but still
+    // reported as a one-line message about the file.
+    throw InputError(file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", std::string("cannot read: ") + e.msg);
+  }
+}
+
+CaseConfig load_case(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "", "cannot open the case file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_case(ss.str(), path);
+}
+
+const char* default_case_yaml() {
+  // The embedded default case: the dam break of DESIGN.md §3.1 at a coarse 1 cm grid.
+  return R"(# riverblock embedded default case: the Koshizuka & Oka (1996) dam break at h = 8 mm.
+case:
+  name: default_dam_break
+  description: "water column 0.146 m x 0.292 m collapsing in a 0.584 m tank (DESIGN.md 3.1), coarse grid"
+time:
+  end_time: 0.5
+output:
+  field_interval: 0.05
+  history_interval: 0.005
+euler:
+  origin: [0, 0, 0]
+  cells: [73, 4, 73]
+  h: 0.008
+  boundaries: {x_min: wall, x_max: wall, y_min: wall, y_max: wall, z_min: wall, z_max: open}
+  water:
+    - {type: box, min: [0, 0, 0], max: [0.146, 0.032, 0.292]}
+)";
+}
+
+}  // namespace rb

@@ -1,0 +1,241 @@
+#include "core/driver.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.hpp"
+
+namespace rb {
+
+namespace {
+
+std::string hms(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--:--";
+  const long t = long(s + 0.5);
+  return fmt::format("{:02d}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
+}
+
+// Broadcast a string from `root` to every rank.
+std::string bcast_string(MPI_Comm comm, const std::string& s, int root) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  int n = rank == root ? int(s.size()) : 0;
+  MPI_Bcast(&n, 1, MPI_INT, root, comm);
+  std::string out = rank == root ? s : std::string(std::size_t(n), '\0');
+  if (n > 0) MPI_Bcast(out.data(), n, MPI_CHAR, root, comm);
+  return out;
+}
+
+}  // namespace
+
+Driver::Driver(MPI_Comm comm, const CaseConfig& config, RunOutputs& outputs)
+    : comm_(comm), cfg_(config), out_(outputs) {
+  MPI_Comm_rank(comm_, &rank_);
+  tty_ = rank_ == 0 && isatty(fileno(stderr));
+}
+
+void Driver::add(std::shared_ptr<Module> module) { modules_.push_back(std::move(module)); }
+
+StableStep Driver::global_stable_step() const {
+  StableStep local;
+  for (const auto& m : modules_) {
+    StableStep s = m->stable_step();
+    if (s.dt < local.dt) local = s;
+  }
+  struct {
+    double dt;
+    int rank;
+  } in{local.dt, rank_}, res{};
+  MPI_Allreduce(&in, &res, 1, MPI_DOUBLE_INT, MPI_MINLOC, comm_);
+  StableStep g;
+  g.dt = res.dt;
+  g.who = bcast_string(comm_, local.who, res.rank);
+  g.where = bcast_string(comm_, local.where, res.rank);
+  return g;
+}
+
+void Driver::check_health(const StepContext& s) {
+  std::optional<HealthFault> local;
+  for (const auto& m : modules_) {
+    local = m->check_health();
+    if (local) {
+      local->quantity = m->name() + ": " + local->quantity;
+      break;
+    }
+  }
+  struct {
+    int ok;
+    int rank;
+  } in{local ? 0 : 1, rank_}, res{};
+  MPI_Allreduce(&in, &res, 1, MPI_2INT, MPI_MINLOC, comm_);
+  if (res.ok == 1) return;
+  std::string msg;
+  if (local)
+    msg = fmt::format("{} = {:.6g} at {} (x = {:.6g}, {:.6g}, {:.6g} m)", local->quantity, local->value, local->where,
+                      local->position[0], local->position[1], local->position[2]);
+  msg = bcast_string(comm_, msg, res.rank);
+  msg = fmt::format("numerical blow-up at step {}, t = {:.9g} s: {} (rank {})", s.step, s.t, msg, res.rank);
+  // Keep the faulty state for diagnosis, beside (never over) the last good frame.
+  FieldSink& sink = out_.begin_fault_frame(s.t, s.step);
+  for (const auto& m : modules_) m->write_fields(sink);
+  out_.end_fault_frame();
+  out_.flush();
+  const std::string good = out_.last_good_state();
+  throw NumericalError(msg + (good.empty() ? "" : "; last good state: " + good));
+}
+
+void Driver::write_history(const StepContext& s) {
+  ledger_.clear_values();
+  for (const auto& m : modules_) m->energy(ledger_);
+  // Sum the ledger over ranks (every rank has the same modules, hence the same terms in order).
+  std::vector<double> v;
+  for (const auto& t : ledger_.terms()) v.push_back(t.value);
+  if (!v.empty()) MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_DOUBLE, MPI_SUM, comm_);
+  for (std::size_t i = 0; i < v.size(); ++i) ledger_.terms()[i].value = v[i];
+  if (s.step == 0) ledger_.set_reference();
+
+  HistoryRow row;
+  for (const auto& m : modules_) m->history(row);
+  // Reduce the module columns by their own rule.
+  std::vector<double> sum, mx, mn;
+  for (const auto& c : row.columns())
+    (c.reduce == HistoryRow::Reduce::Sum ? sum : c.reduce == HistoryRow::Reduce::Max ? mx : mn).push_back(c.value);
+  if (!sum.empty()) MPI_Allreduce(MPI_IN_PLACE, sum.data(), int(sum.size()), MPI_DOUBLE, MPI_SUM, comm_);
+  if (!mx.empty()) MPI_Allreduce(MPI_IN_PLACE, mx.data(), int(mx.size()), MPI_DOUBLE, MPI_MAX, comm_);
+  if (!mn.empty()) MPI_Allreduce(MPI_IN_PLACE, mn.data(), int(mn.size()), MPI_DOUBLE, MPI_MIN, comm_);
+  std::size_t is = 0, ix = 0, in = 0;
+  for (auto& c : row.columns())
+    c.value = c.reduce == HistoryRow::Reduce::Sum ? sum[is++] : c.reduce == HistoryRow::Reduce::Max ? mx[ix++] : mn[in++];
+
+  HistoryRow full;
+  full.set("t_s", s.t);
+  full.set("dt_s", s.dt_prev);
+  full.set("step", double(s.step));
+  for (const auto& c : row.columns()) full.set(c.name, c.value);
+  for (const auto& t : ledger_.terms()) full.set(t.name + "_J", t.value);
+  full.set("E_total_J", ledger_.total());
+  full.set("energy_error_J", ledger_.balance_error());
+  const double scale = ledger_.scale();
+  full.set("energy_error_rel", scale > 0 ? std::abs(ledger_.balance_error()) / scale : 0.0);
+  out_.history_row(full);
+}
+
+void Driver::write_frame(const StepContext& s) {
+  FieldSink& sink = out_.begin_frame(frame_, s.t, s.step);
+  for (const auto& m : modules_) m->write_fields(sink);
+  out_.end_frame();
+  ++frame_;
+  out_.flush();
+}
+
+void Driver::progress(const StepContext& s, const StableStep& limit, bool force) {
+  if (rank_ != 0) return;
+  const double wall = MPI_Wtime() - wall_start_;
+  const double frac = cfg_.time.end_time > 0 ? std::min(1.0, s.t / cfg_.time.end_time) : 0.0;
+  const double eta = frac > 0 ? wall * (1 - frac) / frac : NAN;
+  if (tty_ && (force || wall - last_tty_wall_ >= 0.5)) {
+    std::fprintf(stderr, "\rstep %8ld  t %.5e s  dt %.3e s  %5.1f %%  ETA %s  [%s]   ", s.step, s.t, s.dt_prev,
+                 100 * frac, hms(eta).c_str(), limit.who.c_str());
+    std::fflush(stderr);
+    last_tty_wall_ = wall;
+  }
+  if (force || wall - last_log_wall_ >= cfg_.output.progress_interval) {
+    // Plain periodic line for the log file (the console gets the live line above on a terminal).
+    spdlog::info("step {} t = {:.6e} s dt = {:.4e} s ({}: {}) {:.1f} % wall {} ETA {}", s.step, s.t, s.dt_prev,
+                 limit.who, limit.where, 100 * frac, hms(wall), hms(eta));
+    last_log_wall_ = wall;
+  }
+}
+
+RunSummary Driver::run() {
+  RunSummary summary;
+  wall_start_ = MPI_Wtime();
+  StepContext s;
+  const bool dynamic = std::any_of(modules_.begin(), modules_.end(), [](const auto& m) { return m->has_dynamics(); });
+
+  check_health(s);
+  write_history(s);
+  write_frame(s);
+  next_history_t_ = cfg_.output.history_interval;
+  next_field_t_ = cfg_.output.field_interval > 0 ? cfg_.output.field_interval : cfg_.time.end_time;
+
+  if (!dynamic) {
+    spdlog::warn("no module in this case evolves in time yet (the solvers that would are not implemented in this "
+                 "version): the run wrote the initial state (t = 0) only");
+    summary.stop_reason = "no module with dynamics";
+    out_.flush();
+    return summary;
+  }
+
+  const double t_end = cfg_.time.end_time;
+  const double t_tol = 1e-12 * t_end;
+  StableStep limit;
+  summary.stop_reason = "end time reached";
+  while (s.t < t_end - t_tol) {
+    if (cfg_.time.max_steps > 0 && s.step >= cfg_.time.max_steps) {
+      summary.stop_reason = "step limit reached";
+      break;
+    }
+    // 1. stable step
+    limit = global_stable_step();
+    if (!(limit.dt > 0) || !std::isfinite(limit.dt)) {
+      if (std::isinf(limit.dt)) {
+        limit.dt = cfg_.time.dt_max / cfg_.time.cfl;
+        limit.who = "time.dt_max";
+        limit.where = "no module limits the step";
+      } else {
+        throw NumericalError(fmt::format("stable step {} s from {} at {} is not positive, at step {}, t = {:.9g} s",
+                                         limit.dt, limit.who, limit.where, s.step, s.t));
+      }
+    }
+    double dt = cfg_.time.cfl * limit.dt;
+    if (s.dt_prev > 0 && dt > cfg_.time.dt_growth * s.dt_prev) {
+      dt = cfg_.time.dt_growth * s.dt_prev;
+      limit.who = "time.dt_growth";
+    }
+    if (dt > cfg_.time.dt_max) {
+      dt = cfg_.time.dt_max;
+      limit.who = "time.dt_max";
+    }
+    dt = std::min(dt, t_end - s.t);
+    s.dt = dt;
+    // 2. forces at x(n); 3. v(n+1/2), x(n+1)
+    for (const auto& m : modules_) m->compute_forces(s);
+    for (const auto& m : modules_) m->advance(s);
+    s.t += dt;
+    s.dt_prev = dt;
+    s.dt = 0;
+    ++s.step;
+    // 4. blow-up detection on the new state
+    check_health(s);
+    // 5. outputs
+    const bool last = !(s.t < t_end - t_tol) || (cfg_.time.max_steps > 0 && s.step >= cfg_.time.max_steps);
+    if (cfg_.output.history_interval == 0 || s.t >= next_history_t_ - t_tol || last) {
+      write_history(s);
+      if (cfg_.output.history_interval > 0)
+        while (next_history_t_ <= s.t + t_tol) next_history_t_ += cfg_.output.history_interval;
+    }
+    if (s.t >= next_field_t_ - t_tol || last) {
+      write_frame(s);
+      if (cfg_.output.field_interval > 0)
+        while (next_field_t_ <= s.t + t_tol) next_field_t_ += cfg_.output.field_interval;
+    }
+    progress(s, limit, false);
+  }
+  progress(s, limit, true);
+  if (tty_) std::fprintf(stderr, "\n");
+  out_.flush();
+  summary.steps = s.step;
+  summary.t = s.t;
+  summary.wall_s = MPI_Wtime() - wall_start_;
+  summary.last_limit = limit;
+  const double scale = ledger_.scale();
+  summary.energy_error_rel = scale > 0 ? std::abs(ledger_.balance_error()) / scale : 0.0;
+  return summary;
+}
+
+}  // namespace rb

@@ -1,0 +1,82 @@
+// riverblock — the explicit driver: one time loop for every module (DESIGN.md §2.5).
+//
+// Per step (see core/module.hpp for each module's part):
+//   dt(n+1) = min( f · min_modules dt_stable , growth · dt(n) , dt_max , t_end − t )
+//   compute_forces → advance → t += dt(n+1) → check_health → history / fields / progress
+// The stable bound is reduced over all ranks; the log names the module and the place that set it.
+// A fault found by any rank (NaN, negative density, inverted element) stops every rank with a
+// NumericalError naming quantity, place, step and time; the last frame written before it is the
+// last good state on disk, and the faulty state is written beside it for diagnosis.
+#pragma once
+
+#include <mpi.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/case.hpp"
+#include "core/history.hpp"
+#include "core/ledger.hpp"
+#include "core/module.hpp"
+
+namespace rb {
+
+class FieldSink;
+
+/// Where the driver sends what a run produces (implemented in io/run_outputs.hpp).
+class RunOutputs {
+ public:
+  virtual ~RunOutputs() = default;
+  /// A rank-reduced history row (called on every rank; the writer decides who writes).
+  virtual void history_row(const HistoryRow& row) = 0;
+  /// Field frame `frame` at time t (collective): modules write into the sink between the calls.
+  virtual FieldSink& begin_frame(int frame, double t_s, long step) = 0;
+  virtual void end_frame() = 0;
+  /// Diagnostic frame of a faulty state (collective); does not replace the last good frame.
+  virtual FieldSink& begin_fault_frame(double t_s, long step) = 0;
+  virtual void end_fault_frame() = 0;
+  /// Make everything written so far durable (history files rewritten atomically).
+  virtual void flush() = 0;
+  /// Human-readable description of the last good state on disk ("" if none yet).
+  virtual std::string last_good_state() const = 0;
+};
+
+struct RunSummary {
+  long steps = 0;
+  double t = 0;                 ///< s
+  double wall_s = 0;            ///< s of wall-clock time in the time loop
+  std::string stop_reason;
+  StableStep last_limit;        ///< the bound that set the last step
+  double energy_error_rel = 0;  ///< |E(t) − E(0)| / scale at the end
+};
+
+class Driver {
+ public:
+  Driver(MPI_Comm comm, const CaseConfig& config, RunOutputs& outputs);
+  /// Modules run in the order added: physics modules first, coupling modules after.
+  void add(std::shared_ptr<Module> module);
+  RunSummary run();
+
+  /// The reduced stable step and its origin (collective), before the factor f.
+  StableStep global_stable_step() const;
+
+ private:
+  void write_history(const StepContext& s);
+  void write_frame(const StepContext& s);
+  void check_health(const StepContext& s);
+  void progress(const StepContext& s, const StableStep& limit, bool force);
+
+  MPI_Comm comm_;
+  int rank_ = 0;
+  const CaseConfig& cfg_;
+  RunOutputs& out_;
+  std::vector<std::shared_ptr<Module>> modules_;
+  Ledger ledger_;
+  int frame_ = 0;
+  double next_history_t_ = 0, next_field_t_ = 0;
+  double wall_start_ = 0, last_log_wall_ = -1e30, last_tty_wall_ = -1e30;
+  bool tty_ = false;
+};
+
+}  // namespace rb

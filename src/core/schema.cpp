@@ -1,0 +1,411 @@
+#include "core/schema.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fmt/format.h>
+#include <set>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace rb {
+
+// ---------------------------------------------------------------------------------------------
+// Builders: short constructors so the table below reads like the reference it generates.
+namespace {
+
+Spec scalar(Kind kind, std::string key, std::string def, std::string unit, std::string doc) {
+  Spec s;
+  s.key = std::move(key);
+  s.kind = kind;
+  s.presence = def.empty() ? Presence::Required : Presence::Defaulted;
+  s.default_yaml = def == "<required>" ? std::string() : std::move(def);
+  if (s.default_yaml.empty()) s.presence = Presence::Required;
+  s.unit = std::move(unit);
+  s.doc = std::move(doc);
+  return s;
+}
+// def "" or "<required>" → required key.
+Spec real(std::string key, std::string def, std::string unit, std::string doc) {
+  return scalar(Kind::Real, std::move(key), std::move(def), std::move(unit), std::move(doc));
+}
+Spec integer(std::string key, std::string def, std::string doc) {
+  return scalar(Kind::Int, std::move(key), std::move(def), "-", std::move(doc));
+}
+Spec boolean(std::string key, std::string def, std::string doc) {
+  return scalar(Kind::Bool, std::move(key), std::move(def), "-", std::move(doc));
+}
+Spec string(std::string key, std::string def, std::string doc) {
+  Spec s = scalar(Kind::String, std::move(key), def, "-", std::move(doc));
+  if (def == "\"\"") s.presence = Presence::Defaulted;
+  return s;
+}
+Spec choice(std::string key, std::string def, std::vector<std::string> choices, std::string doc) {
+  Spec s = scalar(Kind::Choice, std::move(key), std::move(def), "-", std::move(doc));
+  s.choices = std::move(choices);
+  return s;
+}
+Spec vec3(std::string key, std::string def, std::string unit, std::string doc) {
+  return scalar(Kind::RealVec, std::move(key), std::move(def), std::move(unit), std::move(doc));
+}
+Spec int3(std::string key, std::string def, std::string doc) {
+  return scalar(Kind::IntVec, std::move(key), std::move(def), "-", std::move(doc));
+}
+Spec map(std::string key, Presence p, std::string doc, std::vector<Spec> fields) {
+  Spec s;
+  s.key = std::move(key);
+  s.kind = Kind::Map;
+  s.presence = p;
+  s.doc = std::move(doc);
+  s.fields = std::move(fields);
+  return s;
+}
+Spec list(std::string key, Presence p, std::string doc, std::vector<Spec> fields) {
+  Spec s = map(std::move(key), p, std::move(doc), std::move(fields));
+  s.kind = Kind::List;
+  return s;
+}
+Spec gt(Spec s, double v) { s.min = v; s.min_exclusive = true; return s; }
+Spec ge(Spec s, double v) { s.min = v; s.min_exclusive = false; return s; }
+Spec lt(Spec s, double v) { s.max = v; s.max_exclusive = true; return s; }
+Spec le(Spec s, double v) { s.max = v; s.max_exclusive = false; return s; }
+
+Spec make_schema() {
+  std::vector<Spec> root;
+
+  root.push_back(map("case", Presence::Required, "Identification of the run.",
+                     {string("name", "", "run name: [A-Za-z0-9_-]+, used in output file names"),
+                      string("description", "\"\"", "free text, echoed into the log and every HDF5 file")}));
+
+  root.push_back(map(
+      "time", Presence::Required, "Explicit time integration (DESIGN.md §2.5).",
+      {gt(real("end_time", "", "s", "physical time at which the run stops"), 0.0),
+       ge(integer("max_steps", "0", "stop after this many steps as well (0: no step limit)"), 0),
+       le(gt(real("cfl", "0.9", "-", "safety factor f applied to the stable-step bound, 0 < f <= 1"), 0.0), 1.0),
+       le(ge(real("dt_growth", "1.1", "-", "largest ratio dt(n+1)/dt(n) from one step to the next"), 1.0), 10.0),
+       gt(real("dt_max", "1", "s", "upper bound on the time step"), 0.0)}));
+
+  root.push_back(vec3("gravity", "[0, 0, -9.81]", "m/s^2", "gravitational acceleration (z up)"));
+
+  root.push_back(map(
+      "output", Presence::Defaulted, "What a run writes (DESIGN.md §4) and where.",
+      {string("dir", "\"\"", "output folder; empty: results/<case.name>; `--out` overrides it"),
+       ge(real("history_interval", "0.01", "s", "time-history row interval (0: every step)"), 0.0),
+       ge(real("field_interval", "0.1", "s", "VTK/HDF5 field frame interval (0: first and last frame only)"), 0.0),
+       choice("field_precision", "float32", {"float32", "float64"}, "floating-point type of VTK field arrays"),
+       boolean("compress", "true", "zlib-compress VTK appended data"),
+       gt(real("progress_interval", "10", "s (wall clock)", "interval of the plain progress lines in the log file"),
+          0.0)}));
+
+  std::vector<Spec> material = {
+      gt(real("rho0", "1000", "kg/m^3", "reference density rho0"), 0.0),
+      gt(real("c0", "1500", "m/s", "bulk sound speed c0 (Us = c0 + s Up); a reduced c0 is a weakly compressible run"),
+         0.0),
+      ge(real("s", "0", "-", "Hugoniot slope s"), 0.0),
+      ge(real("gamma0", "0", "-", "Grueneisen coefficient Gamma0"), 0.0),
+      ge(real("viscosity", "0.001", "Pa s", "dynamic viscosity (Newtonian deviatoric stress)"), 0.0),
+      le(real("p_min", "0", "Pa", "tension cut-off: p >= p_min (0: water cavitates rather than pulls)"), 0.0)};
+
+  std::string bc_doc = "boundary condition of this face: wall (no normal flow), open (outflow), sponge "
+                       "(non-reflecting layer toward a hydrostatic far field)";
+  std::vector<Spec> faces;
+  for (const char* f : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"})
+    faces.push_back(choice(f, "wall", {"wall", "open", "sponge"}, bc_doc));
+
+  Spec water = list("water", Presence::Optional,
+                    "Regions initially filled with water (union of the listed primitives); the water starts "
+                    "hydrostatic with respect to the highest free surface of each region.",
+                    {});
+  water.variants = {{"box", {vec3("min", "", "m", "lower corner"), vec3("max", "", "m", "upper corner")}},
+                    {"below", {real("level", "", "m", "still-water level: the whole grid below z = level")}}};
+  water.variant_doc = "box: axis-aligned box [min, max]\nbelow: half-space z < level";
+
+  root.push_back(map(
+      "euler", Presence::Optional, "Eulerian water on a fixed Cartesian grid (DESIGN.md §2.1). Absent: no water.",
+      {vec3("origin", "", "m", "lower corner of the grid"),
+       ge(int3("cells", "", "number of cells along x, y, z (each >= 1)"), 1),
+       gt(real("h", "", "m", "cell side (cubic cells)"), 0.0),
+       map("material", Presence::Defaulted, "Water: Mie-Grueneisen Us-Up equation of state and viscosity.",
+           material),
+       map("bulk_viscosity", Presence::Defaulted, "Artificial bulk viscosity for shocks.",
+           {ge(real("linear", "0.06", "-", "linear coefficient"), 0.0),
+            ge(real("quadratic", "1.2", "-", "quadratic coefficient"), 0.0)}),
+       map("boundaries", Presence::Defaulted, "Boundary condition per face of the grid box.", faces),
+       le(ge(integer("samples", "4", "sub-cell samples per axis for the initial volume fraction"), 1), 16),
+       water}));
+
+  Spec rock_material = list(
+      "materials", Presence::Required, "Solid materials (linear isotropic elasticity, DESIGN.md §2.2).",
+      {string("name", "", "material name, referenced by bodies"), gt(real("E", "", "Pa", "Young's modulus"), 0.0),
+       lt(gt(real("nu", "", "-", "Poisson's ratio, -1 < nu < 0.5"), -1.0), 0.5),
+       gt(real("rho", "", "kg/m^3", "density"), 0.0)});
+  Spec source = list(
+      "source_rock", Presence::Optional,
+      "Source-rock bodies: a box cut by k planes per axis into (k+1)^3 blocks, each meshed m x m x m "
+      "hexahedra (DESIGN.md §2.3).",
+      {string("name", "\"source\"", "body name"), string("material", "", "name of a lagrange.materials entry"),
+       gt(vec3("size", "", "m", "edge lengths of the box along its own axes"), 0.0),
+       vec3("center", "", "m", "position of the box centre"),
+       vec3("rotation", "[0, 0, 0]", "deg",
+            "rotation of the box about the global x, then y, then z axis (through its centre)"),
+       ge(integer("k", "0", "structural planes per axis (fully persistent, equally spaced)"), 0),
+       ge(integer("m", "1", "hexahedra per block edge"), 1)});
+  root.push_back(map("lagrange", Presence::Optional,
+                     "Lagrangian solid bodies (DESIGN.md §2.2). Absent: no solids.", {rock_material, source}));
+
+  Spec s = map("", Presence::Required, "A riverblock case file.", std::move(root));
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Validation.
+
+int line_of(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+std::string join_path(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+
+const char* kind_name(Kind k) {
+  switch (k) {
+    case Kind::Real: return "a real number";
+    case Kind::Int: return "an integer";
+    case Kind::Bool: return "true or false";
+    case Kind::String: return "a string";
+    case Kind::Choice: return "one of the listed words";
+    case Kind::RealVec: return "a list of 3 real numbers [x, y, z]";
+    case Kind::IntVec: return "a list of 3 integers [nx, ny, nz]";
+    case Kind::Map: return "a map of keys";
+    case Kind::List: return "a list";
+  }
+  return "?";
+}
+
+std::string range_text(const Spec& s) {
+  std::string r;
+  if (std::isfinite(s.min)) r += fmt::format("{} {}", s.min_exclusive ? ">" : ">=", s.min);
+  if (std::isfinite(s.max)) r += fmt::format("{}{} {}", r.empty() ? "" : " and ", s.max_exclusive ? "<" : "<=", s.max);
+  return r;
+}
+
+struct Validator {
+  const std::string& file;
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& path, const std::string& reason) const {
+    throw InputError(file, line_of(n), path, reason);
+  }
+
+  void check_range(const Spec& s, double v, const YAML::Node& n, const std::string& path) const {
+    bool ok = true;
+    if (std::isfinite(s.min)) ok = ok && (s.min_exclusive ? v > s.min : v >= s.min);
+    if (std::isfinite(s.max)) ok = ok && (s.max_exclusive ? v < s.max : v <= s.max);
+    if (!ok) fail(n, path, fmt::format("must be {} (got {})", range_text(s), v));
+  }
+
+  double real_value(const Spec& s, const YAML::Node& n, const std::string& path) const {
+    double v = 0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v))
+      fail(n, path, std::string("expected ") + kind_name(Kind::Real) + describe(n));
+    if (!std::isfinite(v)) fail(n, path, "must be finite (got " + n.Scalar() + ")");
+    check_range(s, v, n, path);
+    return v;
+  }
+
+  long int_value(const Spec& s, const YAML::Node& n, const std::string& path) const {
+    long v = 0;
+    if (!n.IsScalar() || !YAML::convert<long>::decode(n, v))
+      fail(n, path, std::string("expected ") + kind_name(Kind::Int) + describe(n));
+    check_range(s, static_cast<double>(v), n, path);
+    return v;
+  }
+
+  static std::string describe(const YAML::Node& n) {
+    if (n.IsScalar()) return " (got '" + n.Scalar() + "')";
+    if (n.IsSequence()) return " (got a list)";
+    if (n.IsMap()) return " (got a map)";
+    return " (got nothing)";
+  }
+
+  void value(const Spec& s, YAML::Node n, const std::string& path) const {
+    switch (s.kind) {
+      case Kind::Real: real_value(s, n, path); break;
+      case Kind::Int: int_value(s, n, path); break;
+      case Kind::Bool: {
+        bool b = false;
+        if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b)) fail(n, path, "expected true or false" + describe(n));
+        break;
+      }
+      case Kind::String:
+        if (!n.IsScalar()) fail(n, path, "expected a string" + describe(n));
+        break;
+      case Kind::Choice: {
+        if (!n.IsScalar()) fail(n, path, "expected one of " + fmt::format("{}", fmt::join(s.choices, ", ")) + describe(n));
+        bool found = false;
+        for (const auto& c : s.choices) found = found || c == n.Scalar();
+        if (!found)
+          fail(n, path, fmt::format("'{}' is not one of: {}", n.Scalar(), fmt::join(s.choices, ", ")));
+        break;
+      }
+      case Kind::RealVec:
+      case Kind::IntVec: {
+        if (!n.IsSequence() || n.size() != 3) fail(n, path, std::string("expected ") + kind_name(s.kind) + describe(n));
+        for (std::size_t i = 0; i < 3; ++i) {
+          std::string p = path + "[" + std::to_string(i) + "]";
+          if (s.kind == Kind::RealVec) real_value(s, n[i], p);
+          else int_value(s, n[i], p);
+        }
+        break;
+      }
+      case Kind::Map: map_fields(s.fields, n, path); break;
+      case Kind::List: list_items(s, n, path); break;
+    }
+  }
+
+  void map_fields(const std::vector<Spec>& fields, YAML::Node n, const std::string& path) const {
+    if (n.IsNull()) n = YAML::Node(YAML::NodeType::Map);
+    if (!n.IsMap()) fail(n, path.empty() ? "<top level>" : path, "expected a map of keys" + describe(n));
+    // Unknown and repeated keys first: a misspelt key must never fall back silently to a default.
+    std::set<std::string> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string k = it->first.as<std::string>();
+      if (!seen.insert(k).second) fail(it->first, join_path(path, k), "key given twice");
+      bool known = false;
+      for (const auto& f : fields) known = known || f.key == k;
+      if (!known) {
+        std::vector<std::string> names;
+        for (const auto& f : fields) names.push_back(f.key);
+        fail(it->first, join_path(path, k), fmt::format("unknown key (known here: {})", fmt::join(names, ", ")));
+      }
+    }
+    for (const auto& f : fields) {
+      const std::string p = join_path(path, f.key);
+      YAML::Node child = n[f.key];
+      if (!child.IsDefined() || (child.IsNull() && f.kind != Kind::Map)) {
+        if (f.presence == Presence::Required) {
+          // The line of the map that lacks the key (none for the top level).
+          if (path.empty()) throw InputError(file, 0, p, "missing required key");
+          fail(n, p, "missing required key (in the map starting here)");
+        }
+        if (f.presence == Presence::Optional) continue;
+        if (f.kind == Kind::Map) {
+          YAML::Node m(YAML::NodeType::Map);
+          map_fields(f.fields, m, p);
+          n[f.key] = m;
+        } else {
+          n[f.key] = YAML::Load(f.default_yaml);
+        }
+        continue;
+      }
+      if (f.kind == Kind::Map && child.IsNull()) {
+        YAML::Node m(YAML::NodeType::Map);
+        map_fields(f.fields, m, p);
+        n[f.key] = m;
+        continue;
+      }
+      value(f, child, p);
+    }
+  }
+
+  void list_items(const Spec& s, YAML::Node n, const std::string& path) const {
+    if (!n.IsSequence()) fail(n, path, "expected a list" + describe(n));
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string p = path + "[" + std::to_string(i) + "]";
+      YAML::Node item = n[i];
+      if (s.variants.empty()) {
+        map_fields(s.fields, item, p);
+        continue;
+      }
+      if (!item.IsMap()) fail(item, p, "expected a map with a 'type' key" + describe(item));
+      YAML::Node t = item["type"];
+      std::vector<std::string> names;
+      for (const auto& v : s.variants) names.push_back(v.first);
+      if (!t.IsDefined()) fail(item, p + ".type", fmt::format("missing required key (one of: {})", fmt::join(names, ", ")));
+      const std::vector<Spec>* fields = nullptr;
+      for (const auto& v : s.variants)
+        if (t.IsScalar() && v.first == t.Scalar()) fields = &v.second;
+      if (!fields) fail(t, p + ".type", fmt::format("'{}' is not one of: {}", t.IsScalar() ? t.Scalar() : "?", fmt::join(names, ", ")));
+      std::vector<Spec> with_type = *fields;
+      with_type.insert(with_type.begin(), choice("type", "", names, "primitive"));
+      map_fields(with_type, item, p);
+    }
+  }
+};
+
+void markdown_fields(const std::vector<Spec>& fields, const std::string& path, std::string& out);
+
+void markdown_section(const Spec& s, const std::string& path, std::string& out) {
+  out += fmt::format("\n### `{}`{}\n\n{}\n", path,
+                     s.presence == Presence::Required ? " (required)" :
+                     s.presence == Presence::Optional ? " (optional)" : "",
+                     s.doc);
+  if (s.kind == Kind::List && !s.variants.empty()) {
+    out += "\nA list; each item has a `type` key choosing one of:\n";
+    std::istringstream vd(s.variant_doc);
+    for (const auto& v : s.variants) {
+      std::string d;
+      std::getline(vd, d);
+      out += fmt::format("\n**`type: {}`** — {}\n\n", v.first, d);
+      out += "| key | type | unit | default | range | meaning |\n|---|---|---|---|---|---|\n";
+      for (const auto& f : v.second) {
+        std::string tmp;
+        std::vector<Spec> one{f};
+        markdown_fields(one, path + "[]", tmp);
+        out += tmp;
+      }
+    }
+    return;
+  }
+  if (s.kind == Kind::List) out += "\nA list; each item has the keys:\n";
+  out += "\n| key | type | unit | default | range | meaning |\n|---|---|---|---|---|---|\n";
+  markdown_fields(s.fields, s.kind == Kind::List ? path + "[]" : path, out);
+  for (const auto& f : s.fields)
+    if (f.kind == Kind::Map || f.kind == Kind::List)
+      markdown_section(f, join_path(s.kind == Kind::List ? path + "[]" : path, f.key), out);
+}
+
+void markdown_fields(const std::vector<Spec>& fields, const std::string& path, std::string& out) {
+  for (const auto& f : fields) {
+    if (f.kind == Kind::Map || f.kind == Kind::List) {
+      out += fmt::format("| `{}` | {} | | {} | | see below |\n", f.key, f.kind == Kind::Map ? "map" : "list",
+                         f.presence == Presence::Required ? "required" :
+                         f.presence == Presence::Optional ? "absent: off" : "(defaults)");
+      continue;
+    }
+    std::string type;
+    switch (f.kind) {
+      case Kind::Real: type = "real"; break;
+      case Kind::Int: type = "integer"; break;
+      case Kind::Bool: type = "bool"; break;
+      case Kind::String: type = "string"; break;
+      case Kind::Choice: type = fmt::format("{}", fmt::join(f.choices, " \\| ")); break;
+      case Kind::RealVec: type = "[real, real, real]"; break;
+      case Kind::IntVec: type = "[int, int, int]"; break;
+      default: break;
+    }
+    std::string def = f.presence == Presence::Required ? "required" : "`" + f.default_yaml + "`";
+    out += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", f.key, type, f.unit, def, range_text(f), f.doc);
+  }
+  (void)path;
+}
+
+}  // namespace
+
+const Spec& case_schema() {
+  static const Spec schema = make_schema();
+  return schema;
+}
+
+void validate_and_fill(YAML::Node root, const Spec& schema, const std::string& file) {
+  Validator v{file};
+  v.map_fields(schema.fields, root, "");
+}
+
+std::string schema_markdown(const Spec& schema) {
+  std::string out;
+  out += "| key | type | unit | default | range | meaning |\n|---|---|---|---|---|---|\n";
+  markdown_fields(schema.fields, "", out);
+  for (const auto& f : schema.fields)
+    if (f.kind == Kind::Map || f.kind == Kind::List) markdown_section(f, f.key, out);
+  return out;
+}
+
+}  // namespace rb

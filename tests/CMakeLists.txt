@@ -1,0 +1,62 @@
+# riverblock tests: tests/<module>/test_<unit>.cpp mirror src/. Fast physics and property tests;
+# long runs live in validation/, figures of merit in benchmarks/.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(RB_MPIEXEC ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe)
+
+# MPI-aware GoogleTest main (PETSc/MPI initialised once; rank 0 prints).
+add_library(rb_test_main STATIC support/mpi_test_main.cpp)
+target_link_libraries(rb_test_main PUBLIC GTest::gtest PkgConfig::PETSC MPI::MPI_CXX)
+
+# rb_test(NAME SOURCES... LIBS ... [RANKS n...])
+function(rb_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;RANKS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} rb_test_main rb_warnings)
+  target_compile_definitions(${name} PRIVATE RB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                             RB_SOURCE_DIR="${RB_SOURCE_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+  foreach(n IN LISTS T_RANKS)
+    add_test(NAME ${name}.np${n} COMMAND ${RB_MPIEXEC} -n ${n} $<TARGET_FILE:${name}>)
+    set_tests_properties(${name}.np${n} PROPERTIES PROCESSORS ${n})
+  endforeach()
+endfunction()
+
+rb_test(test_case SOURCES core/test_case.cpp LIBS rb_core)
+rb_test(test_driver SOURCES core/test_driver.cpp LIBS rb_core rb_io RANKS 2)
+rb_test(test_outputs SOURCES io/test_outputs.cpp LIBS rb_io VTK::IOXML VTK::IOParallelXML VTK::CommonDataModel RANKS 2 3)
+rb_test(test_eos SOURCES euler/test_eos.cpp LIBS rb_euler)
+rb_test(test_water_grid SOURCES euler/test_water_grid.cpp LIBS rb_euler RANKS 2 4)
+rb_test(test_hex8 SOURCES lagrange/test_hex8.cpp LIBS rb_lagrange)
+rb_test(test_block_mesh SOURCES lagrange/test_block_mesh.cpp LIBS rb_lagrange)
+vtk_module_autoinit(TARGETS test_outputs MODULES ${VTK_LIBRARIES})
+
+# The command line: every shipped case passes `riverblock check`; every broken case in the
+# corpus fails with exit code 2 and its expected one-line message; run works under mpirun.
+file(GLOB RB_CASES ${RB_SOURCE_DIR}/cases/*.yaml)
+foreach(c IN LISTS RB_CASES)
+  get_filename_component(n ${c} NAME_WE)
+  add_test(NAME cli.check.${n} COMMAND riverblock check ${c})
+endforeach()
+file(GLOB RB_BAD_CASES ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_cases/*.yaml)
+foreach(c IN LISTS RB_BAD_CASES)
+  get_filename_component(n ${c} NAME_WE)
+  add_test(NAME cli.bad.${n} COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> -DCASE=${c}
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/app/check_bad_case.cmake)
+endforeach()
+add_test(NAME cli.version COMMAND riverblock --version)
+set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^riverblock [0-9]+\\.[0-9]+\\.[0-9]+")
+add_test(NAME cli.help COMMAND riverblock --help)
+set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "run.*check")
+add_test(NAME cli.default_run.np2
+         COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> "-DMPIEXEC=${RB_MPIEXEC}" -DNP=2
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_default_np2 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_default.cmake)
+set_tests_properties(cli.default_run.np2 PROPERTIES PROCESSORS 2)
+add_test(NAME cli.default_run.np1
+         COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> -DNP=1
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_default_np1 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_default.cmake)
+# The case-file reference in docs/ is generated from the schema: it must never drift.
+add_test(NAME docs.case_reference_current
+         COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> -DDOC=${RB_SOURCE_DIR}/docs/case-reference.md
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/check_reference_doc.cmake)

@@ -1,0 +1,2 @@
+# expect-key:
+# expect: the case file is empty

@@ -1,0 +1,111 @@
+// Initial water: volume fractions against exact volumes, the hydrostatic start against
+// p = ρ0 g d and the EOS inverse in closed form, and decomposition invariance of the water
+// mass (the same case on 1, 2, 4 ranks: run by ctest under mpirun).
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <cmath>
+
+#include "core/case.hpp"
+#include "core/history.hpp"
+#include "euler/water_grid.hpp"
+
+namespace {
+
+rb::EulerConfig grid(rb::Int3 cells, double h, int samples) {
+  rb::EulerConfig e;
+  e.origin = {0, 0, 0};
+  e.cells = cells;
+  e.h = h;
+  e.samples = samples;
+  return e;
+}
+
+double global_sum(double v, MPI_Comm comm) {
+  double s = 0;
+  MPI_Allreduce(&v, &s, 1, MPI_DOUBLE, MPI_SUM, comm);
+  return s;
+}
+
+double volume(const rb::euler::WaterGrid& g, double h, MPI_Comm comm) {
+  double v = 0;
+  for (double a : g.alpha()) v += a;
+  return global_sum(v * h * h * h, comm);
+}
+
+}  // namespace
+
+TEST(WaterGrid, SampleAlignedBoxGivesExactFractions) {
+  // Box faces at multiples of h/samples: every partial cell's fraction is exact.
+  auto e = grid({8, 6, 10}, 0.1, 4);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0.025, 0.0, 0.0}, {0.475, 0.6, 0.55}, 0});
+  rb::euler::WaterGrid g(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  EXPECT_NEAR(volume(g, e.h, MPI_COMM_WORLD), 0.45 * 0.6 * 0.55, 1e-15);
+  for (double a : g.alpha()) EXPECT_TRUE(a == 0 || a == 1 || a == 0.25 || a == 0.5 || a == 0.75 || a == 0.125 || a == 0.375 || a == 0.1875 || a == 0.0625) << a;
+}
+
+TEST(WaterGrid, VolumeOfAnUnalignedBoxConvergesWithSamples) {
+  // Exact volume of the box; the sampling error is bounded by (area of the faces) × h / (2 n).
+  const rb::Vec3 lo{0.0123, 0.031, 0.0}, hi{0.7077, 0.4441, 0.3333};
+  const double exact = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+  const double area = 2 * ((hi[0] - lo[0]) * (hi[1] - lo[1]) + (hi[1] - lo[1]) * (hi[2] - lo[2]) +
+                           (hi[0] - lo[0]) * (hi[2] - lo[2]));
+  double first = 0;
+  for (int n : {1, 2, 4, 8, 16}) {
+    auto e = grid({8, 5, 4}, 0.1, n);
+    e.water.push_back({rb::WaterRegion::Type::Box, lo, hi, 0});
+    rb::euler::WaterGrid g(MPI_COMM_WORLD, e, {0, 0, -9.81});
+    const double err = std::abs(volume(g, e.h, MPI_COMM_WORLD) - exact);
+    EXPECT_LE(err, area * e.h / (2.0 * n)) << "samples " << n;
+    if (n == 1) first = err;
+    if (n == 16) {
+      EXPECT_LT(err, first / 4) << "midpoint sampling must converge";
+    }
+  }
+}
+
+TEST(WaterGrid, HydrostaticStartFollowsTheEquationOfState) {
+  auto e = grid({4, 4, 20}, 0.05, 2);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.8});
+  const double g = 9.81, rho0 = e.material.rho0, c0 = e.material.c0;
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -g});
+  const auto& a = w.alpha();
+  std::size_t c = 0;
+  for (long k = w.begin()[2]; k < w.end()[2]; ++k)
+    for (long j = w.begin()[1]; j < w.end()[1]; ++j)
+      for (long i = w.begin()[0]; i < w.end()[0]; ++i, ++c) {
+        const double zc = (double(k) + 0.5) * e.h;
+        if (zc >= 0.8) {
+          EXPECT_EQ(a[c], 0.0);
+          continue;
+        }
+        EXPECT_EQ(a[c], 1.0);
+        const double p = rho0 * g * (0.8 - zc);
+        EXPECT_NEAR(w.pressure()[c], p, 1e-9 * p);
+        // s = Γ0 = 0: p = ρ0 c0² (1 − ρ0/ρ)  ⇔  ρ = ρ0 / (1 − p / (ρ0 c0²)).
+        EXPECT_NEAR(w.rho()[c], rho0 / (1 - p / (rho0 * c0 * c0)), 1e-12 * rho0);
+      }
+}
+
+TEST(WaterGrid, WaterMassDoesNotDependOnTheRankCount) {
+  auto e = grid({13, 7, 11}, 0.01, 4);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0.0, 0.0, 0.0}, {0.0537, 0.07, 0.0871}, 0});
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.0333});
+  rb::euler::WaterGrid serial(MPI_COMM_SELF, e, {0, 0, -9.81});
+  rb::euler::WaterGrid parallel(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  const double m1 = serial.local_mass(), mp = global_sum(parallel.local_mass(), MPI_COMM_WORLD);
+  EXPECT_NEAR(mp, m1, 1e-12 * m1);
+  EXPECT_GT(m1, 0);
+  // Every rank owns a non-empty box when the grid has at least as many cells as ranks.
+  EXPECT_GT(parallel.local_cells(), 0u);
+}
+
+TEST(WaterGrid, StableStepIsTheCflBoundAtRest) {
+  auto e = grid({4, 4, 4}, 0.02, 1);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.015});  // only the bottom layer, ~50 Pa
+  rb::euler::WaterGrid w(MPI_COMM_SELF, e, {0, 0, -9.81});
+  const rb::StableStep s = w.stable_step();
+  // c² = c0² (ρ0/ρ)² for s = Γ0 = 0 (∂p/∂ρ = c0² ρ0²/ρ²): at 50 Pa c differs from c0 by 3e-8.
+  EXPECT_NEAR(s.dt, e.h / e.material.c0, 1e-5 * e.h / e.material.c0);
+  EXPECT_EQ(s.who, "euler.cfl");
+}
