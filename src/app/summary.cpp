@@ -56,6 +56,15 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
     out.push_back(fmt::format("water: {} region(s), at most {:.6g} m^3 ({:.0f} cells' worth), rho0 = {:.6g} kg/m^3, "
                               "c0 = {:.6g} m/s",
                               e.water.size(), vw, vw / (e.h * e.h * e.h), e.material.rho0, e.material.c0));
+    // Weakly compressible runs (DESIGN.md §2.1): the Mach number bound of the water's fall height.
+    double top = e.origin[2];
+    for (const auto& r : e.water) top = std::max(top, r.type == WaterRegion::Type::Box ? r.max[2] : r.level);
+    top = std::min(top, hi[2]);
+    const double H = top - e.origin[2], u_fall = std::sqrt(2.0 * std::abs(cfg.gravity[2]) * H);
+    out.push_back(fmt::format("water Mach bound: sqrt(2 g H) / c0 = {:.3g} m/s / {:.6g} m/s = {:.3g} (H = {:.4g} m, "
+                              "the water's height above the grid floor){}",
+                              u_fall, e.material.c0, u_fall / e.material.c0, H,
+                              e.material.c0 < 1500 ? "; c0 below 1500 m/s: a weakly compressible run" : ""));
     const euler::MieGruneisen eos{e.material.rho0, e.material.c0, e.material.s, e.material.gamma0, e.material.p_min};
     const double dte = e.h / eos.sound_speed(e.material.rho0, 0.0);
     if (dte < dt) dt = dte, dt_who = "euler.cfl (h / c0, water at rest)";

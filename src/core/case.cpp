@@ -98,6 +98,9 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         ec.water.push_back(r);
       }
     }
+    if (!ec.water.empty() && (c.gravity[0] != 0 || c.gravity[1] != 0))
+      throw InputError(file, line_of(root["gravity"]), "gravity",
+                       "the hydrostatic start of the water needs gravity along -z (or zero gravity)");
     c.euler = ec;
   }
 
@@ -181,16 +184,19 @@ const char* default_case_yaml() {
   return R"(# riverblock embedded default case: the Koshizuka & Oka (1996) dam break at h = 8 mm.
 case:
   name: default_dam_break
-  description: "water column 0.146 m x 0.292 m collapsing in a 0.584 m tank (DESIGN.md 3.1), coarse grid"
+  description: "water column 0.146 m x 0.292 m collapsing in a 0.584 m tank (DESIGN.md 3.1), coarse grid, c0 = 30 m/s"
 time:
-  end_time: 0.5
+  end_time: 1.0
 output:
-  field_interval: 0.05
+  field_interval: 0.02
   history_interval: 0.005
 euler:
   origin: [0, 0, 0]
   cells: [73, 4, 73]
   h: 0.008
+  # Weakly compressible (DESIGN.md 2.1) so that the default case finishes in about a minute:
+  # Mach <= sqrt(2 g 0.292 m) / c0 = 0.08. The study's water has c0 = 1500 m/s (cases/dam_break.yaml).
+  material: {c0: 30}
   boundaries: {x_min: wall, x_max: wall, y_min: wall, y_max: wall, z_min: wall, z_max: open}
   water:
     - {type: box, min: [0, 0, 0], max: [0.146, 0.032, 0.292]}

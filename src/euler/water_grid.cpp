@@ -10,7 +10,6 @@
 #include "core/field_sink.hpp"
 #include "core/history.hpp"
 #include "core/ledger.hpp"
-#include "euler/eos.hpp"
 
 namespace rb::euler {
 
@@ -26,77 +25,93 @@ namespace {
 double top_if_inside(const WaterRegion& r, const Vec3& x, double grid_top) {
   if (r.type == WaterRegion::Type::Below) return x[2] < r.level ? std::min(r.level, grid_top) : NAN;
   for (int a = 0; a < 3; ++a)
-    if (!(x[a] >= r.min[a] && x[a] < r.max[a])) return NAN;
+    if (!(x[std::size_t(a)] >= r.min[std::size_t(a)] && x[std::size_t(a)] < r.max[std::size_t(a)])) return NAN;
   return std::min(r.max[2], grid_top);
 }
+
+Face face_kind(BoundaryKind k) { return k == BoundaryKind::Wall ? Face::Wall : Face::Open; }
 
 }  // namespace
 
 WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
     : comm_(comm), cfg_(cfg), gravity_(gravity) {
-  const auto bt = [](BoundaryKind) { return DM_BOUNDARY_NONE; };  // ghost handling arrives with the solver
-  RB_PETSC(DMDACreate3d(comm_, bt(cfg.boundaries[0]), bt(cfg.boundaries[2]), bt(cfg.boundaries[4]), DMDA_STENCIL_BOX,
+  eos_ = MieGruneisen{cfg.material.rho0, cfg.material.c0, cfg.material.s, cfg.material.gamma0, cfg.material.p_min};
+  params_.h = cfg.h;
+  params_.g = gravity;
+  params_.bulk_c1 = cfg.bulk_linear;
+  params_.bulk_c2 = cfg.bulk_quadratic;
+  params_.M_min = 1e-6 * cfg.material.rho0 * cfg.h * cfg.h * cfg.h;
+  params_.rho_min = cfg.material.p_min > -INFINITY ? density_for_pressure(eos_, cfg.material.p_min) : 0.0;
+  for (int f = 0; f < 6; ++f) params_.faces[std::size_t(f)] = face_kind(cfg.boundaries[std::size_t(f)]);
+
+  RB_PETSC(DMDACreate3d(comm_, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX,
                         PetscInt(cfg.cells[0]), PetscInt(cfg.cells[1]), PetscInt(cfg.cells[2]), PETSC_DECIDE,
-                        PETSC_DECIDE, PETSC_DECIDE, 1, 2, nullptr, nullptr, nullptr, &da_));
+                        PETSC_DECIDE, PETSC_DECIDE, 1, 3, nullptr, nullptr, nullptr, &da_));
   RB_PETSC(DMSetFromOptions(da_));
   RB_PETSC(DMSetUp(da_));
-  PetscInt xs, ys, zs, xm, ym, zm;
+  PetscInt xs, ys, zs, xm, ym, zm, gxs, gys, gzs, gxm, gym, gzm;
   RB_PETSC(DMDAGetCorners(da_, &xs, &ys, &zs, &xm, &ym, &zm));
-  begin_ = {long(xs), long(ys), long(zs)};
-  end_ = {long(xs + xm), long(ys + ym), long(zs + zm)};
+  RB_PETSC(DMDAGetGhostCorners(da_, &gxs, &gys, &gzs, &gxm, &gym, &gzm));
+  box_.os = {long(xs), long(ys), long(zs)};
+  box_.oe = {long(xs + xm), long(ys + ym), long(zs + zm)};
+  box_.gs = {long(gxs), long(gys), long(gzs)};
+  box_.gm = {long(gxm), long(gym), long(gzm)};
+  box_.n = {cfg.cells[0], cfg.cells[1], cfg.cells[2]};
+  RB_CHECK(xm * ym * zm > 0, "every rank needs cells; grid " << cfg.cells[0] << "x" << cfg.cells[1] << "x" << cfg.cells[2]);
 
-  const std::size_t n = std::size_t(xm) * std::size_t(ym) * std::size_t(zm);
-  alpha_.assign(n, 0.0);
-  rho_.assign(n, cfg.material.rho0);
-  p_.assign(n, 0.0);
-  ux_.assign(n, 0.0);
-  uy_.assign(n, 0.0);
-  uz_.assign(n, 0.0);
-
-  MieGruneisen eos{cfg.material.rho0, cfg.material.c0, cfg.material.s, cfg.material.gamma0, cfg.material.p_min};
-  const double g = std::abs(gravity_[2]);
-  const double grid_top = cfg.upper()[2];
-  const int ns = cfg.samples;
-  const double inv = 1.0 / double(ns * ns * ns);
-  for (long k = begin_[2]; k < end_[2]; ++k)
-    for (long j = begin_[1]; j < end_[1]; ++j)
-      for (long i = begin_[0]; i < end_[0]; ++i) {
-        const std::size_t c = local_index(i, j, k);
-        int inside = 0;
-        for (int sk = 0; sk < ns; ++sk)
-          for (int sj = 0; sj < ns; ++sj)
-            for (int si = 0; si < ns; ++si) {
-              const Vec3 x{cfg.origin[0] + cfg.h * (double(i) + (si + 0.5) / ns),
-                           cfg.origin[1] + cfg.h * (double(j) + (sj + 0.5) / ns),
-                           cfg.origin[2] + cfg.h * (double(k) + (sk + 0.5) / ns)};
-              for (const auto& r : cfg.water)
-                if (!std::isnan(top_if_inside(r, x, grid_top))) {
-                  ++inside;
-                  break;
-                }
-            }
-        alpha_[c] = inside * inv;
-        if (inside == 0) continue;
-        // Hydrostatic start: depth below the highest top of the primitives holding the centre.
-        const Vec3 xc = cell_center(i, j, k);
-        double top = NAN;
-        for (const auto& r : cfg.water) {
-          const double t = top_if_inside(r, xc, grid_top);
-          if (!std::isnan(t)) top = std::isnan(top) ? t : std::max(top, t);
-        }
-        const double depth = std::isnan(top) ? 0.0 : std::max(0.0, top - xc[2]);
-        p_[c] = cfg.material.rho0 * g * depth;
-        rho_[c] = eos.density_for_pressure(p_[c]);
-      }
+  for (Vec* v : {&m_, &W_, &E_, &P_, &u_[0], &u_[1], &u_[2], &ub_[0], &ub_[1], &ub_[2]}) {
+    RB_PETSC(DMCreateLocalVector(da_, v));
+    RB_PETSC(VecSet(*v, 0.0));
+  }
+  const std::size_t n = box_.size();
+  for (auto* v : {&p_, &c_, &fm_, &fw_, &fe_, &m_old_, &pre_}) v->assign(n, 0.0);
+  initial_state();
 }
 
 WaterGrid::~WaterGrid() {
+  if (acquired_) release();
+  for (Vec* v : {&m_, &W_, &E_, &P_, &u_[0], &u_[1], &u_[2], &ub_[0], &ub_[1], &ub_[2]})
+    if (*v) VecDestroy(v);
   if (da_) DMDestroy(&da_);
 }
 
-std::size_t WaterGrid::local_index(long i, long j, long k) const {
-  const long nx = end_[0] - begin_[0], ny = end_[1] - begin_[1];
-  return std::size_t((k - begin_[2]) * ny * nx + (j - begin_[1]) * nx + (i - begin_[0]));
+FieldPtrs WaterGrid::acquire() {
+  if (acquired_) return ptr_;
+  PetscScalar* a;
+  auto get = [&](Vec v) {
+    RB_PETSC(VecGetArray(v, &a));
+    return static_cast<double*>(a);
+  };
+  ptr_.m = get(m_), ptr_.W = get(W_), ptr_.E = get(E_), ptr_.P = get(P_);
+  for (int d = 0; d < 3; ++d) ptr_.u[std::size_t(d)] = get(u_[std::size_t(d)]), ptr_.ub[std::size_t(d)] = get(ub_[std::size_t(d)]);
+  acquired_ = true;
+  return ptr_;
+}
+
+void WaterGrid::release() {
+  if (!acquired_) return;
+  PetscScalar* a;
+  auto put = [&](Vec v, double* p) {
+    a = p;
+    RB_PETSC(VecRestoreArray(v, &a));
+  };
+  put(m_, ptr_.m), put(W_, ptr_.W), put(E_, ptr_.E), put(P_, ptr_.P);
+  for (int d = 0; d < 3; ++d) put(u_[std::size_t(d)], ptr_.u[std::size_t(d)]), put(ub_[std::size_t(d)], ptr_.ub[std::size_t(d)]);
+  acquired_ = false;
+}
+
+void WaterGrid::exchange(std::initializer_list<Vec> vecs) {
+  release();
+  // In place (the same local vector is source and target): one vector at a time.
+  for (Vec v : vecs) {
+    RB_PETSC(DMLocalToLocalBegin(da_, v, INSERT_VALUES, v));
+    RB_PETSC(DMLocalToLocalEnd(da_, v, INSERT_VALUES, v));
+  }
+  fill_physical_ghosts(box_, acquire(), params_);
+}
+
+std::size_t WaterGrid::local_cells() const {
+  return std::size_t((box_.oe[0] - box_.os[0]) * (box_.oe[1] - box_.os[1]) * (box_.oe[2] - box_.os[2]));
 }
 
 Vec3 WaterGrid::cell_center(long i, long j, long k) const {
@@ -104,92 +119,331 @@ Vec3 WaterGrid::cell_center(long i, long j, long k) const {
           cfg_.origin[2] + cfg_.h * (double(k) + 0.5)};
 }
 
-double WaterGrid::local_mass() const {
-  const double v = cfg_.h * cfg_.h * cfg_.h;
-  double m = 0;
-  for (std::size_t c = 0; c < alpha_.size(); ++c) m += alpha_[c] * rho_[c] * v;
-  return m;
+double WaterGrid::sample_alpha(long i, long j, long k) const {
+  const double grid_top = cfg_.upper()[2];
+  const int ns = cfg_.samples;
+  int inside = 0;
+  for (int sk = 0; sk < ns; ++sk)
+    for (int sj = 0; sj < ns; ++sj)
+      for (int si = 0; si < ns; ++si) {
+        const Vec3 x{cfg_.origin[0] + cfg_.h * (double(i) + (si + 0.5) / ns),
+                     cfg_.origin[1] + cfg_.h * (double(j) + (sj + 0.5) / ns),
+                     cfg_.origin[2] + cfg_.h * (double(k) + (sk + 0.5) / ns)};
+        for (const auto& r : cfg_.water)
+          if (!std::isnan(top_if_inside(r, x, grid_top))) {
+            ++inside;
+            break;
+          }
+      }
+  return double(inside) / double(ns * ns * ns);
+}
+
+// Initial water: α by sub-cell sampling; the discrete hydrostatic state of each column, from its
+// top down, so that every vertical face is in exact balance (well balanced, free surface included):
+//   P_k − P_{k+1} = ½ g h (α_k ρ_k + α_{k+1} ρ_{k+1}),   P = α p(ρ),   p(ρ) from the EOS.
+// This is p = ρ̄ g d with ρ̄ the mean density above (it differs from ρ0 g d by O(p/K) ~ 1e-6).
+void WaterGrid::initial_state() {
+  FieldPtrs f = acquire();
+  const double V = cfg_.h * cfg_.h * cfg_.h, gz = -gravity_[2], h = cfg_.h;
+  const long nz = cfg_.cells[2];
+  std::vector<double> alpha(static_cast<std::size_t>(nz)), rho(static_cast<std::size_t>(nz)),
+      P(static_cast<std::size_t>(nz));
+  for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+    for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
+      for (long k = 0; k < nz; ++k) alpha[std::size_t(k)] = sample_alpha(i, j, k);
+      double P_above = 0, m_above_per_area = 0;  // ½ g h α ρ of the cell above, as a pressure
+      for (long k = nz - 1; k >= 0; --k) {
+        const double a = alpha[std::size_t(k)];
+        if (a <= 0) {
+          P[std::size_t(k)] = 0, rho[std::size_t(k)] = cfg_.material.rho0;
+          P_above = 0, m_above_per_area = 0;
+          continue;
+        }
+        const double B = P_above + m_above_per_area;  // = α_k p(ρ_k) − ½ g h α_k ρ_k
+        double r = cfg_.material.rho0;
+        for (int it = 0; it < 50; ++it) {
+          const double r_new = density_for_pressure(eos_, B / a + 0.5 * gz * h * r);
+          if (r_new == r) break;
+          r = r_new;
+        }
+        rho[std::size_t(k)] = r;
+        P[std::size_t(k)] = B + 0.5 * gz * h * a * r;
+        P_above = P[std::size_t(k)];
+        m_above_per_area = 0.5 * gz * h * a * r;
+      }
+      for (long k = box_.os[2]; k < box_.oe[2]; ++k) {
+        const std::size_t c = box_.idx(i, j, k);
+        const double a = alpha[std::size_t(k)];
+        f.W[c] = a * V;
+        f.m[c] = a * V * rho[std::size_t(k)];
+        f.E[c] = 0;
+        f.P[c] = P[std::size_t(k)];
+      }
+    }
+  exchange({m_, W_, E_, P_, u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
+  compute_stress();
+}
+
+void WaterGrid::compute_stress() {
+  FieldPtrs f = acquire();
+  stress_ = eos_and_stress(box_, f, eos_, params_, p_.data(), c_.data());
+  exchange({P_});
 }
 
 StableStep WaterGrid::stable_step() const {
-  // CFL bound of the explicit water step: h / (c + |u|) over cells holding water.
-  MieGruneisen eos{cfg_.material.rho0, cfg_.material.c0, cfg_.material.s, cfg_.material.gamma0, cfg_.material.p_min};
   StableStep s;
   s.who = "euler.cfl";
-  std::size_t arg = 0;
-  for (std::size_t c = 0; c < alpha_.size(); ++c) {
-    if (alpha_[c] <= 0) continue;
-    const double u = std::sqrt(ux_[c] * ux_[c] + uy_[c] * uy_[c] + uz_[c] * uz_[c]);
-    const double dt = cfg_.h / (std::sqrt(eos.sound_speed_sq(rho_[c], 0.0)) + u);
-    if (dt < s.dt) {
-      s.dt = dt;
-      arg = c;
-    }
-  }
-  if (std::isfinite(s.dt)) {
-    const long nx = end_[0] - begin_[0], ny = end_[1] - begin_[1];
-    const long i = begin_[0] + long(arg) % nx, j = begin_[1] + (long(arg) / nx) % ny, k = begin_[2] + long(arg) / (nx * ny);
-    s.where = fmt::format("cell ({}, {}, {})", i, j, k);
-  }
+  if (stress_.dt_min >= 1e299) return s;
+  s.dt = stress_.dt_min;
+  const long c = long(stress_.dt_cell);
+  const long i = box_.gs[0] + c % box_.gm[0], j = box_.gs[1] + (c / box_.gm[0]) % box_.gm[1],
+             k = box_.gs[2] + c / (box_.gm[0] * box_.gm[1]);
+  s.where = fmt::format("cell ({}, {}, {})", i, j, k);
   return s;
 }
 
-std::optional<HealthFault> WaterGrid::check_health() const {
-  const long nx = end_[0] - begin_[0], ny = end_[1] - begin_[1];
-  for (std::size_t c = 0; c < alpha_.size(); ++c) {
-    const char* what = nullptr;
-    double value = 0;
-    if (!std::isfinite(alpha_[c]) || alpha_[c] < -1e-12 || alpha_[c] > 1 + 1e-12) what = "volume fraction alpha", value = alpha_[c];
-    else if (!std::isfinite(rho_[c])) what = "NaN/Inf in density", value = rho_[c];
-    else if (alpha_[c] > 0 && rho_[c] <= 0) what = "negative density", value = rho_[c];
-    else if (!std::isfinite(p_[c])) what = "NaN/Inf in pressure", value = p_[c];
-    else if (!std::isfinite(ux_[c]) || !std::isfinite(uy_[c]) || !std::isfinite(uz_[c]))
-      what = "NaN/Inf in velocity", value = ux_[c] + uy_[c] + uz_[c];
-    if (!what) continue;
-    const long i = begin_[0] + long(c) % nx, j = begin_[1] + (long(c) / nx) % ny, k = begin_[2] + long(c) / (nx * ny);
-    return HealthFault{what, fmt::format("cell ({}, {}, {})", i, j, k), cell_center(i, j, k), value};
+void WaterGrid::advance(const StepContext& s) {
+  const double dt = s.dt;
+  FieldPtrs f = acquire();
+  // Stress of t(n) + Δt/2 (predictor): P is the time-centred stress of both the acceleration and
+  // the PdV work, so the Lagrange phase exchanges kinetic and internal energy exactly.
+  eos_and_stress(box_, f, eos_, params_, p_.data(), c_.data(), dt);
+  exchange({P_});
+  f = acquire();
+  accelerate(box_, f, params_, dt);
+  exchange({u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
+  lagrange_phase(box_, acquire(), params_, dt);
+  exchange({m_, W_, E_});
+  const double ke_before = local_kinetic_energy();
+  // Sweep order alternates between x y z and z y x (CloverLeaf), which keeps the splitting
+  // error from accumulating in one direction.
+  const int order[2][3] = {{0, 1, 2}, {2, 1, 0}};
+  std::array<bool, 3> remaining{true, true, true};
+  const double mass_before = local_mass();
+  (void)mass_before;
+  for (int n = 0; n < 3; ++n) {
+    const int d = order[step_ % 2][n];
+    f = acquire();
+    // Mass leaving through this rank's open boundary faces along d.
+    remap_sweep(box_, f, params_, dt, d, remaining, fm_.data(), fw_.data(), fe_.data(), m_old_.data(), pre_.data());
+    const std::size_t sd = std::size_t(box_.stride(d));
+    for (int side = 0; side < 2; ++side) {
+      if (params_.faces[std::size_t(2 * d + side)] != Face::Open) continue;
+      if (side == 0 && box_.os[std::size_t(d)] != 0) continue;
+      if (side == 1 && box_.oe[std::size_t(d)] != box_.n[std::size_t(d)]) continue;
+      const long id = side == 0 ? 0 : box_.n[std::size_t(d)];
+      for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+        for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+          for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
+            std::array<long, 3> ijk{i, j, k};
+            if (ijk[std::size_t(d)] != (side == 0 ? 0 : box_.n[std::size_t(d)] - 1)) continue;
+            ijk[std::size_t(d)] = id;
+            const std::size_t c = box_.idx(ijk[0], ijk[1], ijk[2]);
+            outflow_mass_ += side == 0 ? -fm_[c] : fm_[c];
+            outflow_energy_ += side == 0 ? -fe_[c] : fe_[c];
+          }
+      (void)sd;
+    }
+    remaining[std::size_t(d)] = false;
+    exchange({m_, W_, E_, u_[0], u_[1], u_[2]});
   }
+  remap_dissipation_ += ke_before - local_kinetic_energy();
+  compute_stress();
+  ++step_;
+}
+
+double WaterGrid::local_mass() const {
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  double m = 0;
+  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) m += f.m[box_.idx(i, j, k)];
+  return m;
+}
+
+// Owned faces of axis d: lower faces of owned cells and the grid's upper boundary face if owned.
+template <class Fn>
+static void for_owned_faces(const LocalBox& b, int d, Fn&& fn) {
+  std::array<long, 3> hi = b.oe;
+  if (b.oe[std::size_t(d)] == b.n[std::size_t(d)]) hi[std::size_t(d)] += 1;
+  for (long k = b.os[2]; k < hi[2]; ++k)
+    for (long j = b.os[1]; j < hi[1]; ++j)
+      for (long i = b.os[0]; i < hi[0]; ++i) fn(i, j, k, b.idx(i, j, k));
+}
+
+Vec3 WaterGrid::local_momentum() const {
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  Vec3 p{0, 0, 0};
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t sd = std::size_t(box_.stride(d));
+    for_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
+      p[std::size_t(d)] += 0.5 * (f.m[c - sd] + f.m[c]) * f.u[std::size_t(d)][c];
+    });
+  }
+  return p;
+}
+
+double WaterGrid::local_kinetic_energy() const {
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  double ek = 0;
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t sd = std::size_t(box_.stride(d));
+    for_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
+      const double u = f.u[std::size_t(d)][c];
+      ek += 0.25 * (f.m[c - sd] + f.m[c]) * u * u;
+    });
+  }
+  return ek;
+}
+
+double WaterGrid::local_max_speed() const {
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  double u = 0;
+  for (int d = 0; d < 3; ++d)
+    for_owned_faces(box_, d, [&](long, long, long, std::size_t c) { u = std::max(u, std::abs(f.u[std::size_t(d)][c])); });
+  return u;
+}
+
+std::vector<double> WaterGrid::face_velocity(int d) const {
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  std::vector<double> u;
+  for_owned_faces(box_, d, [&](long, long, long, std::size_t c) { u.push_back(f.u[std::size_t(d)][c]); });
+  return u;
+}
+
+void WaterGrid::set_face_velocity(const std::function<double(const Vec3&, int)>& u_of_x) {
+  FieldPtrs f = acquire();
+  for (int d = 0; d < 3; ++d)
+    for_owned_faces(box_, d, [&](long i, long j, long k, std::size_t c) {
+      Vec3 x = cell_center(i, j, k);
+      x[std::size_t(d)] -= 0.5 * cfg_.h;
+      const long id = d == 0 ? i : d == 1 ? j : k;
+      const bool wall = (id == 0 && params_.faces[std::size_t(2 * d)] == Face::Wall) ||
+                        (id == box_.n[std::size_t(d)] && params_.faces[std::size_t(2 * d + 1)] == Face::Wall);
+      f.u[std::size_t(d)][c] = wall ? 0.0 : u_of_x(x, d);
+    });
+  exchange({u_[0], u_[1], u_[2]});
+  compute_stress();
+}
+
+std::vector<double> WaterGrid::alpha() const {
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  std::vector<double> a;
+  const double V = cfg_.h * cfg_.h * cfg_.h;
+  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) a.push_back(f.W[box_.idx(i, j, k)] / V);
+  return a;
+}
+
+std::vector<double> WaterGrid::rho() const {
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  std::vector<double> r;
+  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
+        const std::size_t c = box_.idx(i, j, k);
+        r.push_back(f.W[c] > 0 ? f.m[c] / f.W[c] : 0.0);
+      }
+  return r;
+}
+
+std::vector<double> WaterGrid::pressure() const {
+  std::vector<double> p;
+  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) p.push_back(p_[box_.idx(i, j, k)]);
+  return p;
+}
+
+std::optional<HealthFault> WaterGrid::check_health() const {
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  const double V = cfg_.h * cfg_.h * cfg_.h, tol = 1e-9;
+  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
+        const std::size_t c = box_.idx(i, j, k);
+        const double a = f.W[c] / V;
+        const char* what = nullptr;
+        double value = 0;
+        if (!std::isfinite(a) || a < -tol || a > 1 + tol) what = "volume fraction alpha outside [0, 1]", value = a;
+        else if (!std::isfinite(f.m[c])) what = "NaN/Inf in water mass", value = f.m[c];
+        else if (f.m[c] < -tol * V * cfg_.material.rho0) what = "negative water mass (density)", value = f.m[c];
+        else if (!std::isfinite(p_[c])) what = "NaN/Inf in pressure or state outside the EOS", value = f.W[c] > 0 ? f.m[c] / f.W[c] : 0;
+        else if (!std::isfinite(f.u[0][c]) || !std::isfinite(f.u[1][c]) || !std::isfinite(f.u[2][c]))
+          what = "NaN/Inf in velocity", value = f.u[0][c] + f.u[1][c] + f.u[2][c];
+        if (!what) continue;
+        return HealthFault{what, fmt::format("cell ({}, {}, {})", i, j, k), cell_center(i, j, k), value};
+      }
   return std::nullopt;
 }
 
 void WaterGrid::energy(Ledger& ledger) const {
-  const double v = cfg_.h * cfg_.h * cfg_.h;
-  double ek = 0, ep = 0;
-  const long nx = end_[0] - begin_[0], ny = end_[1] - begin_[1];
-  for (std::size_t c = 0; c < alpha_.size(); ++c) {
-    const double m = alpha_[c] * rho_[c] * v;
-    if (m == 0) continue;
-    ek += 0.5 * m * (ux_[c] * ux_[c] + uy_[c] * uy_[c] + uz_[c] * uz_[c]);
-    const long i = begin_[0] + long(c) % nx, j = begin_[1] + (long(c) / nx) % ny, k = begin_[2] + long(c) / (nx * ny);
-    const Vec3 x = cell_center(i, j, k);
-    ep -= m * (gravity_[0] * x[0] + gravity_[1] * x[1] + gravity_[2] * x[2]);
-  }
-  ledger.add("Ek_water", Ledger::Role::Stored, ek);
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  double ep = 0, ei = 0;
+  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
+        const std::size_t c = box_.idx(i, j, k);
+        const Vec3 x = cell_center(i, j, k);
+        ep -= f.m[c] * (gravity_[0] * x[0] + gravity_[1] * x[1] + gravity_[2] * x[2]);
+        ei += f.E[c];
+      }
+  ledger.add("Ek_water", Ledger::Role::Stored, local_kinetic_energy());
   ledger.add("Ep_water", Ledger::Role::Stored, ep);
+  ledger.add("Eint_water", Ledger::Role::Stored, ei);
+  ledger.add("remap_dissipation", Ledger::Role::Dissipated, remap_dissipation_);
+  ledger.add("Eout_water", Ledger::Role::Dissipated, outflow_energy_);
 }
 
 void WaterGrid::history(HistoryRow& row) const {
   row.set("water_mass_kg", local_mass());
+  row.set("water_outflow_kg", outflow_mass_);
   double vol = 0;
-  for (double a : alpha_) vol += a;
+  for (double a : alpha()) vol += a;
   row.set("water_volume_m3", vol * cfg_.h * cfg_.h * cfg_.h);
   double pmax = 0;
-  for (double p : p_) pmax = std::max(pmax, p);
+  for (double p : pressure()) pmax = std::max(pmax, p);
   row.set("p_max_water_Pa", pmax, HistoryRow::Reduce::Max);
+  row.set("u_max_water_m_s", local_max_speed(), HistoryRow::Reduce::Max);
+  // Surge front along the floor (dam break): the largest x reached by the water of the bottom
+  // row of cells, x_lo + α h of the furthest bottom cell with α >= 0.5 (−inf if none on this rank).
+  double front = -INFINITY;
+  if (box_.os[2] == 0) {
+    const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+    const double V = cfg_.h * cfg_.h * cfg_.h;
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
+        const double a = f.W[box_.idx(i, j, 0)] / V;
+        if (a >= 0.5) front = std::max(front, cfg_.origin[0] + cfg_.h * (double(i) + std::min(1.0, a)));
+      }
+  }
+  row.set("water_front_x_m", front, HistoryRow::Reduce::Max);
+  const Vec3 mom = local_momentum();
+  row.set("momentum_water_x_kg_m_s", mom[0]);
+  row.set("momentum_water_y_kg_m_s", mom[1]);
+  row.set("momentum_water_z_kg_m_s", mom[2]);
 }
 
 void WaterGrid::write_fields(FieldSink& sink) const {
+  const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+  // Owned-cell copies (x fastest); velocities averaged from the faces to the cell centre.
+  std::vector<double> a = alpha(), r = rho(), p = pressure(), u[3];
+  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
+        const std::size_t c = box_.idx(i, j, k);
+        for (int d = 0; d < 3; ++d)
+          u[d].push_back(0.5 * (f.u[std::size_t(d)][c] + f.u[std::size_t(d)][c + std::size_t(box_.stride(d))]));
+      }
   ImagePiece piece;
   piece.name = "water";
   piece.global_cells = cfg_.cells;
-  piece.begin = begin_;
-  piece.end = end_;
+  piece.begin = begin();
+  piece.end = end();
   piece.origin = cfg_.origin;
   piece.h = cfg_.h;
-  piece.cell_data = {{"alpha", {alpha_}},
-                     {"density_kg_m3", {rho_}},
-                     {"pressure_Pa", {p_}},
-                     {"velocity_m_s", {ux_, uy_, uz_}}};
+  piece.cell_data = {{"alpha", {a}}, {"density_kg_m3", {r}}, {"pressure_Pa", {p}}, {"velocity_m_s", {u[0], u[1], u[2]}}};
   sink.image(piece);
 }
 

@@ -10,18 +10,22 @@
 // d the depth below the top of the primitive that holds the cell centre, and ρ from the EOS so
 // that p(ρ, e = 0) = p.
 //
-// This version sets up the water and writes it; the Lagrange-plus-remap solver that moves it is
-// the Euler issue's work, so has_dynamics() is false and nothing here pretends to evolve.
+// The time step is the Lagrange-plus-remap scheme of euler/remap.hpp; this class owns the
+// PETSc objects, the ghost exchanges (DMLocalToLocal) and the module phases.
 #pragma once
 
 #include <mpi.h>
 
+#include <functional>
+#include <initializer_list>
 #include <vector>
 
 #include "core/case.hpp"
 #include "core/module.hpp"
+#include "euler/remap.hpp"
 
-typedef struct _p_DM* DM;  // PETSc's DM handle, without PETSc's headers
+typedef struct _p_DM* DM;   // PETSc handles, without PETSc's headers
+typedef struct _p_Vec* Vec;
 
 namespace rb::euler {
 
@@ -33,36 +37,68 @@ class WaterGrid final : public Module {
   WaterGrid& operator=(const WaterGrid&) = delete;
 
   std::string name() const override { return "euler"; }
-  bool has_dynamics() const override { return false; }
+  bool has_dynamics() const override { return true; }
   StableStep stable_step() const override;
+  void advance(const StepContext& s) override;
   std::optional<HealthFault> check_health() const override;
   void energy(Ledger& ledger) const override;
   void history(HistoryRow& row) const override;
   void write_fields(FieldSink& sink) const override;
 
   /// This rank's owned cells [begin, end) per axis.
-  const Int3& begin() const { return begin_; }
-  const Int3& end() const { return end_; }
-  std::size_t local_cells() const { return alpha_.size(); }
-  /// Water mass on this rank, kg: Σ α ρ h³.
+  Int3 begin() const { return {box_.os[0], box_.os[1], box_.os[2]}; }
+  Int3 end() const { return {box_.oe[0], box_.oe[1], box_.oe[2]}; }
+  std::size_t local_cells() const;
+  /// Water mass on this rank [kg].
   double local_mass() const;
-  const std::vector<double>& alpha() const { return alpha_; }
-  const std::vector<double>& rho() const { return rho_; }
-  const std::vector<double>& pressure() const { return p_; }
+  /// Momentum of the water on this rank [kg m/s]: Σ over owned faces of M_f u_f per axis.
+  Vec3 local_momentum() const;
+  /// Kinetic energy on this rank [J]: Σ over owned faces of ½ M_f u_f².
+  double local_kinetic_energy() const;
+  /// Owned-cell values, x fastest (copies; for tests and checks).
+  std::vector<double> alpha() const;
+  std::vector<double> rho() const;
+  std::vector<double> pressure() const;
+  /// Normal velocity of the owned faces of axis d [m/s], in the order of the owned faces
+  /// (lower faces of the owned cells, x fastest, then the grid's upper boundary faces).
+  std::vector<double> face_velocity(int d) const;
+  /// Largest face speed on this rank [m/s].
+  double local_max_speed() const;
+  /// Set the normal velocity of every owned face of axis d to u(x_face, d) [m/s] (tests and
+  /// initial conditions: uniform advection, pulses).
+  void set_face_velocity(const std::function<double(const Vec3&, int)>& u_of_x);
+  /// Mass that left through open boundaries on this rank since t = 0 [kg].
+  double local_outflow_mass() const { return outflow_mass_; }
 
   /// Bytes of field storage per cell (for the memory estimate of `riverblock check`).
-  static constexpr double bytes_per_cell = 6 * sizeof(double);
+  static constexpr double bytes_per_cell = 20 * sizeof(double);
 
  private:
   Vec3 cell_center(long i, long j, long k) const;
-  std::size_t local_index(long i, long j, long k) const;
+  double sample_alpha(long i, long j, long k) const;
+  void initial_state();
+  void exchange(std::initializer_list<Vec> vecs);
+  FieldPtrs acquire();
+  void release();
+  void compute_stress();
+  std::size_t owned_to_local(std::size_t owned) const;
 
   MPI_Comm comm_;
   EulerConfig cfg_;
   Vec3 gravity_;
+  Eos eos_;
+  SolverParams params_;
   DM da_ = nullptr;
-  Int3 begin_{}, end_{};
-  std::vector<double> alpha_, rho_, p_, ux_, uy_, uz_;
+  LocalBox box_;
+  Vec m_ = nullptr, W_ = nullptr, E_ = nullptr, P_ = nullptr;
+  std::array<Vec, 3> u_{}, ub_{};
+  FieldPtrs ptr_{};
+  bool acquired_ = false;
+  std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;  ///< local (ghosted) scratch and EOS output
+  StressResult stress_;
+  double remap_dissipation_ = 0;  ///< J, cumulative kinetic energy lost in the remap
+  double outflow_mass_ = 0, outflow_energy_ = 0;
+  long step_ = 0;
 };
 
 }  // namespace rb::euler

@@ -64,27 +64,31 @@ TEST(WaterGrid, VolumeOfAnUnalignedBoxConvergesWithSamples) {
   }
 }
 
-TEST(WaterGrid, HydrostaticStartFollowsTheEquationOfState) {
+TEST(WaterGrid, HydrostaticStartIsTheDiscreteBalanceAndFollowsTheEquationOfState) {
+  // Level 0.825 m: the top water cell is half full, so the free surface is inside a cell.
   auto e = grid({4, 4, 20}, 0.05, 2);
-  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.8});
-  const double g = 9.81, rho0 = e.material.rho0, c0 = e.material.c0;
-  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -g});
-  const auto& a = w.alpha();
-  std::size_t c = 0;
-  for (long k = w.begin()[2]; k < w.end()[2]; ++k)
-    for (long j = w.begin()[1]; j < w.end()[1]; ++j)
-      for (long i = w.begin()[0]; i < w.end()[0]; ++i, ++c) {
-        const double zc = (double(k) + 0.5) * e.h;
-        if (zc >= 0.8) {
-          EXPECT_EQ(a[c], 0.0);
-          continue;
-        }
-        EXPECT_EQ(a[c], 1.0);
-        const double p = rho0 * g * (0.8 - zc);
-        EXPECT_NEAR(w.pressure()[c], p, 1e-9 * p);
-        // s = Γ0 = 0: p = ρ0 c0² (1 − ρ0/ρ)  ⇔  ρ = ρ0 / (1 − p / (ρ0 c0²)).
-        EXPECT_NEAR(w.rho()[c], rho0 / (1 - p / (rho0 * c0 * c0)), 1e-12 * rho0);
-      }
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.825});
+  const double g = 9.81, rho0 = e.material.rho0, c0 = e.material.c0, h = e.h;
+  rb::euler::WaterGrid w(MPI_COMM_SELF, e, {0, 0, -g});
+  const auto a = w.alpha(), r = w.rho(), p = w.pressure();
+  const auto at = [&](long k) { return std::size_t(k * 16); };  // column (0, 0)
+  EXPECT_EQ(a[at(16)], 0.5);
+  EXPECT_EQ(a[at(17)], 0.0);
+  for (long k = 0; k <= 16; ++k) {
+    // Every face in exact balance: P_k − P_{k+1} = ½ g h (α_k ρ_k + α_{k+1} ρ_{k+1}), P = α p.
+    const double Pk = a[at(k)] * p[at(k)], Pk1 = a[at(k + 1)] * p[at(k + 1)];
+    const double w_face = 0.5 * g * h * (a[at(k)] * r[at(k)] + a[at(k + 1)] * r[at(k + 1)]);
+    // Exact up to the round-off of p(ρ) with ρ = m/W: |δp| ≈ ρ0 c0² ε per cell.
+    const double round_off = 8 * rho0 * c0 * c0 * 2.2e-16;
+    EXPECT_NEAR(Pk - Pk1, w_face, round_off) << "k " << k;
+    // The EOS holds in every water cell: s = Γ0 = 0, p = ρ0 c0² (1 − ρ0/ρ).
+    EXPECT_NEAR(p[at(k)], rho0 * c0 * c0 * (1 - rho0 / r[at(k)]), 1e-6);
+  }
+  for (long k = 0; k < 16; ++k) {
+    // and it is p = ρ0 g d up to the compression of the water above, O(p / (ρ0 c0²)).
+    const double d = 0.825 - (double(k) + 0.5) * h, pd = rho0 * g * d;
+    EXPECT_NEAR(p[at(k)], pd, 2 * pd * pd / (rho0 * c0 * c0) + 1e-9 * pd) << "k " << k;
+  }
 }
 
 TEST(WaterGrid, WaterMassDoesNotDependOnTheRankCount) {

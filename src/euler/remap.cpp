@@ -1,0 +1,340 @@
+#include "euler/remap.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <type_traits>
+#include <variant>
+
+namespace rb::euler {
+
+namespace {
+
+inline double log_cosh(double x) {
+  x = std::abs(x);
+  return x + std::log1p(std::exp(-2.0 * x)) - 0.69314718055994530942;
+}
+
+// Van Leer's harmonic slope of the two one-sided differences (0 at an extremum).
+inline double van_leer(double d1, double d2) { return d1 * d2 > 0 ? 2.0 * d1 * d2 / (d1 + d2) : 0.0; }
+
+inline bool in_domain(const LocalBox& b, long i, long j, long k) {
+  return i >= 0 && i < b.n[0] && j >= 0 && j < b.n[1] && k >= 0 && k < b.n[2];
+}
+
+// Mixed-cell closure: the change of the water volume W when the cell volume changes by dV.
+inline double water_volume_change(double W, double m, double V, double dV, double rho_min) {
+  if (!(m > 0)) return 0.0;
+  if (dV < 0) return std::min(0.0, dV + (V - W));  // void closes first
+  const double W_max = rho_min > 0 ? m / rho_min : INFINITY;
+  return std::max(0.0, std::min(dV, W_max - W));   // water expands to p_min, then void opens
+}
+
+template <class M>
+StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eos, const SolverParams& s,
+                              double* p_out, double* c_out, double dt_predict) {
+  StressResult r;
+  const double h = s.h, V = h * h * h;
+  const long sy = b.stride(1), sz = b.stride(2);
+  for (long k = b.os[2]; k < b.oe[2]; ++k)
+    for (long j = b.os[1]; j < b.oe[1]; ++j)
+      for (long i = b.os[0]; i < b.oe[0]; ++i) {
+        const std::size_t c = b.idx(i, j, k);
+        const double W = f.W[c], m = f.m[c];
+        if (!(W > 0) || !(m > 0)) {
+          if (!std::isfinite(W) || !std::isfinite(m)) {
+            if (r.n_bad++ == 0) r.first_bad = c;
+          }
+          f.P[c] = 0;
+          p_out[c] = 0;
+          c_out[c] = 0;
+          continue;
+        }
+        const double div = (f.u[0][c + 1] - f.u[0][c] + f.u[1][c + std::size_t(sy)] - f.u[1][c] +
+                            f.u[2][c + std::size_t(sz)] - f.u[2][c]) /
+                           h;
+        // Predictor (dt_predict > 0): the state half a step ahead with the velocities of t(n).
+        const double dVh = 0.5 * dt_predict * V * div;
+        const double Wh = W + water_volume_change(W, m, V, dVh, s.rho_min);
+        const double alpha = std::min(1.0, Wh / (V + dVh));
+        const double rho = m / Wh, e = (f.E[c] - f.P[c] * dVh) / m;
+        if (!eos.in_domain(rho, e)) {
+          if (r.n_bad++ == 0) r.first_bad = c;
+          f.P[c] = NAN;
+          p_out[c] = NAN;
+          c_out[c] = NAN;
+          continue;
+        }
+        const EosPoint pt = eos.evaluate_unchecked(rho, e);
+        const double a = std::sqrt(pt.c2);
+        const double q = div < 0 ? rho * (s.bulk_c2 * h * h * div * div - s.bulk_c1 * h * a * div) : 0.0;
+        f.P[c] = alpha * (pt.p + q);
+        p_out[c] = pt.p;
+        c_out[c] = a;
+        if (alpha > s.alpha_eps) {
+          double umax = 0;
+          for (int d = 0; d < 3; ++d)
+            umax = std::max({umax, std::abs(f.u[d][c]), std::abs(f.u[d][c + std::size_t(b.stride(d))])});
+          const double dt = h / (std::sqrt(pt.c2 + 2.0 * q / rho) + umax);
+          if (dt < r.dt_min) r.dt_min = dt, r.dt_cell = c;
+        }
+      }
+  return r;
+}
+
+}  // namespace
+
+double thinc_swept_fraction(double alpha, double nu, double gamma, double beta) {
+  // H(X) = ½ (1 + γ tanh(β (X − X0))) on X ∈ [0, 1] with ∫0^1 H = α fixes X0:
+  //   cosh(β(1 − X0)) / cosh(β X0) = exp(2 β γ (α − ½))  ⇔  tanh(β X0) = (cosh β − R) / sinh β.
+  const double R = std::exp(2.0 * beta * gamma * (alpha - 0.5));
+  double t = (std::cosh(beta) - R) / std::sinh(beta);
+  t = std::clamp(t, -1.0 + 1e-15, 1.0 - 1e-15);
+  const double x0 = std::atanh(t) / beta;
+  // ∫_{1−ν}^{1} H dX
+  return 0.5 * nu + gamma / (2.0 * beta) * (log_cosh(beta * (1.0 - x0)) - log_cosh(beta * (1.0 - nu - x0)));
+}
+
+StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eos, const SolverParams& s,
+                            double* p_out, double* c_out, double dt_predict) {
+  return std::visit([&](const auto& m) { return eos_and_stress_t(b, f, m, s, p_out, c_out, dt_predict); }, eos);
+}
+
+void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt) {
+  const double A = s.h * s.h;
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t sd = std::size_t(b.stride(d));
+    // Faces along d: lower faces of owned cells, plus the grid's upper boundary face if owned.
+    std::array<long, 3> lo = b.os, hi = b.oe;
+    if (b.oe[d] == b.n[d]) hi[d] = b.n[d] + 1;
+    for (long k = lo[2]; k < hi[2]; ++k)
+      for (long j = lo[1]; j < hi[1]; ++j)
+        for (long i = lo[0]; i < hi[0]; ++i) {
+          const long id = d == 0 ? i : d == 1 ? j : k;
+          const std::size_t c = b.idx(i, j, k);
+          const bool boundary = id == 0 || id == b.n[d];
+          if (boundary && s.faces[std::size_t(2 * d + (id == 0 ? 0 : 1))] == Face::Wall) {
+            f.u[d][c] = f.ub[d][c] = 0.0;
+            continue;
+          }
+          const double M = 0.5 * (f.m[c - sd] + f.m[c]);
+          if (!(M > s.M_min)) {
+            f.ub[d][c] = f.u[d][c];  // no force on a (nearly) empty face: it keeps its momentum
+            continue;
+          }
+          const double u_new = f.u[d][c] + dt * (A * (f.P[c - sd] - f.P[c]) + M * s.g[std::size_t(d)]) / M;
+          f.ub[d][c] = 0.5 * (f.u[d][c] + u_new);
+          f.u[d][c] = u_new;
+        }
+  }
+}
+
+void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt) {
+  const double A = s.h * s.h, V = s.h * s.h * s.h;
+  const std::size_t sy = std::size_t(b.stride(1)), sz = std::size_t(b.stride(2));
+  for (long k = b.os[2]; k < b.oe[2]; ++k)
+    for (long j = b.os[1]; j < b.oe[1]; ++j)
+      for (long i = b.os[0]; i < b.oe[0]; ++i) {
+        const std::size_t c = b.idx(i, j, k);
+        const double dV = dt * A *
+                          (f.ub[0][c + 1] - f.ub[0][c] + f.ub[1][c + sy] - f.ub[1][c] + f.ub[2][c + sz] - f.ub[2][c]);
+        if (dV == 0) continue;
+        f.E[c] -= f.P[c] * dV;  // work of the cell's (time-centred) stress on its faces: exact exchange
+        f.W[c] += water_volume_change(f.W[c], f.m[c], V, dV, s.rho_min);
+      }
+}
+
+void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt, int d,
+                 const std::array<bool, 3>& remaining, double* fm, double* fw, double* fe, double* m_old,
+                 double* pre) {
+  const double A = s.h * s.h, V = s.h * s.h * s.h;
+  const long sd_l = b.stride(d);
+  const std::size_t sd = std::size_t(sd_l);
+  const std::size_t n = b.size();
+  const double eps = s.alpha_eps;
+
+  // Pre-sweep cell volumes (CloverLeaf's pre_vol): the fixed volume plus the Lagrangian change of
+  // the axes not yet swept, over every cell whose upper faces are in the local arrays.
+  for (long k = b.gs[2]; k < b.gs[2] + b.gm[2] - 1; ++k)
+    for (long j = b.gs[1]; j < b.gs[1] + b.gm[1] - 1; ++j)
+      for (long i = b.gs[0]; i < b.gs[0] + b.gm[0] - 1; ++i) {
+        const std::size_t c = b.idx(i, j, k);
+        double v = V;
+        for (int e = 0; e < 3; ++e)
+          if (remaining[std::size_t(e)]) v += dt * A * (f.ub[e][c + std::size_t(b.stride(e))] - f.ub[e][c]);
+        pre[c] = v;
+      }
+
+  // Fluxes through the faces along d: face index [os_d − 1, oe_d], other axes [os − 1, oe).
+  std::memset(fm, 0, n * sizeof(double));
+  std::memset(fw, 0, n * sizeof(double));
+  std::memset(fe, 0, n * sizeof(double));
+  std::array<long, 3> lo, hi;
+  for (int e = 0; e < 3; ++e) lo[std::size_t(e)] = b.os[std::size_t(e)] - 1, hi[std::size_t(e)] = b.oe[std::size_t(e)];
+  hi[std::size_t(d)] = b.oe[std::size_t(d)] + 1;
+  for (long k = lo[2]; k < hi[2]; ++k)
+    for (long j = lo[1]; j < hi[1]; ++j)
+      for (long i = lo[0]; i < hi[0]; ++i) {
+        const long id = d == 0 ? i : d == 1 ? j : k;
+        if (id < 0 || id > b.n[std::size_t(d)]) continue;
+        bool other_out = false;
+        for (int e = 0; e < 3; ++e) {
+          if (e == d) continue;
+          const long ie = e == 0 ? i : e == 1 ? j : k;
+          other_out = other_out || ie < 0 || ie >= b.n[std::size_t(e)];
+        }
+        if (other_out) continue;
+        const bool boundary = id == 0 || id == b.n[std::size_t(d)];
+        if (boundary && s.faces[std::size_t(2 * d + (id == 0 ? 0 : 1))] == Face::Wall) continue;
+        const std::size_t R = b.idx(i, j, k), L = R - sd;
+        const double dv = dt * A * f.ub[d][R];
+        if (dv == 0) continue;
+        const bool pos = dv > 0;
+        const std::size_t donor = pos ? L : R, down = pos ? R : L, up = pos ? L - sd : R + sd;
+        const double Wd = f.W[donor], pd = pre[donor], adv = std::abs(dv);
+        if (!(Wd > 0) || !(pd > 0)) continue;
+        const double nu = std::min(1.0, adv / pd);
+        const double ad = std::clamp(Wd / pd, 0.0, 1.0);
+        const double au = pre[up] > 0 ? f.W[up] / pre[up] : 0.0, an = pre[down] > 0 ? f.W[down] / pre[down] : 0.0;
+        double dW;
+        if (ad < eps) dW = 0.0;
+        else if (ad > 1.0 - eps) dW = adv;
+        else if (an == au) dW = ad * adv;
+        else dW = pd * thinc_swept_fraction(ad, nu, an > au ? 1.0 : -1.0, s.thinc_beta);
+        dW = std::clamp(dW, std::max(0.0, adv - (pd - Wd)), std::min(adv, Wd));
+        // Density and specific energy of the water carried: donor values, van Leer-limited where the
+        // three cells along the flow are full of water (smooth flow, second order).
+        const double md = f.m[donor];
+        double rho = md / Wd, en = md > 0 ? f.E[donor] / md : 0.0;
+        if (ad > 1.0 - eps && au > 1.0 - eps && an > 1.0 - eps && f.W[up] > 0 && f.W[down] > 0) {
+          const double ru = f.m[up] / f.W[up], rn = f.m[down] / f.W[down];
+          rho += 0.5 * (1.0 - nu) * van_leer(rho - ru, rn - rho);
+          const double eu = f.m[up] > 0 ? f.E[up] / f.m[up] : 0.0, eN = f.m[down] > 0 ? f.E[down] / f.m[down] : 0.0;
+          en += 0.5 * (1.0 - nu) * van_leer(en - eu, eN - en);
+        }
+        const double dm = std::min(rho * dW, md);
+        const double sign = pos ? 1.0 : -1.0;
+        fw[R] = sign * dW;
+        fm[R] = sign * dm;
+        fe[R] = sign * dm * en;
+      }
+
+  // Cell update over [os − 1, oe) (one ghost layer below, for the face masses of the momentum remap).
+  std::memcpy(m_old, f.m, n * sizeof(double));
+  for (long k = b.os[2] - 1; k < b.oe[2]; ++k)
+    for (long j = b.os[1] - 1; j < b.oe[1]; ++j)
+      for (long i = b.os[0] - 1; i < b.oe[0]; ++i) {
+        if (!in_domain(b, i, j, k)) continue;
+        const std::size_t c = b.idx(i, j, k);
+        f.m[c] += fm[c] - fm[c + sd];
+        f.W[c] += fw[c] - fw[c + sd];
+        f.E[c] += fe[c] - fe[c + sd];
+      }
+
+  // Face momentum, each component c, owned faces (the grid boundary faces keep their condition).
+  double* u_new = fw;  // fw is no longer needed
+  for (int cc = 0; cc < 3; ++cc) {
+    const std::size_t sc = std::size_t(b.stride(cc));
+    double* u = f.u[cc];
+    for (long k = b.os[2]; k < b.oe[2]; ++k)
+      for (long j = b.os[1]; j < b.oe[1]; ++j)
+        for (long i = b.os[0]; i < b.oe[0]; ++i) {
+          const std::size_t c = b.idx(i, j, k);
+          const long ic = cc == 0 ? i : cc == 1 ? j : k;
+          if (ic == 0) {
+            u_new[c] = u[c];
+            continue;
+          }
+          double F_lo, F_hi;  // mass fluxes through the control volume's lower and upper d-boundaries
+          if (cc == d) {
+            F_lo = 0.5 * (fm[c - sd] + fm[c]);
+            F_hi = 0.5 * (fm[c] + fm[c + sd]);
+          } else {
+            F_lo = 0.5 * (fm[c - sc] + fm[c]);
+            F_hi = 0.5 * (fm[c - sc + sd] + fm[c + sd]);
+          }
+          // Upwind face velocity at each boundary, van Leer-limited: faces c − sd | c | c + sd along d.
+          auto boundary_u = [&](double F, std::size_t below, std::size_t above) {
+            const std::size_t U = F > 0 ? below : above;
+            const std::size_t UU = F > 0 ? below - sd : above + sd;
+            const std::size_t D = F > 0 ? above : below;
+            return u[U] + 0.5 * van_leer(u[U] - u[UU], u[D] - u[U]);
+          };
+          const double flux_lo = F_lo != 0 ? F_lo * boundary_u(F_lo, c - sd, c) : 0.0;
+          const double flux_hi = F_hi != 0 ? F_hi * boundary_u(F_hi, c, c + sd) : 0.0;
+          const double M_old = 0.5 * (m_old[c - sc] + m_old[c]);
+          const double M_new = 0.5 * (f.m[c - sc] + f.m[c]);
+          // (flux_lo − flux_hi) first: the update is then exactly mirror-symmetric in floating point.
+          u_new[c] = M_new > 0 ? (M_old * u[c] + (flux_lo - flux_hi)) / M_new : 0.0;
+        }
+    for (long k = b.os[2]; k < b.oe[2]; ++k)
+      for (long j = b.os[1]; j < b.oe[1]; ++j)
+        for (long i = b.os[0]; i < b.oe[0]; ++i) {
+          const std::size_t c = b.idx(i, j, k);
+          u[c] = u_new[c];
+        }
+  }
+}
+
+void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverParams& s) {
+  double* cell[4] = {f.m, f.W, f.E, f.P};
+  for (int d = 0; d < 3; ++d) {
+    const long nd = b.n[std::size_t(d)];
+    const long g_lo = b.gs[std::size_t(d)], g_hi = b.gs[std::size_t(d)] + b.gm[std::size_t(d)];
+    for (int side = 0; side < 2; ++side) {
+      if (side == 0 && b.os[std::size_t(d)] != 0) continue;
+      if (side == 1 && b.oe[std::size_t(d)] != nd) continue;
+      const bool wall = s.faces[std::size_t(2 * d + side)] == Face::Wall;
+      // Ghost layers along d on this side.
+      for (long gi = (side == 0 ? g_lo : nd); gi < (side == 0 ? 0 : g_hi); ++gi) {
+        const long mirror = side == 0 ? -1 - gi : 2 * nd - 1 - gi;  // cell mirrored across the face
+        for (long a = b.gs[std::size_t((d + 1) % 3)]; a < b.gs[std::size_t((d + 1) % 3)] + b.gm[std::size_t((d + 1) % 3)]; ++a)
+          for (long c2 = b.gs[std::size_t((d + 2) % 3)]; c2 < b.gs[std::size_t((d + 2) % 3)] + b.gm[std::size_t((d + 2) % 3)];
+               ++c2) {
+            std::array<long, 3> g{}, mr{};
+            g[std::size_t(d)] = gi, mr[std::size_t(d)] = mirror;
+            g[std::size_t((d + 1) % 3)] = mr[std::size_t((d + 1) % 3)] = a;
+            g[std::size_t((d + 2) % 3)] = mr[std::size_t((d + 2) % 3)] = c2;
+            const std::size_t gc = b.idx(g[0], g[1], g[2]);
+            const bool mirror_ok = mirror >= g_lo && mirror < g_hi;
+            const std::size_t mc = mirror_ok ? b.idx(mr[0], mr[1], mr[2]) : gc;
+            for (double* arr : cell) arr[gc] = wall && mirror_ok ? arr[mc] : 0.0;
+            for (int cc = 0; cc < 3; ++cc) {
+              if (cc == d) continue;
+              f.u[cc][gc] = wall && mirror_ok ? f.u[cc][mc] : 0.0;
+              f.ub[cc][gc] = wall && mirror_ok ? f.ub[cc][mc] : 0.0;
+            }
+            // Normal velocity: faces stored at the ghost cell's lower face. At the upper side the face
+            // at index nd is the boundary face itself (wall: 0; open: computed by accelerate).
+            if (side == 1 && gi == nd) {
+              if (wall) f.u[d][gc] = f.ub[d][gc] = 0.0;
+              continue;
+            }
+            // Face index gi (side 0: gi < 0) reflects face 2·0 − gi; side 1: face gi reflects 2 nd − gi.
+            const long fmirror = side == 0 ? -gi : 2 * nd - gi;
+            std::array<long, 3> fr = g;
+            fr[std::size_t(d)] = fmirror;
+            const bool fok = fmirror >= g_lo && fmirror < g_hi;
+            const std::size_t fc = fok ? b.idx(fr[0], fr[1], fr[2]) : gc;
+            f.u[d][gc] = wall && fok ? -f.u[d][fc] : 0.0;
+            f.ub[d][gc] = wall && fok ? -f.ub[d][fc] : 0.0;
+          }
+      }
+      if (side == 0 && wall) {
+        // The lower boundary face itself (stored at cell 0): no normal flow.
+        for (long a = b.gs[std::size_t((d + 1) % 3)]; a < b.gs[std::size_t((d + 1) % 3)] + b.gm[std::size_t((d + 1) % 3)]; ++a)
+          for (long c2 = b.gs[std::size_t((d + 2) % 3)]; c2 < b.gs[std::size_t((d + 2) % 3)] + b.gm[std::size_t((d + 2) % 3)];
+               ++c2) {
+            std::array<long, 3> g{};
+            g[std::size_t(d)] = 0;
+            g[std::size_t((d + 1) % 3)] = a;
+            g[std::size_t((d + 2) % 3)] = c2;
+            const std::size_t gc = b.idx(g[0], g[1], g[2]);
+            f.u[d][gc] = f.ub[d][gc] = 0.0;
+          }
+      }
+    }
+  }
+}
+
+}  // namespace rb::euler

@@ -1,0 +1,112 @@
+// riverblock — Euler water: Lagrange-plus-remap kernels on a staggered (MAC) grid.
+//
+// Unknowns (DESIGN.md §2.1). Cell c (side h, volume V = h³): water mass m_c [kg], water volume
+// W_c [m³] (α_c = W_c / V ∈ [0, 1]), water internal energy E_c [J]. Face f: the velocity component
+// normal to it, u_f [m/s], stored at the cell above the face (the "lower face" of cell c); the
+// upper boundary face of the grid sits in the first ghost cell. Face mass M_f = ½ (m_L + m_R).
+// One step Δt (CloverLeaf's order: EOS, PdV predictor, accelerate, PdV, advect):
+//  1. EOS and stress at t(n) + Δt/2, predicted with the velocities of t(n) (below, W and E
+//     advanced half a step): ρ_c = m_c / W_c, p_c = p(ρ_c, E_c/m_c), artificial bulk viscosity
+//       q_c = ρ_c (c2 h² (∇·u)² − c1 h a_c ∇·u)   for ∇·u < 0, else 0,
+//     and the cell's stress pressure P_c = α_c (p_c + q_c) (void carries no stress).
+//  2. Accelerate with that stress: M_f (u_f' − u_f) = Δt [ h² (P_L − P_R) + M_f g_d ];
+//     ū_f = ½ (u_f + u_f'). (Without the predictor, stress of t(n) with the PdV of ū, the
+//     acoustic mode grows by √(1 + λ²/2) per step at every Δt: unconditionally unstable.)
+//  3. Lagrangian volume change ΔV_c = Δt h² Σ_d (ū_upper − ū_lower). Mixed-cell closure
+//     "void first": compression closes the cell's void before it compresses its water;
+//     expansion grows the water only down to the density ρ_min where p(ρ_min) = p_min, and
+//     beyond that opens void (cavitation). Internal energy: E_c −= P_c ΔV_c, which makes the
+//     Lagrange phase conserve kinetic + internal energy exactly (Σ_f h²(P_L − P_R) ū_f Δt =
+//     Σ_c P_c ΔV_c).
+//  4. Remap back to the fixed grid, dimensionally split, the sweep order alternating
+//     (x y z, then z y x). In a sweep along d, the volume through face f is δV_f = h² ū_f Δt;
+//     the water volume in it comes from a THINC reconstruction in the donor cell (Xiao et al.
+//     2005: α(X) = ½(1 + γ tanh(β (X − X0))), β = 3.5, a sharp interface over ~2 cells, bounded),
+//     clipped so that 0 ≤ α ≤ 1 after the sweep; the mass in it takes the donor's water density
+//     (van Leer-limited in full-water regions: second order in smooth flow); the energy the donor's
+//     specific energy. Face momentum M_f u_f is remapped with the mass fluxes averaged to the
+//     face's control volume (consistent: the new face mass is exactly ½ (m_L' + m_R')),
+//     upwind velocity with a van Leer limiter. Mass, momentum and energy fluxes are antisymmetric
+//     across every face, so the remap conserves them to round-off; the kinetic energy it loses
+//     is the "remap dissipation" of the energy ledger.
+// References: D. J. Benson, CMAME 99 (1992); CloverLeaf (UK-MAC) documentation; F. Xiao, Y. Honma,
+// T. Kono, "A simple algebraic interface capturing scheme using hyperbolic tangent function",
+// IJNMF 48 (2005); B. van Leer, JCP 23 (1977).
+#pragma once
+
+#include <array>
+#include <cstddef>
+
+#include "euler/eos.hpp"
+
+namespace rb::euler {
+
+/// Index space of one rank's ghosted local arrays (global cell indices).
+struct LocalBox {
+  std::array<long, 3> gs{}, gm{};  ///< ghosted start, ghosted size per axis
+  std::array<long, 3> os{}, oe{};  ///< owned cells [os, oe)
+  std::array<long, 3> n{};         ///< global cells per axis
+  std::size_t idx(long i, long j, long k) const {
+    return std::size_t(((k - gs[2]) * gm[1] + (j - gs[1])) * gm[0] + (i - gs[0]));
+  }
+  long stride(int d) const { return d == 0 ? 1 : d == 1 ? gm[0] : gm[0] * gm[1]; }
+  std::size_t size() const { return std::size_t(gm[0] * gm[1] * gm[2]); }
+};
+
+enum class Face : int { Wall = 0, Open = 1 };
+
+/// Pointers into the ghosted local arrays of one rank.
+struct FieldPtrs {
+  double *m, *W, *E, *P;  ///< cell: mass [kg], water volume [m³], internal energy [J], stress pressure [Pa]
+  std::array<double*, 3> u;   ///< face velocity at t(n) → t(n+1) [m/s]
+  std::array<double*, 3> ub;  ///< time-centred face velocity ½(u(n) + u(n+1)) [m/s]
+};
+
+struct SolverParams {
+  double h = 0;                        ///< m
+  std::array<double, 3> g{};           ///< m/s²
+  double bulk_c1 = 0.06, bulk_c2 = 1.2;
+  double rho_min = 0;                  ///< kg/m³, density at p = p_min (expansion limit)
+  std::array<Face, 6> faces{};         ///< x_min, x_max, y_min, y_max, z_min, z_max
+  double thinc_beta = 3.5;
+  double alpha_eps = 1e-9;             ///< α below this: empty for the interface reconstruction
+  double M_min = 0;                    ///< kg; faces lighter than this feel no force (water films
+                                       ///< of < 1e-6 of a cell, left by round-off, do not fly off)
+};
+
+/// What the EOS/stress kernel found (kernels count failures, the caller reports).
+struct StressResult {
+  std::size_t n_bad = 0;     ///< cells outside the EOS domain or with non-finite state
+  std::size_t first_bad = 0; ///< local index of the first
+  double dt_min = 1e300;     ///< stable-step bound over the owned cells [s]
+  std::size_t dt_cell = 0;   ///< local index of the cell that set it
+};
+
+/// 1. p, c, q and P over the owned cells. Needs u with valid ghosts. dt_predict = 0: the
+///    state of t(n); dt_predict = Δt: the predictor, the stress of the Lagrangian state at
+///    t(n) + Δt/2 reached with the velocities of t(n) (CloverLeaf's PdV predictor), which makes
+///    the acoustic coupling stable up to c Δt / h = 1 and second order in time.
+StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eos, const SolverParams& s,
+                            double* p_out, double* c_out, double dt_predict = 0.0);
+/// 2. Accelerate the owned faces (and the grid's upper boundary faces this rank owns); needs P
+///    and m with valid ghosts. Writes u (new) and ub.
+void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt);
+/// 3. Lagrangian volume change and PdV over the owned cells; needs ub with valid ghosts.
+void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt);
+/// 4. One remap sweep along axis d. `remaining`: mask of the axes not yet swept in this step
+///    (including d). Needs every field with 3 valid ghost layers; updates owned cells and faces.
+///    Scratch arrays: size b.size() each (flux of mass, water volume, energy; old masses).
+void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt, int d,
+                 const std::array<bool, 3>& remaining, double* fm, double* fw, double* fe, double* m_old,
+                 double* pre_vol);
+
+/// Fill the ghost cells outside the physical domain from the boundary conditions: walls mirror
+/// the cell fields and the tangential velocities and reflect the normal one (the wall face itself
+/// has u = 0); open faces see void (m = W = E = P = 0).
+void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverParams& s);
+
+/// THINC water volume fraction in the swept part [1 − ν, 1] of a donor cell (X along the flow,
+/// the face at X = 1), as a fraction of the donor's volume. γ = +1 if α grows toward the face.
+double thinc_swept_fraction(double alpha, double nu, double gamma, double beta);
+
+}  // namespace rb::euler

@@ -1,0 +1,172 @@
+// The Euler water solver (Lagrange + remap, euler/remap.hpp) against independent truths:
+// a still pool stays still (well balanced), mass to round-off, momentum to round-off away from
+// walls, the acoustic speed, mirror symmetry, and decomposition invariance (ctest runs this
+// binary under mpirun too).
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <cmath>
+
+#include "core/case.hpp"
+#include "euler/water_grid.hpp"
+
+namespace {
+
+rb::EulerConfig grid(rb::Int3 cells, double h, double c0) {
+  rb::EulerConfig e;
+  e.origin = {0, 0, 0};
+  e.cells = cells;
+  e.h = h;
+  e.samples = 4;
+  e.material.c0 = c0;
+  for (auto& b : e.boundaries) b = rb::BoundaryKind::Wall;
+  return e;
+}
+
+double sum(double v) {
+  double s = 0;
+  MPI_Allreduce(&v, &s, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  return s;
+}
+double max(double v) {
+  double s = 0;
+  MPI_Allreduce(&v, &s, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  return s;
+}
+
+// The driver's loop without outputs: dt = f · global stable bound, growth ≤ 1.1 per step.
+struct Runner {
+  rb::euler::WaterGrid& w;
+  double cfl = 0.9, t = 0, dt_prev = 0;
+  long steps = 0;
+  void step() {
+    double dt = max(-w.stable_step().dt) * -1.0;  // global min
+    dt *= cfl;
+    if (dt_prev > 0) dt = std::min(dt, 1.1 * dt_prev);
+    rb::StepContext s;
+    s.step = steps, s.t = t, s.dt_prev = dt_prev, s.dt = dt;
+    w.advance(s);
+    ASSERT_FALSE(w.check_health().has_value()) << w.check_health()->quantity << " at " << w.check_health()->where;
+    t += dt, dt_prev = dt, ++steps;
+  }
+  void until(double t_end) {
+    while (t < t_end && !::testing::Test::HasFatalFailure()) step();
+  }
+};
+
+}  // namespace
+
+TEST(WaterSolver, StillPoolStaysStill) {
+  // 0.305 m of water (the surface cell half full) in a 0.05 m x 0.03 m x 0.32 m tank, h = 1 cm:
+  // after 0.5 s the largest speed must stay below 1e-6 sqrt(g d). Weakly compressible c0 = 50 m/s
+  // (Mach <= sqrt(2 g d)/c0 = 0.05) for 0.5 s, and the physical c0 = 1500 m/s for 0.05 s
+  // (8000 steps), both well balanced.
+  for (double c0 : {50.0, 1500.0}) {
+    auto e = grid({5, 3, 32}, 0.01, c0);
+    e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.305});
+    rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81});
+    Runner r{w};
+    r.until(c0 < 100 ? 0.5 : 0.05);
+    const double umax = max(w.local_max_speed());
+    EXPECT_LT(umax, 1e-6 * std::sqrt(9.81 * 0.305)) << "c0 " << c0 << " after " << r.steps << " steps";
+  }
+}
+
+TEST(WaterSolver, SloshingTankConservesMassToRoundOff) {
+  // Two water levels side by side: the step collapses and sloshes; walls all round, open nowhere.
+  auto e = grid({24, 3, 16}, 0.01, 40);  // weakly compressible (Mach <= sqrt(2 g H)/c0 ~ 0.04)
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.03, 0.12}, 0});
+  e.water.push_back({rb::WaterRegion::Type::Box, {0.1, 0, 0}, {0.24, 0.03, 0.05}, 0});
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  const double m0 = sum(w.local_mass());
+  Runner r{w};
+  for (int n = 0; n < 1000 && !HasFatalFailure(); ++n) r.step();
+  const double m1 = sum(w.local_mass());
+  EXPECT_NEAR(m1, m0, 1e-12 * m0);
+  EXPECT_GT(max(w.local_max_speed()), 0.05);  // it did move
+  for (double a : w.alpha()) {
+    EXPECT_GE(a, -1e-12);
+    EXPECT_LE(a, 1 + 1e-12);
+  }
+}
+
+TEST(WaterSolver, MomentumIsConservedAwayFromWallsWithoutGravity) {
+  // A block of water moving diagonally through void in a closed box, not reaching the walls.
+  auto e = grid({20, 20, 20}, 0.01, 50);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0.06, 0.06, 0.06}, {0.12, 0.11, 0.1}, 0});
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, 0});
+  w.set_face_velocity([](const rb::Vec3&, int d) { return d == 0 ? 0.5 : d == 1 ? 0.3 : -0.2; });
+  auto momentum = [&] {
+    const rb::Vec3 p = w.local_momentum();
+    return rb::Vec3{sum(p[0]), sum(p[1]), sum(p[2])};
+  };
+  const rb::Vec3 p0 = momentum();
+  const double m = sum(w.local_mass());
+  Runner r{w};
+  r.until(0.04);  // 2 cm of travel: 2 cells away from the walls at least
+  const rb::Vec3 p1 = momentum();
+  const double scale = m * 0.5;
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(p1[std::size_t(d)], p0[std::size_t(d)], 1e-12 * scale) << "axis " << d;
+  EXPECT_NEAR(p0[0], 0.5 * m, 1e-9 * m);  // every face of the block carried the set velocity
+}
+
+TEST(WaterSolver, AcousticPulseTravelsAtTheSoundSpeed) {
+  // A small velocity pulse in water filling a long box (no gravity, no void): it splits into two
+  // acoustic waves moving at ±c, c = c0 for s = Γ0 = 0 at rho0. Track the right-going pressure peak.
+  const double h = 0.01, c0 = 1500;
+  auto e = grid({400, 1, 1}, h, c0);
+  e.material.p_min = -1e6;  // linear acoustics: the rarefaction half of the pulse must not cavitate
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {4.0, 0.01, 0.01}, 0});
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, 0});
+  const double x0 = 1.0, width = 0.1;
+  w.set_face_velocity([&](const rb::Vec3& x, int d) {
+    return d == 0 ? 1e-3 * std::exp(-std::pow((x[0] - x0) / width, 2)) : 0.0;
+  });
+  auto peak = [&] {
+    // Parabolic fit through the largest pressure of the right half (x > x0) and its neighbours.
+    const auto p = w.pressure();
+    double best = -1, xb = 0;
+    const long i0 = w.begin()[0];
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+      const double x = (double(i0 + long(i)) + 0.5) * h;
+      if (x <= x0 || p[i] < best) continue;
+      best = p[i];
+      const double d = 0.5 * (p[i - 1] - p[i + 1]) / (p[i - 1] - 2 * p[i] + p[i + 1]);
+      xb = x + d * h;
+    }
+    // The rank holding the global peak reports it.
+    struct {
+      double v;
+      int r;
+    } in{best, 0}, out{};
+    MPI_Comm_rank(MPI_COMM_WORLD, &in.r);
+    MPI_Allreduce(&in, &out, 1, MPI_DOUBLE_INT, MPI_MAXLOC, MPI_COMM_WORLD);
+    MPI_Bcast(&xb, 1, MPI_DOUBLE, out.r, MPI_COMM_WORLD);
+    return xb;
+  };
+  Runner r{w};
+  r.until(2.0e-4);
+  const double t1 = r.t, x1 = peak();
+  r.until(1.2e-3);
+  const double t2 = r.t, x2 = peak();
+  const double speed = (x2 - x1) / (t2 - t1);
+  EXPECT_NEAR(speed, c0, 0.01 * c0) << "measured " << speed << " m/s";
+}
+
+TEST(WaterSolver, SymmetricColumnCollapseStaysMirrorSymmetric) {
+  auto e = grid({24, 2, 16}, 0.01, 30);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0.08, 0, 0}, {0.16, 0.02, 0.1}, 0});
+  rb::euler::WaterGrid w(MPI_COMM_SELF, e, {0, 0, -9.81});
+  Runner r{w};
+  for (int n = 0; n < 400 && !HasFatalFailure(); ++n) r.step();
+  const auto a = w.alpha();
+  double asym = 0;
+  for (long k = 0; k < 16; ++k)
+    for (long j = 0; j < 2; ++j)
+      for (long i = 0; i < 12; ++i) {
+        const auto at = [&](long ii) { return std::size_t((k * 2 + j) * 24 + ii); };
+        asym = std::max(asym, std::abs(a[at(i)] - a[at(23 - i)]));
+      }
+  EXPECT_LT(asym, 1e-10);
+  EXPECT_GT(max(w.local_max_speed()), 0.1);  // it collapsed
+}
