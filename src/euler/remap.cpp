@@ -23,9 +23,10 @@ inline bool in_domain(const LocalBox& b, long i, long j, long k) {
 }
 
 // Mixed-cell closure: the change of the water volume W when the cell volume changes by dV.
-inline double water_volume_change(double W, double m, double V, double dV, double rho_min) {
+inline double water_volume_change(double W, double m, double V, double dV, const SolverParams& s) {
   if (!(m > 0)) return 0.0;
   if (dV < 0) return std::min(0.0, dV + (V - W));  // void closes first
+  const double rho_min = V - W > s.alpha_full * V ? s.rho_free : s.rho_min;
   const double W_max = rho_min > 0 ? m / rho_min : INFINITY;
   return std::max(0.0, std::min(dV, W_max - W));   // water expands to p_min, then void opens
 }
@@ -55,7 +56,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
                            h;
         // Predictor (dt_predict > 0): the state half a step ahead with the velocities of t(n).
         const double dVh = 0.5 * dt_predict * V * div;
-        const double Wh = W + water_volume_change(W, m, V, dVh, s.rho_min);
+        const double Wh = W + water_volume_change(W, m, V, dVh, s);
         const double alpha = std::min(1.0, Wh / (V + dVh));
         const double rho = m / Wh, e = (f.E[c] - f.P[c] * dVh) / m;
         if (!eos.in_domain(rho, e)) {
@@ -68,14 +69,20 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         const EosPoint pt = eos.evaluate_unchecked(rho, e);
         const double a = std::sqrt(pt.c2);
         const double q = div < 0 ? rho * (s.bulk_c2 * h * h * div * div - s.bulk_c1 * h * a * div) : 0.0;
-        f.P[c] = alpha * (pt.p + q);
+        // Volume-fraction weighted (the void carries no stress); water at a free surface (a cell with
+        // void) holds no tension.
+        const double p_eff = alpha < 1.0 - s.alpha_full ? std::max(pt.p, 0.0) : pt.p;
+        f.P[c] = alpha * (p_eff + q);
         p_out[c] = pt.p;
         c_out[c] = a;
         if (alpha > s.alpha_eps) {
           double umax = 0;
           for (int d = 0; d < 3; ++d)
             umax = std::max({umax, std::abs(f.u[d][c]), std::abs(f.u[d][c + std::size_t(b.stride(d))])});
-          const double dt = h / (std::sqrt(pt.c2 + 2.0 * q / rho) + umax);
+          // Gershgorin bound of the staggered acoustic system: a face couples to its two cells and
+          // each cell to its 2D faces, so ω_max ≤ 2 c √D / h and Δt ≤ h / (c √D) (D: axes with more
+          // than one cell; 1/√3 of h/c in 3-D, as for Yee's scheme), plus the transport speed.
+          const double dt = h / (std::sqrt(s.dims * (pt.c2 + 2.0 * q / rho)) + umax);
           if (dt < r.dt_min) r.dt_min = dt, r.dt_cell = c;
         }
       }
@@ -129,6 +136,38 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
   }
 }
 
+void free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s) {
+  const double V = s.h * s.h * s.h;
+  const auto empty = [&](std::size_t c) { return !(f.W[c] > s.alpha_eps * V); };
+  const auto full = [&](std::size_t c) { return f.W[c] >= (1.0 - s.alpha_full) * V; };
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t sd = std::size_t(b.stride(d));
+    for (long k = b.os[2]; k < b.oe[2] + (d == 2 && b.oe[2] == b.n[2] ? 1 : 0); ++k)
+      for (long j = b.os[1]; j < b.oe[1] + (d == 1 && b.oe[1] == b.n[1] ? 1 : 0); ++j)
+        for (long i = b.os[0]; i < b.oe[0] + (d == 0 && b.oe[0] == b.n[0] ? 1 : 0); ++i) {
+          const long id = d == 0 ? i : d == 1 ? j : k;
+          if (id == 0 || id == b.n[std::size_t(d)]) continue;  // boundary faces keep their condition
+          const std::size_t R = b.idx(i, j, k), L = R - sd;
+          const bool eL = empty(L), eR = empty(R);
+          if (eL && eR) {
+            f.u[d][R] = f.ub[d][R] = 0.0;  // no water on either side
+            continue;
+          }
+          if (eL == eR) continue;
+          // Between a surface cell s and an empty cell: zero-gradient extrapolation of the velocity
+          // from the face on the far side of s, if that face is wet (Harlow & Welch's free-surface
+          // condition); an isolated surface cell (a droplet) keeps its ballistic motion.
+          const std::size_t sc = eL ? R : L;
+          if (full(sc)) continue;  // a full cell against void: its pressure drives the face (p = 0 beyond)
+          const std::size_t far_face = eL ? R + sd : L;             // face of s away from the void
+          const std::size_t far_cell = eL ? R + sd : L - sd;        // the cell beyond it
+          if (empty(far_cell)) continue;
+          f.ub[d][R] += 0.5 * (f.u[d][far_face] - f.u[d][R]);  // ub = ½ (u(n) + u(n+1))
+          f.u[d][R] = f.u[d][far_face];
+        }
+  }
+}
+
 void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt) {
   const double A = s.h * s.h, V = s.h * s.h * s.h;
   const std::size_t sy = std::size_t(b.stride(1)), sz = std::size_t(b.stride(2));
@@ -140,7 +179,7 @@ void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s
                           (f.ub[0][c + 1] - f.ub[0][c] + f.ub[1][c + sy] - f.ub[1][c] + f.ub[2][c + sz] - f.ub[2][c]);
         if (dV == 0) continue;
         f.E[c] -= f.P[c] * dV;  // work of the cell's (time-centred) stress on its faces: exact exchange
-        f.W[c] += water_volume_change(f.W[c], f.m[c], V, dV, s.rho_min);
+        f.W[c] += water_volume_change(f.W[c], f.m[c], V, dV, s);
       }
 }
 
@@ -260,8 +299,9 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
             const std::size_t D = F > 0 ? above : below;
             return u[U] + 0.5 * van_leer(u[U] - u[UU], u[D] - u[U]);
           };
-          const double flux_lo = F_lo != 0 ? F_lo * boundary_u(F_lo, c - sd, c) : 0.0;
-          const double flux_hi = F_hi != 0 ? F_hi * boundary_u(F_hi, c, c + sd) : 0.0;
+          const double u_lo = F_lo != 0 ? boundary_u(F_lo, c - sd, c) : u[c];
+          const double u_hi = F_hi != 0 ? boundary_u(F_hi, c, c + sd) : u[c];
+          const double flux_lo = F_lo * u_lo, flux_hi = F_hi * u_hi;
           const double M_old = 0.5 * (m_old[c - sc] + m_old[c]);
           const double M_new = 0.5 * (f.m[c - sc] + f.m[c]);
           // (flux_lo − flux_hi) first: the update is then exactly mirror-symmetric in floating point.

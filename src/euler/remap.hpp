@@ -18,6 +18,10 @@
 //     beyond that opens void (cavitation). Internal energy: E_c −= P_c ΔV_c, which makes the
 //     Lagrange phase conserve kinetic + internal energy exactly (Σ_f h²(P_L − P_R) ū_f Δt =
 //     Σ_c P_c ΔV_c).
+//     Free-surface faces (a surface cell against an empty one) take the velocity of the surface
+//     cell's opposite face (Harlow & Welch's zero-gradient free-surface condition): the surface
+//     moves with the water behind it, instead of being driven by the pressure of the sliver of
+//     water in the surface cell acting on half that sliver's mass.
 //  4. Remap back to the fixed grid, dimensionally split, the sweep order alternating
 //     (x y z, then z y x). In a sweep along d, the volume through face f is δV_f = h² ū_f Δt;
 //     the water volume in it comes from a THINC reconstruction in the donor cell (Xiao et al.
@@ -66,10 +70,14 @@ struct SolverParams {
   double h = 0;                        ///< m
   std::array<double, 3> g{};           ///< m/s²
   double bulk_c1 = 0.06, bulk_c2 = 1.2;
-  double rho_min = 0;                  ///< kg/m³, density at p = p_min (expansion limit)
+  double rho_min = 0;                  ///< kg/m³, density at p = p_min: bulk water cavitates below it
+  double rho_free = 0;                 ///< kg/m³, density at p = 0: water in a cell with void (a free
+                                       ///< surface against air at 0 gauge) cannot hold tension
   std::array<Face, 6> faces{};         ///< x_min, x_max, y_min, y_max, z_min, z_max
   double thinc_beta = 3.5;
+  double dims = 3;                     ///< D, the number of axes with more than one cell
   double alpha_eps = 1e-9;             ///< α below this: empty for the interface reconstruction
+  double alpha_full = 1e-6;            ///< α ≥ 1 − alpha_full: a full cell (it carries the EOS stress)
   double M_min = 0;                    ///< kg; faces lighter than this feel no force (water films
                                        ///< of < 1e-6 of a cell, left by round-off, do not fly off)
 };
@@ -91,6 +99,11 @@ StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eo
 /// 2. Accelerate the owned faces (and the grid's upper boundary faces this rank owns); needs P
 ///    and m with valid ghosts. Writes u (new) and ub.
 void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt);
+/// 2b. Free-surface faces (after accelerate and a ghost exchange of u, ub): a face between a
+///     mixed (surface) cell and an empty one takes the velocity of the surface cell's opposite
+///     face (zero-gradient extrapolation, Harlow & Welch 1965); a face with no water on either
+///     side is at rest.
+void free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s);
 /// 3. Lagrangian volume change and PdV over the owned cells; needs ub with valid ghosts.
 void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt);
 /// 4. One remap sweep along axis d. `remaining`: mask of the axes not yet swept in this step

@@ -40,8 +40,10 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
   params_.g = gravity;
   params_.bulk_c1 = cfg.bulk_linear;
   params_.bulk_c2 = cfg.bulk_quadratic;
+  params_.dims = double((cfg.cells[0] > 1) + (cfg.cells[1] > 1) + (cfg.cells[2] > 1));
   params_.M_min = 1e-6 * cfg.material.rho0 * cfg.h * cfg.h * cfg.h;
   params_.rho_min = cfg.material.p_min > -INFINITY ? density_for_pressure(eos_, cfg.material.p_min) : 0.0;
+  params_.rho_free = density_for_pressure(eos_, std::max(0.0, cfg.material.p_min));
   for (int f = 0; f < 6; ++f) params_.faces[std::size_t(f)] = face_kind(cfg.boundaries[std::size_t(f)]);
 
   RB_PETSC(DMDACreate3d(comm_, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX,
@@ -211,6 +213,8 @@ void WaterGrid::advance(const StepContext& s) {
   exchange({P_});
   f = acquire();
   accelerate(box_, f, params_, dt);
+  exchange({u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
+  free_surface_faces(box_, acquire(), params_);
   exchange({u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
   lagrange_phase(box_, acquire(), params_, dt);
   exchange({m_, W_, E_});

@@ -6,6 +6,7 @@
 #include <mpi.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/case.hpp"
 #include "euler/water_grid.hpp"
@@ -106,7 +107,10 @@ TEST(WaterSolver, MomentumIsConservedAwayFromWallsWithoutGravity) {
   r.until(0.04);  // 2 cm of travel: 2 cells away from the walls at least
   const rb::Vec3 p1 = momentum();
   const double scale = m * 0.5;
-  for (int d = 0; d < 3; ++d) EXPECT_NEAR(p1[std::size_t(d)], p0[std::size_t(d)], 1e-12 * scale) << "axis " << d;
+  // The Lagrange and remap phases conserve momentum to round-off (antisymmetric face forces and
+  // fluxes); the free-surface condition (a surface face takes its neighbour's velocity, Harlow &
+  // Welch) does not, and moves it by ~1e-9 of the total here: bound it at 1e-8.
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(p1[std::size_t(d)], p0[std::size_t(d)], 1e-8 * scale) << "axis " << d;
   EXPECT_NEAR(p0[0], 0.5 * m, 1e-9 * m);  // every face of the block carried the set velocity
 }
 
@@ -150,6 +154,7 @@ TEST(WaterSolver, AcousticPulseTravelsAtTheSoundSpeed) {
   r.until(1.2e-3);
   const double t2 = r.t, x2 = peak();
   const double speed = (x2 - x1) / (t2 - t1);
+  std::printf("acoustic pulse: measured %.2f m/s, c0 = %.0f m/s (%.3f %%)\n", speed, c0, 100 * (speed - c0) / c0);
   EXPECT_NEAR(speed, c0, 0.01 * c0) << "measured " << speed << " m/s";
 }
 
