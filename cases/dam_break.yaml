@@ -9,7 +9,7 @@ case:
   name: dam_break
   description: "Koshizuka & Oka (1996) water column collapse, rigid tank, h = 5 mm"
 time:
-  end_time: 1.0            # s; the front reaches the far wall at t ≈ 0.4 s
+  end_time: 1.0            # s; the front reaches the far wall at t ≈ 0.26 s
 output:
   history_interval: 0.005  # s
   field_interval: 0.02     # s

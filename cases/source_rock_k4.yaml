@@ -1,12 +1,12 @@
 # The study's source rock (DESIGN.md §2.3): a 25 m cube cut by k = 4 planes per axis into
 # 125 blocks of 5 m, resting on a 45° slope (rotated 45° about y), one hexahedron per block.
-# In this version the case sets up and writes the mesh: the elastic solver, contact and the
-# cohesive planes are still to come (see docs/architecture.md).
+# In this version the elastic blocks fall freely under gravity: the slope (terrain), contact and
+# the cohesive planes are still to come (see docs/architecture.md), so nothing holds them yet.
 case:
   name: source_rock_k4
   description: "25 m source cube, k = 4 (125 blocks), on a 45 degree slope"
 time:
-  end_time: 30.0
+  end_time: 2.0
 lagrange:
   materials:
     - {name: rock, E: 1.0e10, nu: 0.25, rho: 2500}   # nu = 0.25 is an assumption (DESIGN.md §2.2)

@@ -31,6 +31,7 @@ rb_test(test_water_grid SOURCES euler/test_water_grid.cpp LIBS rb_euler RANKS 2 
 rb_test(test_water_solver SOURCES euler/test_water_solver.cpp LIBS rb_euler RANKS 2)
 rb_test(test_hex8 SOURCES lagrange/test_hex8.cpp LIBS rb_lagrange)
 rb_test(test_block_mesh SOURCES lagrange/test_block_mesh.cpp LIBS rb_lagrange)
+rb_test(test_solids SOURCES lagrange/test_solids.cpp LIBS rb_lagrange rb_io RANKS 2)
 vtk_module_autoinit(TARGETS test_outputs MODULES ${VTK_LIBRARIES})
 
 # The command line: every shipped case passes `riverblock check`; every broken case in the

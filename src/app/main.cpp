@@ -1,7 +1,7 @@
 // riverblock — command-line entry point.
 //
 //   riverblock                         run the embedded default case (a small dam break)
-//   riverblock run [CASE.yaml] [--out DIR] [PETSc options, e.g. -log_view -da_processors_x 2]
+//   riverblock run [CASE.yaml] [--out DIR] [PETSc options, e.g. -log_view]
 //   riverblock check CASE.yaml         validate and print a summary (sizes, stable step, memory)
 //   riverblock schema                  print the case-file reference (Markdown)
 //   riverblock --help | --version
@@ -28,7 +28,7 @@
 #include "euler/water_grid.hpp"
 #include "io/atomic_file.hpp"
 #include "io/run_outputs.hpp"
-#include "lagrange/block_mesh.hpp"
+#include "lagrange/solids.hpp"
 
 namespace {
 
@@ -59,7 +59,8 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   rb::io::FileOutputs outputs(comm, cfg);
   rb::Driver driver(comm, cfg, outputs);
   if (cfg.euler) driver.add(std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity));
-  if (cfg.lagrange) driver.add(std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange));
+  if (cfg.lagrange)
+    driver.add(std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg)));
 
   const rb::RunSummary s = driver.run();
   spdlog::info("stopped: {} after {} steps at t = {:.6g} s ({:.2f} s wall)", s.stop_reason, s.steps, s.t, s.wall_s);

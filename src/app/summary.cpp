@@ -6,7 +6,7 @@
 
 #include "euler/eos.hpp"
 #include "euler/water_grid.hpp"
-#include "lagrange/block_mesh.hpp"
+#include "lagrange/solids.hpp"
 
 namespace rb {
 
@@ -75,7 +75,7 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
     out.push_back(fmt::format("solids: {} material(s), {:.0f} blocks, {:.0f} nodes, {:.0f} hexahedra, {:.0f} interface "
                               "face pairs on structural planes",
                               cfg.lagrange->materials.size(), c.blocks, c.nodes, c.elements, c.interface_faces));
-    const StableStep s = lagrange::estimate_stable_step(*cfg.lagrange);
+    const StableStep s = lagrange::estimate_stable_step(*cfg.lagrange, lagrange::solids_options(cfg));
     if (s.dt < dt) dt = s.dt, dt_who = s.who + " (" + s.where + ")";
     memory += c.nodes * lagrange::bytes_per_node + c.elements * lagrange::bytes_per_element;
   }

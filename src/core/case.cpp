@@ -116,6 +116,8 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
                            "material '" + sm.name + "' is defined twice");
       lc.materials.push_back(sm);
     }
+    lc.bulk_linear = l["bulk_viscosity"]["linear"].as<double>();
+    lc.bulk_quadratic = l["bulk_viscosity"]["quadratic"].as<double>();
     if (const YAML::Node src = l["source_rock"]; src.IsDefined()) {
       for (std::size_t i = 0; i < src.size(); ++i) {
         const std::string key = "lagrange.source_rock[" + std::to_string(i) + "]";
@@ -181,25 +183,25 @@ CaseConfig load_case(const std::string& path) {
 
 const char* default_case_yaml() {
   // The embedded default case: the dam break of DESIGN.md §3.1 at a coarse 1 cm grid.
-  return R"(# riverblock embedded default case: the Koshizuka & Oka (1996) dam break at h = 8 mm.
+  return R"(# riverblock embedded default case: the Koshizuka & Oka (1996) dam break on a coarse grid.
 case:
   name: default_dam_break
-  description: "water column 0.146 m x 0.292 m collapsing in a 0.584 m tank (DESIGN.md 3.1), coarse grid, c0 = 30 m/s"
+  description: "water column 0.146 m x 0.292 m collapsing in a 0.584 m tank (DESIGN.md 3.1), h = 1 cm, c0 = 30 m/s"
 time:
-  end_time: 1.0
+  end_time: 0.6            # s; the surge reaches the far wall at t = 0.26 s and runs up it
 output:
   field_interval: 0.02
   history_interval: 0.005
 euler:
   origin: [0, 0, 0]
-  cells: [73, 4, 73]
-  h: 0.008
+  cells: [58, 4, 58]
+  h: 0.01006896551724138   # 0.584 m / 58
   # Weakly compressible (DESIGN.md 2.1) so that the default case finishes in about a minute:
   # Mach <= sqrt(2 g 0.292 m) / c0 = 0.08. The study's water has c0 = 1500 m/s (cases/dam_break.yaml).
   material: {c0: 30}
   boundaries: {x_min: wall, x_max: wall, y_min: wall, y_max: wall, z_min: wall, z_max: open}
   water:
-    - {type: box, min: [0, 0, 0], max: [0.146, 0.032, 0.292]}
+    - {type: box, min: [0, 0, 0], max: [0.146, 0.04027586206896552, 0.292]}
 )";
 }
 

@@ -76,6 +76,7 @@ struct SourceRockConfig {
 
 struct LagrangeConfig {
   std::vector<SolidMaterial> materials;
+  double bulk_linear = 0.06, bulk_quadratic = 1.2;  ///< artificial bulk viscosity c1, c2 (both 0: off)
   std::vector<SourceRockConfig> source_rocks;
 };
 

@@ -151,8 +151,13 @@ Spec make_schema() {
             "rotation of the box about the global x, then y, then z axis (through its centre)"),
        ge(integer("k", "0", "structural planes per axis (fully persistent, equally spaced)"), 0),
        ge(integer("m", "1", "hexahedra per block edge"), 1)});
+  Spec solid_bulk = map("bulk_viscosity", Presence::Defaulted,
+                        "Artificial bulk viscosity of the solid elements (both 0: off).",
+                        {le(ge(real("linear", "0.06", "-", "linear coefficient c1"), 0.0), 1.0),
+                         le(ge(real("quadratic", "1.2", "-", "quadratic coefficient c2"), 0.0), 10.0)});
   root.push_back(map("lagrange", Presence::Optional,
-                     "Lagrangian solid bodies (DESIGN.md §2.2). Absent: no solids.", {rock_material, source}));
+                     "Lagrangian solid bodies (DESIGN.md §2.2). Absent: no solids.",
+                     {rock_material, solid_bulk, source}));
 
   Spec s = map("", Presence::Required, "A riverblock case file.", std::move(root));
   return s;

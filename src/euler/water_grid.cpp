@@ -46,10 +46,34 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
   params_.rho_free = density_for_pressure(eos_, std::max(0.0, cfg.material.p_min));
   for (int f = 0; f < 6; ++f) params_.faces[std::size_t(f)] = face_kind(cfg.boundaries[std::size_t(f)]);
 
+  // Rank layout: the factorisation px·py·pz of the rank count with the smallest exchanged surface
+  // among those that give every rank at least `width` cells along each axis that is split (the
+  // remap's stencil; PETSc requires it).
+  constexpr long width = 3;
+  int size = 1;
+  MPI_Comm_size(comm_, &size);
+  long best[3] = {0, 0, 0};
+  double best_surface = INFINITY;
+  for (long px = 1; px <= size; ++px)
+    for (long py = 1; px * py <= size; ++py) {
+      if (size % (px * py) != 0) continue;
+      const long pz = size / (px * py);
+      const long p[3] = {px, py, pz};
+      bool ok = true;
+      for (int a = 0; a < 3; ++a) ok = ok && (p[a] == 1 || cfg.cells[std::size_t(a)] / p[a] >= width);
+      if (!ok) continue;
+      const double nx = double(cfg.cells[0]) / double(px), ny = double(cfg.cells[1]) / double(py),
+                   nz = double(cfg.cells[2]) / double(pz);
+      const double surface = nx * ny + ny * nz + nx * nz;
+      if (surface < best_surface) best_surface = surface, best[0] = px, best[1] = py, best[2] = pz;
+    }
+  if (best[0] == 0)
+    throw Error(fmt::format("euler.cells: the grid {} x {} x {} is too small for {} ranks: every rank needs at least {} "
+                            "cells along each axis it is split on; run on fewer ranks",
+                            cfg.cells[0], cfg.cells[1], cfg.cells[2], size, width));
   RB_PETSC(DMDACreate3d(comm_, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX,
-                        PetscInt(cfg.cells[0]), PetscInt(cfg.cells[1]), PetscInt(cfg.cells[2]), PETSC_DECIDE,
-                        PETSC_DECIDE, PETSC_DECIDE, 1, 3, nullptr, nullptr, nullptr, &da_));
-  RB_PETSC(DMSetFromOptions(da_));
+                        PetscInt(cfg.cells[0]), PetscInt(cfg.cells[1]), PetscInt(cfg.cells[2]), PetscInt(best[0]),
+                        PetscInt(best[1]), PetscInt(best[2]), 1, PetscInt(width), nullptr, nullptr, nullptr, &da_));
   RB_PETSC(DMSetUp(da_));
   PetscInt xs, ys, zs, xm, ym, zm, gxs, gys, gzs, gxm, gym, gzm;
   RB_PETSC(DMDAGetCorners(da_, &xs, &ys, &zs, &xm, &ym, &zm));

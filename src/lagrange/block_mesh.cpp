@@ -1,17 +1,10 @@
 #include "lagrange/block_mesh.hpp"
 
-#include <mpi.h>
-
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <numbers>
 
 #include "core/error.hpp"
-#include "core/field_sink.hpp"
-#include "core/history.hpp"
-#include "core/ledger.hpp"
-#include "lagrange/hex8.hpp"
 
 namespace rb::lagrange {
 
@@ -70,6 +63,39 @@ void BlockMesh::add_source_rock(const SourceRockConfig& cfg) {
   interface_faces += 3 * cfg.k * nb * nb * m * m;
 }
 
+void BlockMesh::add_brick(const Vec3& lo, const Vec3& hi, const std::array<long, 3>& cells, std::int32_t material) {
+  for (std::size_t a = 0; a < 3; ++a) {
+    RB_CHECK(lo[a] < hi[a], "brick: lower corner " << lo[a] << " m must be below the upper corner " << hi[a]
+                                                   << " m along axis " << a);
+    RB_CHECK(cells[a] >= 1, "brick: " << cells[a] << " cells along axis " << a << ", need at least 1");
+  }
+  if (block_first_elem.empty()) block_first_elem.push_back(0);
+  const std::int32_t block = std::int32_t(blocks());
+  const long nx = cells[0], ny = cells[1], nz = cells[2];
+  const std::int64_t node0 = std::int64_t(nodes());
+  for (long k = 0; k <= nz; ++k)
+    for (long j = 0; j <= ny; ++j)
+      for (long i = 0; i <= nx; ++i) {
+        // Face nodes land exactly on lo and hi.
+        const double px = i == nx ? hi[0] : lo[0] + (hi[0] - lo[0]) * double(i) / double(nx);
+        const double py = j == ny ? hi[1] : lo[1] + (hi[1] - lo[1]) * double(j) / double(ny);
+        const double pz = k == nz ? hi[2] : lo[2] + (hi[2] - lo[2]) * double(k) / double(nz);
+        X.push_back(px), Y.push_back(py), Z.push_back(pz);
+        x.push_back(px), y.push_back(py), z.push_back(pz);
+      }
+  const auto id = [&](long i, long j, long k) { return node0 + std::int64_t((k * (ny + 1) + j) * (nx + 1) + i); };
+  for (long k = 0; k < nz; ++k)
+    for (long j = 0; j < ny; ++j)
+      for (long i = 0; i < nx; ++i) {
+        const std::int64_t e[8] = {id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
+                                   id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
+        hex.insert(hex.end(), e, e + 8);
+        elem_block.push_back(block);
+        elem_material.push_back(material);
+      }
+  block_first_elem.push_back(std::int64_t(elements()));
+}
+
 SolidCounts count_solids(const LagrangeConfig& cfg) {
   SolidCounts c;
   c.smallest_edge_m = INFINITY;
@@ -83,73 +109,6 @@ SolidCounts count_solids(const LagrangeConfig& cfg) {
   }
   if (!std::isfinite(c.smallest_edge_m)) c.smallest_edge_m = 0;
   return c;
-}
-
-StableStep estimate_stable_step(const LagrangeConfig& cfg) {
-  StableStep best;
-  for (const auto& s : cfg.source_rocks) {
-    SourceRockConfig one = s;
-    one.k = 0;
-    one.center = {0, 0, 0};
-    for (int a = 0; a < 3; ++a) one.size[std::size_t(a)] = s.size[std::size_t(a)] / double(s.k + 1);
-    BlockMesh m;
-    m.add_source_rock(one);
-    const auto& mat = cfg.materials[std::size_t(s.material)];
-    const auto law = StVenantKirchhoff::from_young_poisson(mat.E, mat.nu, mat.rho);
-    const Hex8Reference ref({m.X, m.Y, m.Z}, m.hex);
-    std::vector<double> mass(m.nodes(), 0.0), g(m.nodes(), 0.0);
-    const ElementRange all{0, Index(m.elements())};
-    lumped_mass(ref, m.hex, law, all, mass);
-    accumulate_gershgorin(ref, m.hex, law, all, g);
-    Index node = -1;
-    const double dt = stable_step_from_gershgorin(mass, g, &node);
-    if (dt < best.dt)
-      best = {dt, "lagrange.gershgorin",
-              fmt::format("free block of body '{}', node {} of its {}^3 elements", s.name, node, s.m)};
-  }
-  return best;
-}
-
-Solids::Solids(MPI_Comm comm, const LagrangeConfig& cfg) : cfg_(cfg) {
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
-  // All blocks on rank 0 until blocks are distributed by subdomain (Lagrangian-blocks issue).
-  if (rank == 0)
-    for (const auto& s : cfg_.source_rocks) mesh_.add_source_rock(s);
-  zero_.assign(mesh_.nodes(), 0.0);
-  for (std::size_t e = 0; e < mesh_.elements(); ++e) {
-    block_id_.push_back(double(mesh_.elem_block[e]));
-    material_id_.push_back(double(mesh_.elem_material[e]));
-  }
-}
-
-std::optional<HealthFault> Solids::check_health() const {
-  for (std::size_t n = 0; n < mesh_.nodes(); ++n)
-    if (!std::isfinite(mesh_.x[n]) || !std::isfinite(mesh_.y[n]) || !std::isfinite(mesh_.z[n]))
-      return HealthFault{"NaN/Inf in node position", fmt::format("node {}", n), {mesh_.X[n], mesh_.Y[n], mesh_.Z[n]}, NAN};
-  return std::nullopt;
-}
-
-void Solids::energy(Ledger& ledger) const {
-  // Potential energy needs the masses, which arrive with the elements (Lagrangian-blocks issue);
-  // until then the solids contribute no ledger terms rather than wrong ones.
-  (void)ledger;
-}
-
-void Solids::history(HistoryRow& row) const {
-  row.set("blocks", double(mesh_.blocks()));
-}
-
-void Solids::write_fields(FieldSink& sink) const {
-  MeshPiece p;
-  p.name = "blocks";
-  p.x = mesh_.x;
-  p.y = mesh_.y;
-  p.z = mesh_.z;
-  p.connectivity = mesh_.hex;
-  p.point_data = {{"displacement_m", {zero_, zero_, zero_}}};
-  p.cell_data = {{"block_id", {block_id_}}, {"material_id", {material_id_}}};
-  sink.mesh(p);
 }
 
 }  // namespace rb::lagrange

@@ -11,12 +11,13 @@
 // (k+1)³ blocks. Two blocks that touch across a plane share one interface made of m² element
 // face pairs; the body has 3 k (k+1)² block faces on its planes.
 //
-// This version builds and writes the mesh; the elastic solver, contact and cohesive laws are
-// the later issues' work, so has_dynamics() is false.
+// add_brick appends one block: an axis-aligned box meshed by nx × ny × nz hexahedra (bars,
+// plates, tank walls, tests).
+//
+// The dynamics of the mesh (forces, time integration, outputs) is lagrange/solids.hpp.
 #pragma once
 
-#include <mpi.h>
-
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -40,6 +41,11 @@ struct BlockMesh {
 
   /// Append the blocks of one source-rock body.
   void add_source_rock(const SourceRockConfig& cfg);
+  /// Append one block: the box [lo, hi] [m] meshed by cells[0] × cells[1] × cells[2] hexahedra
+  /// of material `material`. Node (i, j, k) of the block's lattice is node id first + i +
+  /// (nx+1) (j + (ny+1) k), with first = nodes() before the call. Throws rb::Error unless
+  /// lo < hi and every cell count ≥ 1.
+  void add_brick(const Vec3& lo, const Vec3& hi, const std::array<long, 3>& cells, std::int32_t material);
 };
 
 /// Counts of a case's solids without building them (for `riverblock check`).
@@ -49,33 +55,15 @@ struct SolidCounts {
 };
 SolidCounts count_solids(const LagrangeConfig& cfg);
 
-/// Stable-step bound of the case's blocks as free bodies: 2/ω_max from the per-node Gershgorin
-/// sums of one m×m×m block per body (lagrange/hex8.hpp). Cohesive, contact and coupling springs
-/// lower it further once they exist; the driver recomputes it every step.
-StableStep estimate_stable_step(const LagrangeConfig& cfg);
-
-/// Storage per node (reference and current position, velocity, force, mass, Gershgorin sum)
-/// and per element (connectivity, ids, Gauss-point gradients and weights), for the memory estimate.
-inline constexpr double bytes_per_node = 14 * sizeof(double);
-inline constexpr double bytes_per_element = 8 * 8 + 8 + 8 * (24 + 1) * sizeof(double);
-
-/// The Lagrangian module: owns the mesh (all of it on rank 0 in this version).
-class Solids final : public Module {
- public:
-  Solids(MPI_Comm comm, const LagrangeConfig& cfg);
-  std::string name() const override { return "lagrange"; }
-  bool has_dynamics() const override { return false; }
-  std::optional<HealthFault> check_health() const override;
-  void energy(Ledger& ledger) const override;
-  void history(HistoryRow& row) const override;
-  void write_fields(FieldSink& sink) const override;
-  const BlockMesh& mesh() const { return mesh_; }
-
- private:
-  LagrangeConfig cfg_;
-  BlockMesh mesh_;
-  std::vector<double> zero_;  ///< zero displacement / velocity components for output
-  std::vector<double> block_id_, material_id_;
-};
+/// Storage per node and per element of the dynamics module (lagrange/solids.hpp), for the memory
+/// estimate. Per node: reference and current position, velocity, internal and external force,
+/// mass, 1/mass, the mass seen by the stable step, the element and the working Gershgorin sums,
+/// the output scratch (3 doubles), block id (int32) and constraint mask (byte). Per element:
+/// connectivity, block and material id, ∇0N (8 Gauss × 24) and w det J0 (8), V0, and the
+/// output arrays (Cauchy stress 6, von Mises, block and material id as doubles).
+inline constexpr double bytes_per_node = 23 * sizeof(double) + 4 + 1;
+inline constexpr double bytes_per_element = 8 * 8 + 4 + 4 + (8 * (24 + 1) + 1 + 9) * sizeof(double);
 
 }  // namespace rb::lagrange
+
+// The dynamics module used to live here; main.cpp still includes this header for it.

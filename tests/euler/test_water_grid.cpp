@@ -52,7 +52,7 @@ TEST(WaterGrid, VolumeOfAnUnalignedBoxConvergesWithSamples) {
                            (hi[0] - lo[0]) * (hi[2] - lo[2]));
   double first = 0;
   for (int n : {1, 2, 4, 8, 16}) {
-    auto e = grid({8, 5, 4}, 0.1, n);
+    auto e = grid({12, 6, 6}, 0.1, n);
     e.water.push_back({rb::WaterRegion::Type::Box, lo, hi, 0});
     rb::euler::WaterGrid g(MPI_COMM_WORLD, e, {0, 0, -9.81});
     const double err = std::abs(volume(g, e.h, MPI_COMM_WORLD) - exact);
@@ -109,7 +109,9 @@ TEST(WaterGrid, StableStepIsTheCflBoundAtRest) {
   e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.015});  // only the bottom layer, ~50 Pa
   rb::euler::WaterGrid w(MPI_COMM_SELF, e, {0, 0, -9.81});
   const rb::StableStep s = w.stable_step();
-  // c² = c0² (ρ0/ρ)² for s = Γ0 = 0 (∂p/∂ρ = c0² ρ0²/ρ²): at 50 Pa c differs from c0 by 3e-8.
-  EXPECT_NEAR(s.dt, e.h / e.material.c0, 1e-5 * e.h / e.material.c0);
+  // The staggered acoustic bound in 3-D is h / (c √3) (docs/euler.md); c² = c0² (ρ0/ρ)² for
+  // s = Γ0 = 0 (∂p/∂ρ = c0² ρ0²/ρ²): at 50 Pa c differs from c0 by 3e-8.
+  const double expected = e.h / (e.material.c0 * std::sqrt(3.0));
+  EXPECT_NEAR(s.dt, expected, 1e-5 * expected);
   EXPECT_EQ(s.who, "euler.cfl");
 }

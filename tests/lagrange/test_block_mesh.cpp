@@ -9,6 +9,7 @@
 
 #include "lagrange/block_mesh.hpp"
 #include "lagrange/hex8.hpp"
+#include "lagrange/solids.hpp"
 
 using namespace rb::lagrange;
 

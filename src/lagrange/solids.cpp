@@ -1,0 +1,452 @@
+// riverblock — Lagrangian block dynamics. Equations: solids.hpp and docs/lagrange.md.
+#include "lagrange/solids.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+#include <utility>
+
+#include "core/error.hpp"
+#include "core/field_sink.hpp"
+#include "core/history.hpp"
+#include "core/ledger.hpp"
+
+namespace rb::lagrange {
+
+namespace {
+
+std::vector<StVenantKirchhoff> laws_of(const LagrangeConfig& cfg) {
+  std::vector<StVenantKirchhoff> laws;
+  for (const auto& m : cfg.materials) laws.push_back(StVenantKirchhoff::from_young_poisson(m.E, m.nu, m.rho));
+  return laws;
+}
+
+BlockMesh mesh_of(MPI_Comm comm, const LagrangeConfig& cfg) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  BlockMesh mesh;
+  // All blocks on rank 0 until blocks are distributed by subdomain.
+  if (rank == 0)
+    for (const auto& s : cfg.source_rocks) mesh.add_source_rock(s);
+  return mesh;
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Factor by which damping ratio ξ lowers the central-difference limit (docs/hex8.md).
+double damped_factor(double xi) { return std::sqrt(1.0 + xi * xi) - xi; }
+
+}  // namespace
+
+StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& options) {
+  StableStep best;
+  for (const auto& s : cfg.source_rocks) {
+    SourceRockConfig one = s;
+    one.k = 0;
+    one.center = {0, 0, 0};
+    for (int a = 0; a < 3; ++a) one.size[std::size_t(a)] = s.size[std::size_t(a)] / double(s.k + 1);
+    BlockMesh m;
+    m.add_source_rock(one);
+    const auto& mat = cfg.materials[std::size_t(s.material)];
+    const auto law = StVenantKirchhoff::from_young_poisson(mat.E, mat.nu, mat.rho);
+    const Hex8Reference ref({m.X, m.Y, m.Z}, m.hex);
+    std::vector<double> mass(m.nodes(), 0.0), g(m.nodes(), 0.0);
+    const ElementRange all{0, Index(m.elements())};
+    lumped_mass(ref, m.hex, law, all, mass);
+    accumulate_gershgorin(ref, m.hex, law, all, g, options.gershgorin);
+    Index node = -1;
+    double dt = stable_step_from_gershgorin(mass, g, &node);
+    if (options.bulk_viscosity) dt *= damped_factor(options.bulk_viscosity->c1);
+    if (dt < best.dt)
+      best = {dt, "lagrange.gershgorin",
+              fmt::format("free block of body '{}', node {} of its {}^3 elements{}", s.name, node, s.m,
+                          options.bulk_viscosity ? ", with the bulk-viscosity factor" : "")};
+  }
+  return best;
+}
+
+Solids::Solids(MPI_Comm comm, const LagrangeConfig& cfg, const SolidsOptions& options)
+    : Solids(comm, mesh_of(comm, cfg), laws_of(cfg), options) {}
+
+Solids::Solids(MPI_Comm comm, BlockMesh mesh, std::vector<StVenantKirchhoff> materials, const SolidsOptions& options)
+    : comm_(comm), opt_(options), mesh_(std::move(mesh)), laws_(std::move(materials)) {
+  init(comm);
+}
+
+void Solids::init(MPI_Comm comm) {
+  const std::size_t nn = mesh_.nodes(), ne = mesh_.elements(), nb = mesh_.blocks();
+  RB_CHECK(mesh_.Y.size() == nn && mesh_.Z.size() == nn && mesh_.x.size() == nn && mesh_.y.size() == nn &&
+               mesh_.z.size() == nn,
+           "block mesh: coordinate arrays of unequal length (" << nn << " reference x)");
+  RB_CHECK(mesh_.hex.size() == 8 * ne, "block mesh: " << mesh_.hex.size() << " connectivity entries for " << ne
+                                                      << " elements (need 8 each)");
+  RB_CHECK(mesh_.elem_material.size() == ne, "block mesh: " << mesh_.elem_material.size()
+                                                             << " material ids for " << ne << " elements");
+  if (opt_.bulk_viscosity)
+    RB_CHECK(opt_.bulk_viscosity->c1 >= 0 && opt_.bulk_viscosity->c2 >= 0,
+             "bulk viscosity coefficients c1 = " << opt_.bulk_viscosity->c1 << ", c2 = " << opt_.bulk_viscosity->c2
+                                                 << " must be >= 0");
+
+  // Contiguous runs of one material: the kernels take one law per element range.
+  for (std::size_t e = 0; e < ne; ++e) {
+    const std::int32_t mat = mesh_.elem_material[e];
+    RB_CHECK(mat >= 0 && std::size_t(mat) < laws_.size(),
+             "element " << e << " has material id " << mat << ", outside [0, " << laws_.size() << ")");
+    RB_CHECK(mesh_.elem_block[e] >= 0 && std::size_t(mesh_.elem_block[e]) < nb,
+             "element " << e << " has block id " << mesh_.elem_block[e] << ", outside [0, " << nb << ")");
+    if (runs_.empty() || runs_.back().material != mat) runs_.push_back({{Index(e), Index(e)}, mat});
+    runs_.back().range.end = Index(e) + 1;
+  }
+  ref_ = Hex8Reference({mesh_.X, mesh_.Y, mesh_.Z}, mesh_.hex);
+
+  vx_.assign(nn, 0.0), vy_.assign(nn, 0.0), vz_.assign(nn, 0.0);
+  fx_int_.assign(nn, 0.0), fy_int_.assign(nn, 0.0), fz_int_.assign(nn, 0.0);
+  fx_ext_.assign(nn, 0.0), fy_ext_.assign(nn, 0.0), fz_ext_.assign(nn, 0.0);
+  mass_.assign(nn, 0.0);
+  g_elem_.assign(nn, 0.0);
+  fixed_.assign(nn, 0);
+  for (const auto& r : runs_) {
+    const auto& law = laws_[std::size_t(r.material)];
+    lumped_mass(ref_, mesh_.hex, law, r.range, mass_);
+    accumulate_gershgorin(ref_, mesh_.hex, law, r.range, g_elem_, opt_.gershgorin);
+  }
+  g_work_ = g_elem_;
+
+  node_block_.assign(nn, -1);
+  for (std::size_t e = 0; e < ne; ++e)
+    for (std::size_t a = 0; a < 8; ++a) node_block_[std::size_t(mesh_.hex[8 * e + a])] = mesh_.elem_block[e];
+  block_mass_.assign(nb, 0.0);
+  inv_mass_.resize(nn);
+  for (std::size_t n = 0; n < nn; ++n) {
+    RB_CHECK(node_block_[n] >= 0 && mass_[n] > 0.0,
+             "node " << n << " at (" << mesh_.X[n] << ", " << mesh_.Y[n] << ", " << mesh_.Z[n]
+                     << ") m belongs to no element (mass " << mass_[n] << " kg)");
+    inv_mass_[n] = 1.0 / mass_[n];
+    block_mass_[std::size_t(node_block_[n])] += mass_[n];
+  }
+  mass_step_ = mass_;
+  block_px_.assign(nb, 0.0), block_py_.assign(nb, 0.0), block_pz_.assign(nb, 0.0);
+  for (std::size_t e = 0; e < ne; ++e) {
+    block_id_.push_back(double(mesh_.elem_block[e]));
+    material_id_.push_back(double(mesh_.elem_material[e]));
+  }
+
+  double local[2] = {double(ne), 0.0};
+  for (double m : mass_) local[1] += m;
+  double global[2] = {0.0, 0.0};
+  MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, comm);
+  has_dynamics_ = global[0] > 0;
+  mass_total_global_ = global[1];
+
+  evaluate_state();
+}
+
+// ---- constraints and initial state ------------------------------------------------------------
+
+void Solids::constrain(Index node, std::uint8_t dofs, const Vec3& velocity) {
+  RB_CHECK(node >= 0 && node < n_nodes(), "constrain: node " << node << " outside [0, " << n_nodes() << ")");
+  RB_CHECK((dofs & ~kFixAll) == 0, "constrain: component mask " << int(dofs) << " outside kFixAll");
+  const auto n = std::size_t(node);
+  fixed_[n] = std::uint8_t(fixed_[n] | dofs);
+  if (dofs & kFixX) vx_[n] = velocity[0];
+  if (dofs & kFixY) vy_[n] = velocity[1];
+  if (dofs & kFixZ) vz_[n] = velocity[2];
+  // A node with every component prescribed has no dynamics of its own: it cannot limit the step
+  // (Gershgorin on the free rows only, with all columns: still a bound).
+  mass_step_[n] = fixed_[n] == kFixAll ? kInf : mass_[n];
+}
+
+void Solids::release(Index node, std::uint8_t dofs) {
+  RB_CHECK(node >= 0 && node < n_nodes(), "release: node " << node << " outside [0, " << n_nodes() << ")");
+  const auto n = std::size_t(node);
+  fixed_[n] = std::uint8_t(fixed_[n] & ~dofs & kFixAll);
+  mass_step_[n] = fixed_[n] == kFixAll ? kInf : mass_[n];
+}
+
+void Solids::evaluate_state() {
+  evaluate_forces();
+  dt_last_ = 0.0;  // the velocities are full-step ones now
+}
+
+void Solids::evaluate_forces() {
+  const std::size_t nn = mesh_.nodes();
+  const Vec3 g = opt_.gravity_m_s2;
+  double ep = 0.0;
+  for (std::size_t n = 0; n < nn; ++n) {
+    const double m = mass_[n];
+    fx_ext_[n] = m * g[0], fy_ext_[n] = m * g[1], fz_ext_[n] = m * g[2];
+    fx_int_[n] = 0.0, fy_int_[n] = 0.0, fz_int_[n] = 0.0;
+    ep -= m * (g[0] * (mesh_.x[n] - mesh_.X[n]) + g[1] * (mesh_.y[n] - mesh_.Y[n]) + g[2] * (mesh_.z[n] - mesh_.Z[n]));
+  }
+  potential_n_ = ep;
+  Hex8ForceOptions o;
+  o.bulk_viscosity = opt_.bulk_viscosity;
+  o.v = {vx_, vy_, vz_};
+  Hex8ForceResult res;
+  for (const auto& r : runs_)
+    res.merge(internal_forces(ref_, mesh_.hex, laws_[std::size_t(r.material)], r.range, {mesh_.x, mesh_.y, mesh_.z},
+                              {fx_int_, fy_int_, fz_int_}, o));
+  last_ = res;
+}
+
+// ---- the phases ---------------------------------------------------------------------------------
+
+StableStep Solids::stable_step() const {
+  StableStep s;
+  if (mesh_.nodes() == 0) return s;
+  Index node = -1;
+  s.dt = stable_step_from_gershgorin(mass_step_, g_work_, &node);
+  if (node < 0) return s;  // nothing stiff: no limit from the solids
+  s.who = "lagrange.gershgorin";
+  const auto n = std::size_t(node);
+  s.where = fmt::format("node {} (block {}) at ({:.6g}, {:.6g}, {:.6g}) m", node, node_block_[n], mesh_.x[n],
+                        mesh_.y[n], mesh_.z[n]);
+  if (opt_.bulk_viscosity) {
+    // Damping lowers the central-difference limit to (2/ω)(√(1+ξ²) − ξ); ξ ≥ c1 in any element
+    // that compresses, and ξ_max of the last evaluation (one step old) beyond that.
+    const double xi = std::max(opt_.bulk_viscosity->c1, last_.max_damping_ratio);
+    s.dt *= damped_factor(xi);
+    s.where += fmt::format(", x {:.4f} for bulk viscosity (xi = {:.3g})", damped_factor(xi), xi);
+  }
+  return s;
+}
+
+void Solids::compute_forces(const StepContext&) {
+  std::copy(g_elem_.begin(), g_elem_.end(), g_work_.begin());
+  evaluate_forces();
+}
+
+double Solids::acceleration(std::size_t n, int axis) const {
+  // Constrained components have a prescribed (constant) velocity: a = 0.
+  if (fixed_[n] & (1u << axis)) return 0.0;
+  const double f = axis == 0 ? fx_ext_[n] - fx_int_[n] : axis == 1 ? fy_ext_[n] - fy_int_[n] : fz_ext_[n] - fz_int_[n];
+  return f * inv_mass_[n];
+}
+
+void Solids::advance(const StepContext& s) {
+  const std::size_t nn = mesh_.nodes();
+  const double dt = s.dt, dt_mid = s.dt_mid(), half_prev = 0.5 * s.dt_prev;
+
+  double* x = mesh_.x.data();
+  double* y = mesh_.y.data();
+  double* z = mesh_.z.data();
+  double reaction_power = 0.0;  // W, Σ R·v̄ of the prescribed components at x(n), R = −(f_ext − f_int)
+  for (std::size_t n = 0; n < nn; ++n) {
+    const std::uint8_t c = fixed_[n];
+    const double k = dt_mid * inv_mass_[n];
+    const double Fx = fx_ext_[n] - fx_int_[n], Fy = fy_ext_[n] - fy_int_[n], Fz = fz_ext_[n] - fz_int_[n];
+    if (c == 0) {
+      vx_[n] += k * Fx;
+      vy_[n] += k * Fy;
+      vz_[n] += k * Fz;
+    } else {
+      // A prescribed component keeps its velocity; its reaction R = −F does work R·v̄.
+      if (c & kFixX) {
+        reaction_power -= Fx * vx_[n];
+      } else {
+        vx_[n] += k * Fx;
+      }
+      if (c & kFixY) {
+        reaction_power -= Fy * vy_[n];
+      } else {
+        vy_[n] += k * Fy;
+      }
+      if (c & kFixZ) {
+        reaction_power -= Fz * vz_[n];
+      } else {
+        vz_[n] += k * Fz;
+      }
+    }
+    x[n] += dt * vx_[n];
+    y[n] += dt * vy_[n];
+    z[n] += dt * vz_[n];
+  }
+  // Cumulative terms by the trapezoidal rule; the *_state_ values belong to x(n).
+  const double bulk_power = last_.bulk_viscosity_power_W;
+  bulk_state_ = bulk_acc_ + half_prev * bulk_power;
+  bulk_acc_ += dt_mid * bulk_power;
+  work_state_ = work_acc_ + half_prev * reaction_power;
+  work_acc_ += dt_mid * reaction_power;
+  dt_last_ = dt;
+}
+
+std::optional<HealthFault> Solids::check_health() const {
+  const std::size_t nn = mesh_.nodes();
+  // Branch-free scan first (NaN and ±Inf fail |a| <= max), then locate.
+  bool bad = false;
+  const double big = std::numeric_limits<double>::max();
+  for (std::size_t n = 0; n < nn; ++n)
+    bad |= !(std::abs(mesh_.x[n]) <= big) | !(std::abs(mesh_.y[n]) <= big) | !(std::abs(mesh_.z[n]) <= big) |
+           !(std::abs(vx_[n]) <= big) | !(std::abs(vy_[n]) <= big) | !(std::abs(vz_[n]) <= big);
+  if (bad)
+    for (std::size_t n = 0; n < nn; ++n) {
+      const double p[3] = {mesh_.x[n], mesh_.y[n], mesh_.z[n]}, v[3] = {vx_[n], vy_[n], vz_[n]};
+      for (int a = 0; a < 3; ++a) {
+        const bool bp = !std::isfinite(p[a]), bv = !std::isfinite(v[a]);
+        if (bp || bv)
+          return HealthFault{bp ? "NaN/Inf in node position" : "NaN/Inf in node velocity",
+                             fmt::format("node {} (block {}), component {}, reference position", n, node_block_[n],
+                                         "xyz"[a]),
+                             {mesh_.X[n], mesh_.Y[n], mesh_.Z[n]},
+                             bp ? p[a] : v[a]};
+      }
+    }
+  if (last_.n_inverted > 0) {
+    // The count is from the force evaluation at x(n); its positions are x(n+1) − Δt(n+1) v(n+½)
+    // (x itself before the first step or after evaluate_state()).
+    const Index e = last_.first_inverted;
+    const Index* nodes = mesh_.hex.data() + 8 * e;
+    double p[kHex8Nodes][3];
+    Vec3 c{0, 0, 0};
+    for (int a = 0; a < kHex8Nodes; ++a) {
+      const auto n = std::size_t(nodes[a]);
+      p[a][0] = mesh_.x[n] - dt_last_ * vx_[n];
+      p[a][1] = mesh_.y[n] - dt_last_ * vy_[n];
+      p[a][2] = mesh_.z[n] - dt_last_ * vz_[n];
+      for (std::size_t i = 0; i < 3; ++i) c[i] += p[a][i] / kHex8Nodes;
+    }
+    double J_min = kInf;
+    for (int g = 0; g < kHex8Gauss; ++g) {
+      const auto gx = ref_.dN_dX(e, g), gy = ref_.dN_dY(e, g), gz = ref_.dN_dZ(e, g);
+      Eigen::Matrix3d F = Eigen::Matrix3d::Zero();
+      for (int a = 0; a < kHex8Nodes; ++a)
+        for (int i = 0; i < 3; ++i) {
+          const double r = p[a][i] - p[0][i];  // relative to node 0, as the kernel does
+          F(i, 0) += r * gx[std::size_t(a)], F(i, 1) += r * gy[std::size_t(a)], F(i, 2) += r * gz[std::size_t(a)];
+        }
+      J_min = std::min(J_min, F.determinant());
+    }
+    return HealthFault{"inverted element, min det F",
+                       fmt::format("element {} (block {}; {} inverted element{}), centroid", e,
+                                   mesh_.elem_block[std::size_t(e)], last_.n_inverted,
+                                   last_.n_inverted > 1 ? "s" : ""),
+                       c, J_min};
+  }
+  return std::nullopt;
+}
+
+// ---- energies, history, fields --------------------------------------------------------------------
+
+SolidsSummary Solids::summary() const {
+  SolidsSummary E;
+  const std::size_t nn = mesh_.nodes();
+  std::fill(block_px_.begin(), block_px_.end(), 0.0);
+  std::fill(block_py_.begin(), block_py_.end(), 0.0);
+  std::fill(block_pz_.begin(), block_pz_.end(), 0.0);
+  // Full-step velocity of the ledger's state: v(n) = v(n+½) − ½ Δt(n+1) a(n)  (= v(0) before a step).
+  const double h = 0.5 * dt_last_;
+  double ek = 0.0;
+  for (std::size_t n = 0; n < nn; ++n) {
+    const double v[3] = {vx_[n] - h * acceleration(n, 0), vy_[n] - h * acceleration(n, 1),
+                         vz_[n] - h * acceleration(n, 2)};
+    const double m = mass_[n];
+    ek += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const auto b = std::size_t(node_block_[n]);
+    block_px_[b] += m * v[0], block_py_[b] += m * v[1], block_pz_[b] += m * v[2];
+  }
+  double et = 0.0;
+  for (std::size_t b = 0; b < block_mass_.size(); ++b) {
+    et += 0.5 * (block_px_[b] * block_px_[b] + block_py_[b] * block_py_[b] + block_pz_[b] * block_pz_[b]) /
+          block_mass_[b];
+    E.momentum_kg_m_s[0] += block_px_[b], E.momentum_kg_m_s[1] += block_py_[b], E.momentum_kg_m_s[2] += block_pz_[b];
+  }
+  E.kinetic = ek;
+  E.translational = et;
+  E.rotational = ek - et;
+  E.potential = potential_n_;
+  E.strain = last_.strain_energy_J;
+  E.bulk_viscosity = bulk_state_;
+  E.work = work_state_;
+  return E;
+}
+
+void Solids::energy(Ledger& ledger) const {
+  // Every rank adds the same terms in the same order (the driver sums them by position).
+  const SolidsSummary E = summary();
+  ledger.add("Ek_blocks", Ledger::Role::Stored, E.kinetic);
+  ledger.add("Ep_blocks", Ledger::Role::Stored, E.potential);
+  ledger.add("Es_blocks", Ledger::Role::Stored, E.strain);
+  ledger.add("bulk_viscosity_blocks", Ledger::Role::Dissipated, E.bulk_viscosity);
+  ledger.add("work_prescribed_blocks", Ledger::Role::Work, E.work);
+}
+
+void Solids::history(HistoryRow& row) const {
+  const SolidsSummary E = summary();
+  double ek = E.kinetic, ek_global = 0.0;
+  MPI_Allreduce(&ek, &ek_global, 1, MPI_DOUBLE, MPI_SUM, comm_);
+  const double M = mass_total_global_;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double mx = 0, my = 0, mz = 0, front = -kInf, m_local = 0;
+  for (std::size_t n = 0; n < mesh_.nodes(); ++n) {
+    const double m = mass_[n];
+    m_local += m;
+    mx += m * mesh_.x[n], my += m * mesh_.y[n], mz += m * mesh_.z[n];
+    front = std::max(front, mesh_.x[n]);
+  }
+  row.set("blocks", double(mesh_.blocks()));
+  row.set("blocks_mass_kg", m_local);
+  // v̄ = √(2 Ek / m_t) over all ranks: reduced here, so every rank emits the same value (Max).
+  row.set("v_bar_blocks_m_s", M > 0 ? std::sqrt(2.0 * ek_global / M) : nan, HistoryRow::Reduce::Max);
+  row.set("Ek_trans_blocks_J", E.translational);
+  row.set("Ek_rot_blocks_J", E.rotational);
+  // Centre of mass: Σ_ranks (Σ m x) / m_t is a plain sum, with m_t known on every rank.
+  row.set("blocks_com_x_m", M > 0 ? mx / M : nan);
+  row.set("blocks_com_y_m", M > 0 ? my / M : nan);
+  row.set("blocks_com_z_m", M > 0 ? mz / M : nan);
+  row.set("blocks_front_x_m", front, HistoryRow::Reduce::Max);
+  row.set("momentum_blocks_x_kg_m_s", E.momentum_kg_m_s[0]);
+  row.set("momentum_blocks_y_kg_m_s", E.momentum_kg_m_s[1]);
+  row.set("momentum_blocks_z_kg_m_s", E.momentum_kg_m_s[2]);
+}
+
+void Solids::write_fields(FieldSink& sink) const {
+  const std::size_t nn = mesh_.nodes(), ne = mesh_.elements();
+  if (out_ux_.size() != nn) out_ux_.resize(nn), out_uy_.resize(nn), out_uz_.resize(nn);
+  if (out_vm_.size() != ne)
+    for (auto* v : {&out_sxx_, &out_syy_, &out_szz_, &out_sxy_, &out_syz_, &out_szx_, &out_vm_}) v->resize(ne);
+  // Elastic Cauchy stress at the current positions (the force output goes to the scratch that
+  // then takes the displacement).
+  std::fill(out_ux_.begin(), out_ux_.end(), 0.0);
+  std::fill(out_uy_.begin(), out_uy_.end(), 0.0);
+  std::fill(out_uz_.begin(), out_uz_.end(), 0.0);
+  Hex8ForceOptions o;
+  o.cauchy = {out_sxx_, out_syy_, out_szz_, out_sxy_, out_syz_, out_szx_};
+  for (const auto& r : runs_)
+    internal_forces(ref_, mesh_.hex, laws_[std::size_t(r.material)], r.range, positions(),
+                    {out_ux_, out_uy_, out_uz_}, o);
+  for (std::size_t e = 0; e < ne; ++e) {
+    const double dxy = out_sxx_[e] - out_syy_[e], dyz = out_syy_[e] - out_szz_[e], dzx = out_szz_[e] - out_sxx_[e];
+    out_vm_[e] = std::sqrt(0.5 * (dxy * dxy + dyz * dyz + dzx * dzx) +
+                           3.0 * (out_sxy_[e] * out_sxy_[e] + out_syz_[e] * out_syz_[e] + out_szx_[e] * out_szx_[e]));
+  }
+  for (std::size_t n = 0; n < nn; ++n) {
+    out_ux_[n] = mesh_.x[n] - mesh_.X[n];
+    out_uy_[n] = mesh_.y[n] - mesh_.Y[n];
+    out_uz_[n] = mesh_.z[n] - mesh_.Z[n];
+  }
+  MeshPiece p;
+  p.name = "blocks";
+  p.x = mesh_.x;
+  p.y = mesh_.y;
+  p.z = mesh_.z;
+  p.connectivity = mesh_.hex;
+  p.point_data = {{"displacement_m", {out_ux_, out_uy_, out_uz_}}, {"velocity_m_s", {vx_, vy_, vz_}}};
+  p.cell_data = {{"block_id", {block_id_}},
+                 {"material_id", {material_id_}},
+                 {"cauchy_stress_Pa", {out_sxx_, out_syy_, out_szz_, out_sxy_, out_syz_, out_szx_}},
+                 {"von_mises_Pa", {out_vm_}}};
+  sink.mesh(p);
+}
+
+SolidsOptions solids_options(const CaseConfig& cfg) {
+  SolidsOptions o;
+  o.gravity_m_s2 = cfg.gravity;
+  if (cfg.lagrange && (cfg.lagrange->bulk_linear > 0 || cfg.lagrange->bulk_quadratic > 0))
+    o.bulk_viscosity = BulkViscosity{cfg.lagrange->bulk_linear, cfg.lagrange->bulk_quadratic};
+  else
+    o.bulk_viscosity.reset();
+  return o;
+}
+
+}  // namespace rb::lagrange
