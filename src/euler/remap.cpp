@@ -306,6 +306,11 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
           const double M_new = 0.5 * (f.m[c - sc] + f.m[c]);
           // (flux_lo − flux_hi) first: the update is then exactly mirror-symmetric in floating point.
           u_new[c] = M_new > 0 ? (M_old * u[c] + (flux_lo - flux_hi)) / M_new : 0.0;
+          if (M_new < s.M_min) {
+            // A (nearly) empty face: the quotient of two round-off-sized numbers is no velocity.
+            // Bound it by the velocities it mixes (moves at most M_min |Δu| of momentum).
+            u_new[c] = std::clamp(u_new[c], std::min({u[c], u_lo, u_hi}), std::max({u[c], u_lo, u_hi}));
+          }
         }
     for (long k = b.os[2]; k < b.oe[2]; ++k)
       for (long j = b.os[1]; j < b.oe[1]; ++j)
