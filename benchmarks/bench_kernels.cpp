@@ -1,12 +1,16 @@
 // riverblock — kernel benchmarks (Google Benchmark). Figures of merit:
 //   hex8 internal forces: elements per second (2×2×2 Gauss, St Venant–Kirchhoff)
 //   EOS kernel: cells per second
+//   Euler step (Lagrange + remap, dam break 96 x 4 x 96 cells, half full): cell updates per second
 // Run: cmake --build build --target benchmarks   (start-up excluded by the framework)
 #include <benchmark/benchmark.h>
 
 #include <vector>
 
+#include <petscsys.h>
+
 #include "euler/eos.hpp"
+#include "euler/water_grid.hpp"
 #include "lagrange/block_mesh.hpp"
 #include "lagrange/hex8.hpp"
 
@@ -50,6 +54,33 @@ void BM_eos_kernel(benchmark::State& state) {
 }
 BENCHMARK(BM_eos_kernel)->Arg(1 << 16);
 
+void BM_euler_step(benchmark::State& state) {
+  rb::EulerConfig e;
+  e.origin = {0, 0, 0};
+  e.cells = {96, 4, 96};
+  e.h = 0.006;
+  e.material.c0 = 30;
+  for (auto& b : e.boundaries) b = rb::BoundaryKind::Wall;
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.2, 0.024, 0.4}, 0});
+  rb::euler::WaterGrid w(PETSC_COMM_SELF, e, {0, 0, -9.81});
+  rb::StepContext s;
+  for (auto _ : state) {
+    s.dt = 0.9 * w.stable_step().dt;
+    w.advance(s);
+    s.t += s.dt, s.dt_prev = s.dt, ++s.step;
+  }
+  state.counters["cells/s"] =
+      benchmark::Counter(double(e.cell_count()) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_euler_step)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  PetscInitialize(&argc, &argv, nullptr, nullptr);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  PetscFinalize();
+  return 0;
+}
