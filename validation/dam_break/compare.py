@@ -57,7 +57,15 @@ for name in sorted(os.listdir(results)):
         lines.append(f"| {Te:.2f} | {Ze:.2f} | {Zs:.2f} | {Zs - Ze:+.2f} |")
     if errs:
         rms = math.sqrt(sum(e * e for e in errs) / len(errs))
-        lines += ["", f"RMS error of Z: {rms:.3f} (mean {sum(errs) / len(errs):+.3f}) over {len(errs)} points", ""]
+        lines += ["", f"RMS error of Z, all points before the wall: {rms:.3f} (mean {sum(errs) / len(errs):+.3f}) over {len(errs)} points"]
+    # The issue's measure: 0.8 <= T <= 3.0, unshifted and with the best single time shift s in
+    # [0, 0.3] (the simulation delayed by s: Z_sim(T - s) against Z_exp(T), for the gate's lift).
+    def window_rms(shift):
+        e = [interp(T, Z, Te - shift) - Ze for Te, Ze in exp if 0.8 <= Te <= 3.0 and Ze < 4]
+        return math.sqrt(sum(x * x for x in e) / len(e)) if e else float("nan")
+    best = min((window_rms(k / 100), k / 100) for k in range(0, 31))
+    lines += [f"RMS over 0.8 <= T <= 3.0: unshifted {window_rms(0.0):.3f}; best shift +{best[1]:.2f} in T: {best[0]:.3f}",
+              "(OpenFOAM interFoam at h = 5 mm, issue #3: 0.33 unshifted, 0.10 after +0.28)", ""]
 ax.set_xlabel("T = t sqrt(2g/L)")
 ax.set_ylabel("Z = x/L")
 ax.set_xlim(0, 3.5)
