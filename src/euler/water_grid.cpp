@@ -247,30 +247,26 @@ void WaterGrid::advance(const StepContext& s) {
   // error from accumulating in one direction.
   const int order[2][3] = {{0, 1, 2}, {2, 1, 0}};
   std::array<bool, 3> remaining{true, true, true};
-  const double mass_before = local_mass();
-  (void)mass_before;
   for (int n = 0; n < 3; ++n) {
     const int d = order[step_ % 2][n];
     f = acquire();
-    // Mass leaving through this rank's open boundary faces along d.
     remap_sweep(box_, f, params_, dt, d, remaining, fm_.data(), fw_.data(), fe_.data(), m_old_.data(), pre_.data());
-    const std::size_t sd = std::size_t(box_.stride(d));
+    // Mass and energy leaving through this rank's open boundary faces along d.
     for (int side = 0; side < 2; ++side) {
       if (params_.faces[std::size_t(2 * d + side)] != Face::Open) continue;
       if (side == 0 && box_.os[std::size_t(d)] != 0) continue;
       if (side == 1 && box_.oe[std::size_t(d)] != box_.n[std::size_t(d)]) continue;
-      const long id = side == 0 ? 0 : box_.n[std::size_t(d)];
-      for (long k = box_.os[2]; k < box_.oe[2]; ++k)
-        for (long j = box_.os[1]; j < box_.oe[1]; ++j)
-          for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
-            std::array<long, 3> ijk{i, j, k};
-            if (ijk[std::size_t(d)] != (side == 0 ? 0 : box_.n[std::size_t(d)] - 1)) continue;
-            ijk[std::size_t(d)] = id;
-            const std::size_t c = box_.idx(ijk[0], ijk[1], ijk[2]);
+      // The boundary faces: index 0 (stored at cell 0) or n (stored at the first ghost cell).
+      std::array<long, 3> lo = box_.os, hi = box_.oe;
+      lo[std::size_t(d)] = side == 0 ? 0 : box_.n[std::size_t(d)];
+      hi[std::size_t(d)] = lo[std::size_t(d)] + 1;
+      for (long k = lo[2]; k < hi[2]; ++k)
+        for (long j = lo[1]; j < hi[1]; ++j)
+          for (long i = lo[0]; i < hi[0]; ++i) {
+            const std::size_t c = box_.idx(i, j, k);
             outflow_mass_ += side == 0 ? -fm_[c] : fm_[c];
             outflow_energy_ += side == 0 ? -fe_[c] : fe_[c];
           }
-      (void)sd;
     }
     remaining[std::size_t(d)] = false;
     exchange({m_, W_, E_, u_[0], u_[1], u_[2]});
