@@ -82,7 +82,15 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
           // Gershgorin bound of the staggered acoustic system: a face couples to its two cells and
           // each cell to its 2D faces, so ω_max ≤ 2 c √D / h and Δt ≤ h / (c √D) (D: axes with more
           // than one cell; 1/√3 of h/c in 3-D, as for Yee's scheme), plus the transport speed.
-          const double dt = h / (std::sqrt(s.dims * (pt.c2 + 2.0 * q / rho)) + umax);
+          double dt = h / (std::sqrt(s.dims * (pt.c2 + 2.0 * q / rho)) + umax);
+          if (s.mu > 0) {
+            // Explicit viscosity damps the highest acoustic mode (ω = 2 a √D / h) with the ratio
+            // ζ = 2 √D ν / (h a): a damped explicit oscillator is stable to (2/ω)(√(1+ζ²) − ζ)
+            // (Belytschko, Liu & Moran §6.2); and ν Δt / h² ≤ 1/(4D). Both negligible for water.
+            const double nu = s.mu / rho, zeta = 2.0 * std::sqrt(s.dims) * nu / (h * a);
+            dt *= std::sqrt(1.0 + zeta * zeta) - zeta;
+            dt = std::min(dt, h * h / (4.0 * s.dims * nu));
+          }
           if (dt < r.dt_min) r.dt_min = dt, r.dt_cell = c;
         }
       }
@@ -107,7 +115,50 @@ StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eo
   return std::visit([&](const auto& m) { return eos_and_stress_t(b, f, m, s, p_out, c_out, dt_predict); }, eos);
 }
 
-void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt) {
+double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::array<double*, 3> visc) {
+  const double h = s.h, A = h * h, V = h * h * h, mu = s.mu;
+  const auto alpha = [&](std::size_t c) { return std::clamp(f.W[c] / V, 0.0, 1.0); };
+  double power = 0;
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t sd = std::size_t(b.stride(d));
+    const double* ud = f.u[std::size_t(d)];
+    double* F = visc[std::size_t(d)];
+    std::array<long, 3> hi = b.oe;
+    if (b.oe[std::size_t(d)] == b.n[std::size_t(d)]) hi[std::size_t(d)] += 1;
+    for (long k = b.os[2]; k < hi[2]; ++k)
+      for (long j = b.os[1]; j < hi[1]; ++j)
+        for (long i = b.os[0]; i < hi[0]; ++i) {
+          const std::size_t c = b.idx(i, j, k), L = c - sd;  // face between cells L and c along d
+          const long id = d == 0 ? i : d == 1 ? j : k;
+          if (id == 0 || id == b.n[std::size_t(d)]) {
+            F[c] = 0.0;  // boundary faces keep their condition
+            continue;
+          }
+          // Normal stress τ_dd = 2 μ ∂u_d/∂x_d at the two cell centres.
+          const double tau_R = 2.0 * mu * alpha(c) * (ud[c + sd] - ud[c]) / h;
+          const double tau_L = 2.0 * mu * alpha(L) * (ud[c] - ud[L]) / h;
+          double force = A * (tau_R - tau_L);
+          // Shear stresses τ_de = μ (∂u_d/∂x_e + ∂u_e/∂x_d) at the edges above and below along e.
+          for (int e = 0; e < 3; ++e) {
+            if (e == d) continue;
+            const std::size_t se = std::size_t(b.stride(e));
+            const double* ue = f.u[std::size_t(e)];
+            // Edge between this face and its neighbour at +e: cells L, c, L+se, c+se.
+            const double a_up = std::min({alpha(L), alpha(c), alpha(L + se), alpha(c + se)});
+            const double t_up = mu * a_up * ((ud[c + se] - ud[c]) / h + (ue[c + se] - ue[L + se]) / h);
+            const double a_dn = std::min({alpha(L), alpha(c), alpha(L - se), alpha(c - se)});
+            const double t_dn = mu * a_dn * ((ud[c] - ud[c - se]) / h + (ue[c] - ue[L]) / h);
+            force += A * (t_up - t_dn);
+          }
+          F[c] = force;
+          power -= force * ud[c];
+        }
+  }
+  return power;
+}
+
+void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt,
+                std::array<const double*, 3> visc) {
   const double A = s.h * s.h;
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(b.stride(d));
@@ -129,7 +180,8 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
             f.ub[d][c] = f.u[d][c];  // no force on a (nearly) empty face: it keeps its momentum
             continue;
           }
-          const double u_new = f.u[d][c] + dt * (A * (f.P[c - sd] - f.P[c]) + M * s.g[std::size_t(d)]) / M;
+          const double fv = visc[std::size_t(d)] ? visc[std::size_t(d)][c] : 0.0;
+          const double u_new = f.u[d][c] + dt * (A * (f.P[c - sd] - f.P[c]) + fv + M * s.g[std::size_t(d)]) / M;
           f.ub[d][c] = 0.5 * (f.u[d][c] + u_new);
           f.u[d][c] = u_new;
         }

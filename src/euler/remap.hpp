@@ -9,7 +9,8 @@
 //     advanced half a step): ρ_c = m_c / W_c, p_c = p(ρ_c, E_c/m_c), artificial bulk viscosity
 //       q_c = ρ_c (c2 h² (∇·u)² − c1 h a_c ∇·u)   for ∇·u < 0, else 0,
 //     and the cell's stress pressure P_c = α_c (p_c + q_c) (void carries no stress).
-//  2. Accelerate with that stress: M_f (u_f' − u_f) = Δt [ h² (P_L − P_R) + M_f g_d ];
+//  2. Accelerate with that stress: M_f (u_f' − u_f) = Δt [ h² (P_L − P_R) + F_visc + M_f g_d ];
+//     F_visc from τ = μ (∇u + ∇uᵀ) at t(n), normal stresses at cell centres, shear at edges;
 //     ū_f = ½ (u_f + u_f'). (Without the predictor, stress of t(n) with the PdV of ū, the
 //     acoustic mode grows by √(1 + λ²/2) per step at every Δt: unconditionally unstable.)
 //  3. Lagrangian volume change ΔV_c = Δt h² Σ_d (ū_upper − ū_lower). Mixed-cell closure
@@ -76,6 +77,7 @@ struct SolverParams {
   std::array<Face, 6> faces{};         ///< x_min, x_max, y_min, y_max, z_min, z_max
   double thinc_beta = 3.5;
   double dims = 3;                     ///< D, the number of axes with more than one cell
+  double mu = 0;                       ///< Pa s, dynamic viscosity (Newtonian)
   double alpha_eps = 1e-9;             ///< α below this: empty for the interface reconstruction
   double alpha_full = 1e-6;            ///< α ≥ 1 − alpha_full: a full cell (it carries the EOS stress)
   double M_min = 0;                    ///< kg; faces lighter than this feel no force (water films
@@ -96,9 +98,17 @@ struct StressResult {
 ///    the acoustic coupling stable up to c Δt / h = 1 and second order in time.
 StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eos, const SolverParams& s,
                             double* p_out, double* c_out, double dt_predict = 0.0);
+/// Newtonian viscosity: the force on every owned face from τ = μ (∇u + ∇uᵀ) of the velocities of
+/// t(n), on the staggered grid (normal stresses at cell centres, shear stresses at cell edges),
+/// weighted by the water fraction (μ α_c at a centre, μ min α of the four cells at an edge: no
+/// stress in void). Written into visc[d] (one array per axis, local size) [N]; needs u with valid
+/// ghosts (walls: free slip through the mirrored ghosts). Returns the power −Σ F·u [W] (≥ 0
+/// in the mean; the ledger integrates it as viscous dissipation).
+double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::array<double*, 3> visc);
 /// 2. Accelerate the owned faces (and the grid's upper boundary faces this rank owns); needs P
-///    and m with valid ghosts. Writes u (new) and ub.
-void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt);
+///    and m with valid ghosts. Adds the viscous forces if `visc` is given. Writes u (new) and ub.
+void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt,
+                std::array<const double*, 3> visc = {nullptr, nullptr, nullptr});
 /// 2b. Free-surface faces (after accelerate and a ghost exchange of u, ub): a face between a
 ///     mixed (surface) cell and an empty one takes the velocity of the surface cell's opposite
 ///     face (zero-gradient extrapolation, Harlow & Welch 1965); a face with no water on either

@@ -40,6 +40,7 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
   params_.g = gravity;
   params_.bulk_c1 = cfg.bulk_linear;
   params_.bulk_c2 = cfg.bulk_quadratic;
+  params_.mu = cfg.material.viscosity;
   params_.dims = double((cfg.cells[0] > 1) + (cfg.cells[1] > 1) + (cfg.cells[2] > 1));
   params_.M_min = 1e-6 * cfg.material.rho0 * cfg.h * cfg.h * cfg.h;
   params_.rho_min = cfg.material.p_min > -INFINITY ? density_for_pressure(eos_, cfg.material.p_min) : 0.0;
@@ -236,7 +237,14 @@ void WaterGrid::advance(const StepContext& s) {
   eos_and_stress(box_, f, eos_, params_, p_.data(), c_.data(), dt);
   exchange({P_});
   f = acquire();
-  accelerate(box_, f, params_, dt);
+  if (params_.mu > 0) {
+    // Viscous forces of t(n) into the (free at this point) remap scratch arrays.
+    const double power = viscous_forces(box_, f, params_, {fm_.data(), fw_.data(), fe_.data()});
+    viscous_dissipation_ += power * dt;
+    accelerate(box_, f, params_, dt, {fm_.data(), fw_.data(), fe_.data()});
+  } else {
+    accelerate(box_, f, params_, dt);
+  }
   exchange({u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
   free_surface_faces(box_, acquire(), params_);
   exchange({u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
@@ -417,6 +425,7 @@ void WaterGrid::energy(Ledger& ledger) const {
   ledger.add("Ep_water", Ledger::Role::Stored, ep);
   ledger.add("Eint_water", Ledger::Role::Stored, ei);
   ledger.add("remap_dissipation", Ledger::Role::Dissipated, remap_dissipation_);
+  ledger.add("viscous_dissipation", Ledger::Role::Dissipated, viscous_dissipation_);
   ledger.add("Eout_water", Ledger::Role::Dissipated, outflow_energy_);
 }
 

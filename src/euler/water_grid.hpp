@@ -97,6 +97,7 @@ class WaterGrid final : public Module {
   std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;  ///< local (ghosted) scratch and EOS output
   StressResult stress_;
   double remap_dissipation_ = 0;  ///< J, cumulative kinetic energy lost in the remap
+  double viscous_dissipation_ = 0;  ///< J, cumulative work of the viscous forces (−Σ F·u Δt)
   double outflow_mass_ = 0, outflow_energy_ = 0;
   long step_ = 0;
 };

@@ -175,3 +175,31 @@ TEST(WaterSolver, SymmetricColumnCollapseStaysMirrorSymmetric) {
   EXPECT_LT(asym, 1e-10);
   EXPECT_GT(max(w.local_max_speed()), 0.1);  // it collapsed
 }
+
+TEST(WaterSolver, ViscousCellularFlowDecaysAtTheStokesRate) {
+  // A box full of water, no gravity, free-slip walls: the cellular flow
+  //   u = U sin(kx x) cos(kz z),  w = −U (kx/kz) cos(kx x) sin(kz z),  kx = π/Lx, kz = π/Lz,
+  // is divergence free, meets every wall condition and is a Stokes eigenmode: its kinetic energy
+  // decays as exp(−2 ν (kx² + kz²) t). μ = 10 Pa s (test value) so that it decays in 500 steps.
+  const double h = 0.005, L = 0.1, U = 1e-3, mu = 10.0, rho = 1000.0;
+  auto e = grid({20, 1, 20}, h, 30);
+  e.material.viscosity = mu;
+  e.material.p_min = -1e6;
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {L, h, L}, 0});
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, 0});
+  const double k = M_PI / L;
+  w.set_face_velocity([&](const rb::Vec3& x, int d) {
+    if (d == 0) return U * std::sin(k * x[0]) * std::cos(k * x[2]);
+    if (d == 2) return -U * std::cos(k * x[0]) * std::sin(k * x[2]);
+    return 0.0;
+  });
+  const double ek0 = sum(w.local_kinetic_energy());
+  Runner r{w};
+  r.until(0.05);
+  const double ek = sum(w.local_kinetic_energy());
+  const double expected = ek0 * std::exp(-2.0 * (mu / rho) * 2.0 * k * k * r.t);
+  std::printf("viscous decay: Ek/Ek0 = %.5f, Stokes %.5f (%.2f %%)\n", ek / ek0, expected / ek0,
+              100 * (ek - expected) / expected);
+  EXPECT_NEAR(ek, expected, 0.03 * expected);
+}
+
