@@ -24,6 +24,10 @@ double water_volume_bound(const EulerConfig& e) {
   const Vec3 lo = e.origin, hi = e.upper();
   double v = 0;
   for (const auto& r : e.water) {
+    if (r.type == WaterRegion::Type::Sphere) {
+      v += 4.0 / 3.0 * 3.14159265358979323846 * r.level * r.level * r.level;
+      continue;
+    }
     double box = 1;
     for (int a = 0; a < 3; ++a) {
       const double l = r.type == WaterRegion::Type::Box ? std::max(r.min[a], lo[a]) : lo[a];
@@ -58,7 +62,10 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
                               e.water.size(), vw, vw / (e.h * e.h * e.h), e.material.rho0, e.material.c0));
     // Weakly compressible runs (DESIGN.md §2.1): the Mach number bound of the water's fall height.
     double top = e.origin[2];
-    for (const auto& r : e.water) top = std::max(top, r.type == WaterRegion::Type::Box ? r.max[2] : r.level);
+    for (const auto& r : e.water)
+      top = std::max(top, r.type == WaterRegion::Type::Box      ? r.max[2]
+                          : r.type == WaterRegion::Type::Sphere ? r.min[2] + r.level
+                                                                : r.level);
     top = std::min(top, hi[2]);
     const double H = top - e.origin[2], u_fall = std::sqrt(2.0 * std::abs(cfg.gravity[2]) * H);
     out.push_back(fmt::format("water Mach bound: sqrt(2 g H) / c0 = {:.3g} m/s / {:.6g} m/s = {:.3g} (H = {:.4g} m, "

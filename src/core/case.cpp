@@ -89,6 +89,16 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
               throw InputError(file, line_of(w[i]), key,
                                "water outside the grid: the box reaches beyond the Euler grid on axis " +
                                    std::string(1, char('x' + a)));
+        } else if (w[i]["type"].as<std::string>() == "sphere") {
+          r.type = WaterRegion::Type::Sphere;
+          r.min = vec3(w[i]["center"]);
+          r.level = w[i]["radius"].as<double>();
+          for (int a = 0; a < 3; ++a)
+            if (r.min[std::size_t(a)] - r.level < lo[std::size_t(a)] - 1e-9 * ec.h ||
+                r.min[std::size_t(a)] + r.level > hi[std::size_t(a)] + 1e-9 * ec.h)
+              throw InputError(file, line_of(w[i]), key,
+                               "water outside the grid: the sphere reaches beyond the Euler grid on axis " +
+                                   std::string(1, char('x' + a)));
         } else {
           r.type = WaterRegion::Type::Below;
           r.level = w[i]["level"].as<double>();

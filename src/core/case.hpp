@@ -41,9 +41,9 @@ struct WaterMaterial {
 };
 
 struct WaterRegion {
-  enum class Type { Box, Below } type = Type::Box;
-  Vec3 min{}, max{};  ///< Box, m
-  double level = 0;   ///< Below, m
+  enum class Type { Box, Below, Sphere } type = Type::Box;
+  Vec3 min{}, max{};  ///< Box: corners, m; Sphere: min is the centre, m
+  double level = 0;   ///< Below: the level, m; Sphere: the radius, m
 };
 
 struct EulerConfig {

@@ -118,8 +118,9 @@ Spec make_schema() {
                     "hydrostatic with respect to the highest free surface of each region.",
                     {});
   water.variants = {{"box", {vec3("min", "", "m", "lower corner"), vec3("max", "", "m", "upper corner")}},
-                    {"below", {real("level", "", "m", "still-water level: the whole grid below z = level")}}};
-  water.variant_doc = "box: axis-aligned box [min, max]\nbelow: half-space z < level";
+                    {"below", {real("level", "", "m", "still-water level: the whole grid below z = level")}},
+                    {"sphere", {vec3("center", "", "m", "centre"), gt(real("radius", "", "m", "radius"), 0.0)}}};
+  water.variant_doc = "box: axis-aligned box [min, max]\nbelow: half-space z < level\nsphere: ball of the given centre and radius";
 
   root.push_back(map(
       "euler", Presence::Optional, "Eulerian water on a fixed Cartesian grid (DESIGN.md §2.1). Absent: no water.",

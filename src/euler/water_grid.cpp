@@ -24,6 +24,10 @@ namespace {
 // Top (z, m) of primitive `r` if point x lies inside it, NaN otherwise.
 double top_if_inside(const WaterRegion& r, const Vec3& x, double grid_top) {
   if (r.type == WaterRegion::Type::Below) return x[2] < r.level ? std::min(r.level, grid_top) : NAN;
+  if (r.type == WaterRegion::Type::Sphere) {
+    const double dx = x[0] - r.min[0], dy = x[1] - r.min[1], dz = x[2] - r.min[2];
+    return dx * dx + dy * dy + dz * dz < r.level * r.level ? std::min(r.min[2] + r.level, grid_top) : NAN;
+  }
   for (int a = 0; a < 3; ++a)
     if (!(x[std::size_t(a)] >= r.min[std::size_t(a)] && x[std::size_t(a)] < r.max[std::size_t(a)])) return NAN;
   return std::min(r.max[2], grid_top);

@@ -107,7 +107,11 @@ lagrange::TerrainMesh read_stl(const std::string& path, const std::string& key) 
 lagrange::TerrainMesh read_obj(const std::string& path, const std::string& key) {
   need_readable(path, key);
   vtkNew<vtkOBJReader> r;
-  return read_with(r.Get(), path, key, "OBJ file");
+  // vtkOBJReader duplicates a vertex for each distinct normal/texture index: weld coincident
+  // points again so that neighbouring triangles share their edges.
+  lagrange::TerrainMesh m = read_with(r.Get(), path, key, "OBJ file");
+  m.weld();
+  return m;
 }
 
 lagrange::TerrainMesh read_terrain_file(const std::string& path, const TerrainFileOptions& opt, const std::string& key,

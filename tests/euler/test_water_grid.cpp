@@ -115,3 +115,19 @@ TEST(WaterGrid, StableStepIsTheCflBoundAtRest) {
   EXPECT_NEAR(s.dt, expected, 1e-5 * expected);
   EXPECT_EQ(s.who, "euler.cfl");
 }
+
+TEST(WaterGrid, SphereVolumeConvergesWithSamples) {
+  // Midpoint sampling of a ball: the volume error is bounded by (surface area) × h / (2 n).
+  const double R = 0.123, exact = 4.0 / 3.0 * M_PI * R * R * R, area = 4.0 * M_PI * R * R;
+  for (int n : {1, 4, 16}) {
+    auto e = grid({16, 16, 16}, 0.025, n);
+    rb::WaterRegion s;
+    s.type = rb::WaterRegion::Type::Sphere;
+    s.min = {0.2, 0.19, 0.21};
+    s.level = R;
+    e.water.push_back(s);
+    rb::euler::WaterGrid g(MPI_COMM_WORLD, e, {0, 0, -9.81});
+    EXPECT_LE(std::abs(volume(g, e.h, MPI_COMM_WORLD) - exact), area * e.h / (2.0 * n)) << "samples " << n;
+  }
+}
+

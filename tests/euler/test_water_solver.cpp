@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "core/case.hpp"
+#include "core/history.hpp"
 #include "euler/water_grid.hpp"
 
 namespace {
@@ -203,3 +204,34 @@ TEST(WaterSolver, ViscousCellularFlowDecaysAtTheStokesRate) {
   EXPECT_NEAR(ek, expected, 0.03 * expected);
 }
 
+
+TEST(WaterSolver, DamBreakIsTheSameOnEveryRankCount) {
+  // The same short dam break on this run's ranks and on one rank: the water mass to 1e-12
+  // relative and the surge front (history column) to round-off.
+  auto e = grid({30, 4, 30}, 0.01, 30);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.04, 0.2}, 0});
+  rb::euler::WaterGrid serial(MPI_COMM_SELF, e, {0, 0, -9.81});
+  rb::euler::WaterGrid parallel(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  double t = 0, dt_prev = 0;
+  for (long n = 0; n < 300; ++n) {
+    // One step size for both (the parallel global minimum equals the serial one).
+    const double dt = 0.9 * std::min(serial.stable_step().dt, max(-parallel.stable_step().dt) * -1.0);
+    rb::StepContext s;
+    s.step = n, s.t = t, s.dt_prev = dt_prev, s.dt = dt;
+    serial.advance(s);
+    parallel.advance(s);
+    t += dt, dt_prev = dt;
+  }
+  const double m1 = serial.local_mass(), mp = sum(parallel.local_mass());
+  EXPECT_NEAR(mp, m1, 1e-12 * m1);
+  auto front = [](const rb::euler::WaterGrid& w) {
+    rb::HistoryRow row;
+    w.history(row);
+    for (const auto& c : row.columns())
+      if (c.name == "water_front_x_m") return c.value;
+    return -1.0;
+  };
+  const double f1 = front(serial), fp = max(front(parallel));
+  EXPECT_GT(f1, 0.12);  // it ran out
+  EXPECT_NEAR(fp, f1, 1e-12);
+}

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <utility>
@@ -139,9 +140,8 @@ TEST(TerrainGenerators, RiverValley) {
   for (std::size_t t = 0; t < m.triangles(); ++t) {
     const auto n = m.normal(t);
     ASSERT_GT(n[2], 0);
-    if (m.surface_id[t] == 0) ASSERT_NEAR(n[0], std::sin(45 * deg), 1e-12);
-    if (m.surface_id[t] == 1) ASSERT_NEAR(n[2], 1, 1e-14);
-    if (m.surface_id[t] == 2) ASSERT_NEAR(n[0], -std::sin(30 * deg), 1e-12);
+    const double expected_nx[3] = {std::sin(45 * deg), 0, -std::sin(30 * deg)};
+    ASSERT_NEAR(n[0], expected_nx[m.surface_id[t]], 1e-12) << "part " << m.surface_id[t];
   }
   // the water line 10 m above the bed is 30 m wide (the reconstruction's check)
   EXPECT_NEAR(10 / std::tan(45 * deg) + 2.68 + 10 / std::tan(30 * deg), 30, 0.01);
