@@ -27,7 +27,7 @@ if(NOT HDF5_IS_PARALLEL)
   message(FATAL_ERROR "riverblock needs the parallel (Open MPI) HDF5: apt-get install libhdf5-openmpi-dev")
 endif()
 # Only VTK modules that pull in no (serial) HDF5 — VTK's IOHDF would clash with parallel HDF5.
-find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOParallelXML ParallelMPI)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOGeometry IOXML IOParallelXML ParallelMPI)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)

@@ -28,11 +28,17 @@ rb_test(test_driver SOURCES core/test_driver.cpp LIBS rb_core rb_io RANKS 2)
 rb_test(test_outputs SOURCES io/test_outputs.cpp LIBS rb_io VTK::IOXML VTK::IOParallelXML VTK::CommonDataModel RANKS 2 3)
 rb_test(test_eos SOURCES euler/test_eos.cpp LIBS rb_euler)
 rb_test(test_water_grid SOURCES euler/test_water_grid.cpp LIBS rb_euler RANKS 2 4)
-rb_test(test_water_solver SOURCES euler/test_water_solver.cpp LIBS rb_euler RANKS 2 4)
+rb_test(test_water_solver SOURCES euler/test_water_solver.cpp LIBS rb_euler RANKS 2)
+# The rank-count invariance of a dam break also on 4 ranks (only that test: 4 ranks on 2 cores are slow).
+add_test(NAME test_water_solver.np4.rank_count
+         COMMAND ${RB_MPIEXEC} -n 4 $<TARGET_FILE:test_water_solver> --gtest_filter=*RankCount*)
+set_tests_properties(test_water_solver.np4.rank_count PROPERTIES PROCESSORS 4)
 rb_test(test_hex8 SOURCES lagrange/test_hex8.cpp LIBS rb_lagrange)
 rb_test(test_block_mesh SOURCES lagrange/test_block_mesh.cpp LIBS rb_lagrange)
 rb_test(test_solids SOURCES lagrange/test_solids.cpp LIBS rb_lagrange rb_io RANKS 2)
-vtk_module_autoinit(TARGETS test_outputs MODULES ${VTK_LIBRARIES})
+rb_test(test_terrain SOURCES lagrange/test_terrain.cpp LIBS rb_lagrange)
+rb_test(test_terrain_files SOURCES io/test_terrain_files.cpp LIBS rb_io VTK::IOXML VTK::CommonDataModel)
+vtk_module_autoinit(TARGETS test_outputs test_terrain_files MODULES ${VTK_LIBRARIES})
 
 # The command line: every shipped case passes `riverblock check`; every broken case in the
 # corpus fails with exit code 2 and its expected one-line message; run works under mpirun.
