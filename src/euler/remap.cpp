@@ -291,7 +291,19 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
         if (ad < eps) dW = 0.0;
         else if (ad > 1.0 - eps) dW = adv;
         else if (an == au) dW = ad * adv;
-        else dW = pd * thinc_swept_fraction(ad, nu, an > au ? 1.0 : -1.0, s.thinc_beta);
+        else {
+          // THINC/SW (Xiao, Ii & Chen 2011): the steepness along the sweep scales with the interface
+          // normal's component on it, n = ∇α / |∇α| (central differences in the donor), so an
+          // interface oblique to the sweep is not squared off into a staircase.
+          double g[3];
+          for (int e = 0; e < 3; ++e) {
+            const std::size_t se = std::size_t(b.stride(e));
+            g[e] = (f.W[donor + se] - f.W[donor - se]) / V;
+          }
+          const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+          const double beta = gn > 0 ? std::max(0.5, s.thinc_beta * std::abs(g[d]) / gn) : s.thinc_beta;
+          dW = pd * thinc_swept_fraction(ad, nu, an > au ? 1.0 : -1.0, beta);
+        }
         dW = std::clamp(dW, std::max(0.0, adv - (pd - Wd)), std::min(adv, Wd));
         // Density and specific energy of the water carried: donor values, van Leer-limited where the
         // three cells along the flow are full of water (smooth flow, second order).
