@@ -385,8 +385,14 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
   }
 }
 
-void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverParams& s) {
-  double* cell[4] = {f.m, f.W, f.E, f.P};
+void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, unsigned fields) {
+  double* cell_all[4] = {f.m, f.W, f.E, f.P};
+  double* cell[4];
+  int n_cell = 0;
+  for (int q = 0; q < 4; ++q)
+    if (fields & (1u << q)) cell[n_cell++] = cell_all[q];
+  const auto has_u = [&](int cc) { return (fields & (kGhostU0 << cc)) != 0; };
+  const auto has_ub = [&](int cc) { return (fields & (kGhostUb0 << cc)) != 0; };
   for (int d = 0; d < 3; ++d) {
     const long nd = b.n[std::size_t(d)];
     const long g_lo = b.gs[std::size_t(d)], g_hi = b.gs[std::size_t(d)] + b.gm[std::size_t(d)];
@@ -407,16 +413,17 @@ void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverPar
             const std::size_t gc = b.idx(g[0], g[1], g[2]);
             const bool mirror_ok = mirror >= g_lo && mirror < g_hi;
             const std::size_t mc = mirror_ok ? b.idx(mr[0], mr[1], mr[2]) : gc;
-            for (double* arr : cell) arr[gc] = wall && mirror_ok ? arr[mc] : 0.0;
+            for (int q = 0; q < n_cell; ++q) cell[q][gc] = wall && mirror_ok ? cell[q][mc] : 0.0;
             for (int cc = 0; cc < 3; ++cc) {
               if (cc == d) continue;
-              f.u[cc][gc] = wall && mirror_ok ? f.u[cc][mc] : 0.0;
-              f.ub[cc][gc] = wall && mirror_ok ? f.ub[cc][mc] : 0.0;
+              if (has_u(cc)) f.u[cc][gc] = wall && mirror_ok ? f.u[cc][mc] : 0.0;
+              if (has_ub(cc)) f.ub[cc][gc] = wall && mirror_ok ? f.ub[cc][mc] : 0.0;
             }
             // Normal velocity: faces stored at the ghost cell's lower face. At the upper side the face
             // at index nd is the boundary face itself (wall: 0; open: computed by accelerate).
             if (side == 1 && gi == nd) {
-              if (wall) f.u[d][gc] = f.ub[d][gc] = 0.0;
+              if (wall && has_u(d)) f.u[d][gc] = 0.0;
+              if (wall && has_ub(d)) f.ub[d][gc] = 0.0;
               continue;
             }
             // Face index gi (side 0: gi < 0) reflects face 2·0 − gi; side 1: face gi reflects 2 nd − gi.
@@ -425,11 +432,11 @@ void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverPar
             fr[std::size_t(d)] = fmirror;
             const bool fok = fmirror >= g_lo && fmirror < g_hi;
             const std::size_t fc = fok ? b.idx(fr[0], fr[1], fr[2]) : gc;
-            f.u[d][gc] = wall && fok ? -f.u[d][fc] : 0.0;
-            f.ub[d][gc] = wall && fok ? -f.ub[d][fc] : 0.0;
+            if (has_u(d)) f.u[d][gc] = wall && fok ? -f.u[d][fc] : 0.0;
+            if (has_ub(d)) f.ub[d][gc] = wall && fok ? -f.ub[d][fc] : 0.0;
           }
       }
-      if (side == 0 && wall) {
+      if (side == 0 && wall && (has_u(d) || has_ub(d))) {
         // The lower boundary face itself (stored at cell 0): no normal flow.
         for (long a = b.gs[std::size_t((d + 1) % 3)]; a < b.gs[std::size_t((d + 1) % 3)] + b.gm[std::size_t((d + 1) % 3)]; ++a)
           for (long c2 = b.gs[std::size_t((d + 2) % 3)]; c2 < b.gs[std::size_t((d + 2) % 3)] + b.gm[std::size_t((d + 2) % 3)];
@@ -439,7 +446,8 @@ void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverPar
             g[std::size_t((d + 1) % 3)] = a;
             g[std::size_t((d + 2) % 3)] = c2;
             const std::size_t gc = b.idx(g[0], g[1], g[2]);
-            f.u[d][gc] = f.ub[d][gc] = 0.0;
+            if (has_u(d)) f.u[d][gc] = 0.0;
+            if (has_ub(d)) f.ub[d][gc] = 0.0;
           }
       }
     }

@@ -126,7 +126,10 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
 /// Fill the ghost cells outside the physical domain from the boundary conditions: walls mirror
 /// the cell fields and the tangential velocities and reflect the normal one (the wall face itself
 /// has u = 0); open faces see void (m = W = E = P = 0).
-void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverParams& s);
+/// `fields`: which arrays to fill (bits kGhostM … kGhostUb0 << axis); default all of them.
+inline constexpr unsigned kGhostM = 1, kGhostW = 2, kGhostE = 4, kGhostP = 8, kGhostU0 = 16, kGhostUb0 = 128;
+inline constexpr unsigned kGhostAll = 1023;
+void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, unsigned fields = kGhostAll);
 
 /// THINC water volume fraction in the swept part [1 − ν, 1] of a donor cell (X along the flow,
 /// the face at X = 1), as a fraction of the donor's volume. γ = +1 if α grows toward the face.

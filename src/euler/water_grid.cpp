@@ -134,11 +134,21 @@ void WaterGrid::release() {
 void WaterGrid::exchange(std::initializer_list<Vec> vecs) {
   release();
   // In place (the same local vector is source and target): one vector at a time.
+  unsigned fields = 0;
   for (Vec v : vecs) {
     RB_PETSC(DMLocalToLocalBegin(da_, v, INSERT_VALUES, v));
     RB_PETSC(DMLocalToLocalEnd(da_, v, INSERT_VALUES, v));
+    if (v == m_) fields |= kGhostM;
+    if (v == W_) fields |= kGhostW;
+    if (v == E_) fields |= kGhostE;
+    if (v == P_) fields |= kGhostP;
+    for (unsigned d = 0; d < 3; ++d) {
+      if (v == u_[d]) fields |= kGhostU0 << d;
+      if (v == ub_[d]) fields |= kGhostUb0 << d;
+    }
   }
-  fill_physical_ghosts(box_, acquire(), params_);
+  // Only the arrays just exchanged: the physical ghosts of the others are still valid.
+  fill_physical_ghosts(box_, acquire(), params_, fields);
 }
 
 std::size_t WaterGrid::local_cells() const {
