@@ -1,10 +1,12 @@
 // riverblock — kernel benchmarks (Google Benchmark). Figures of merit:
 //   hex8 internal forces: elements per second (2×2×2 Gauss, St Venant–Kirchhoff)
 //   EOS kernel: cells per second
-//   Euler step (Lagrange + remap, dam break 96 x 4 x 96 cells, half full): cell updates per second
+//   Euler step (Lagrange + remap, dam break 96 x 4 x 96 cells): cell updates per second
+//   Euler step on a 64³ and a 96³ box half filled with water (issue #3's figure of merit)
 // Run: cmake --build build --target benchmarks   (start-up excluded by the framework)
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <vector>
 
 #include <petscsys.h>
@@ -73,6 +75,29 @@ void BM_euler_step(benchmark::State& state) {
       benchmark::Counter(double(e.cell_count()) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_euler_step)->Unit(benchmark::kMillisecond);
+
+// Issue #3's figure of merit: an n³ box half filled with still water (a pool), c0 = 1500 m/s,
+// after a first step; cell updates per second on one core.
+void BM_euler_box_half_full(benchmark::State& state) {
+  const long n = state.range(0);
+  rb::EulerConfig e;
+  e.origin = {0, 0, 0};
+  e.cells = {n, n, n};
+  e.h = 0.01;
+  for (auto& b : e.boundaries) b = rb::BoundaryKind::Wall;
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.005 * double(n)});
+  rb::euler::WaterGrid w(PETSC_COMM_SELF, e, {0, 0, -9.81});
+  w.set_face_velocity([](const rb::Vec3& x, int d) { return d == 0 ? 0.1 * std::sin(10 * x[1]) : 0.0; });
+  rb::StepContext s;
+  for (auto _ : state) {
+    s.dt = 0.9 * w.stable_step().dt;
+    w.advance(s);
+    s.t += s.dt, s.dt_prev = s.dt, ++s.step;
+  }
+  state.counters["cells/s"] =
+      benchmark::Counter(double(e.cell_count()) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_euler_box_half_full)->Arg(64)->Arg(96)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 
