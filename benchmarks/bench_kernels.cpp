@@ -56,6 +56,17 @@ void BM_eos_kernel(benchmark::State& state) {
 }
 BENCHMARK(BM_eos_kernel)->Arg(1 << 16);
 
+// The timed loop of the Euler benchmarks: steps at 0.9 of the stable bound, cell updates per second.
+void time_steps(benchmark::State& state, rb::euler::WaterGrid& w, rb::Index cells) {
+  rb::StepContext s;
+  for (auto _ : state) {
+    s.dt = 0.9 * w.stable_step().dt;
+    w.advance(s);
+    s.t += s.dt, s.dt_prev = s.dt, ++s.step;
+  }
+  state.counters["cells/s"] = benchmark::Counter(double(cells) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 void BM_euler_step(benchmark::State& state) {
   rb::EulerConfig e;
   e.origin = {0, 0, 0};
@@ -65,14 +76,7 @@ void BM_euler_step(benchmark::State& state) {
   for (auto& b : e.boundaries) b = rb::BoundaryKind::Wall;
   e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.2, 0.024, 0.4}, 0});
   rb::euler::WaterGrid w(PETSC_COMM_SELF, e, {0, 0, -9.81});
-  rb::StepContext s;
-  for (auto _ : state) {
-    s.dt = 0.9 * w.stable_step().dt;
-    w.advance(s);
-    s.t += s.dt, s.dt_prev = s.dt, ++s.step;
-  }
-  state.counters["cells/s"] =
-      benchmark::Counter(double(e.cell_count()) * double(state.iterations()), benchmark::Counter::kIsRate);
+  time_steps(state, w, e.cell_count());
 }
 BENCHMARK(BM_euler_step)->Unit(benchmark::kMillisecond);
 
@@ -88,14 +92,7 @@ void BM_euler_box_half_full(benchmark::State& state) {
   e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.005 * double(n)});
   rb::euler::WaterGrid w(PETSC_COMM_SELF, e, {0, 0, -9.81});
   w.set_face_velocity([](const rb::Vec3& x, int d) { return d == 0 ? 0.1 * std::sin(10 * x[1]) : 0.0; });
-  rb::StepContext s;
-  for (auto _ : state) {
-    s.dt = 0.9 * w.stable_step().dt;
-    w.advance(s);
-    s.t += s.dt, s.dt_prev = s.dt, ++s.step;
-  }
-  state.counters["cells/s"] =
-      benchmark::Counter(double(e.cell_count()) * double(state.iterations()), benchmark::Counter::kIsRate);
+  time_steps(state, w, e.cell_count());
 }
 BENCHMARK(BM_euler_box_half_full)->Arg(64)->Arg(96)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 

@@ -13,8 +13,6 @@ namespace rb {
 
 namespace {
 
-int line_of(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
-
 Vec3 vec3(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
 Int3 int3(const YAML::Node& n) { return {n[0].as<long>(), n[1].as<long>(), n[2].as<long>()}; }
 
@@ -31,7 +29,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
   c.file = file;
   c.name = root["case"]["name"].as<std::string>();
   if (!std::regex_match(c.name, std::regex("[A-Za-z0-9_-]+")))
-    throw InputError(file, line_of(root["case"]["name"]), "case.name",
+    throw InputError(file, yaml_line(root["case"]["name"]), "case.name",
                      "'" + c.name + "' may contain only letters, digits, '_' and '-'");
   c.description = root["case"]["description"].as<std::string>();
 
@@ -59,7 +57,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
     ec.h = e["h"].as<double>();
     const double cells = double(ec.cells[0]) * double(ec.cells[1]) * double(ec.cells[2]);
     if (cells > 2.0e9)
-      throw InputError(file, line_of(e["cells"]), "euler.cells",
+      throw InputError(file, yaml_line(e["cells"]), "euler.cells",
                        "the grid has " + std::to_string(cells) + " cells, more than the 2e9 that 32-bit PETSc indices hold");
     const YAML::Node m = e["material"];
     ec.material = {m["rho0"].as<double>(), m["c0"].as<double>(),        m["s"].as<double>(),
@@ -80,13 +78,13 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
           r.max = vec3(w[i]["max"]);
           for (int a = 0; a < 3; ++a)
             if (!(r.min[a] < r.max[a]))
-              throw InputError(file, line_of(w[i]), key, "box min must be below max on every axis (empty box)");
+              throw InputError(file, yaml_line(w[i]), key, "box min must be below max on every axis (empty box)");
           bool inside = true;
           for (int a = 0; a < 3; ++a) inside = inside && r.min[a] < hi[a] && r.max[a] > lo[a];
-          if (!inside) throw InputError(file, line_of(w[i]), key, "water outside the grid: the box does not overlap the Euler grid");
+          if (!inside) throw InputError(file, yaml_line(w[i]), key, "water outside the grid: the box does not overlap the Euler grid");
           for (int a = 0; a < 3; ++a)
             if (r.min[a] < lo[a] - 1e-9 * ec.h || r.max[a] > hi[a] + 1e-9 * ec.h)
-              throw InputError(file, line_of(w[i]), key,
+              throw InputError(file, yaml_line(w[i]), key,
                                "water outside the grid: the box reaches beyond the Euler grid on axis " +
                                    std::string(1, char('x' + a)));
         } else if (w[i]["type"].as<std::string>() == "sphere") {
@@ -96,20 +94,20 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
           for (int a = 0; a < 3; ++a)
             if (r.min[std::size_t(a)] - r.level < lo[std::size_t(a)] - 1e-9 * ec.h ||
                 r.min[std::size_t(a)] + r.level > hi[std::size_t(a)] + 1e-9 * ec.h)
-              throw InputError(file, line_of(w[i]), key,
+              throw InputError(file, yaml_line(w[i]), key,
                                "water outside the grid: the sphere reaches beyond the Euler grid on axis " +
                                    std::string(1, char('x' + a)));
         } else {
           r.type = WaterRegion::Type::Below;
           r.level = w[i]["level"].as<double>();
           if (!(r.level > lo[2]))
-            throw InputError(file, line_of(w[i]), key + ".level", "water outside the grid: the level is below the grid's bottom");
+            throw InputError(file, yaml_line(w[i]), key + ".level", "water outside the grid: the level is below the grid's bottom");
         }
         ec.water.push_back(r);
       }
     }
     if (!ec.water.empty() && (c.gravity[0] != 0 || c.gravity[1] != 0))
-      throw InputError(file, line_of(root["gravity"]), "gravity",
+      throw InputError(file, yaml_line(root["gravity"]), "gravity",
                        "the hydrostatic start of the water needs gravity along -z (or zero gravity)");
     c.euler = ec;
   }
@@ -122,7 +120,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
                        mats[i]["rho"].as<double>()};
       for (const auto& other : lc.materials)
         if (other.name == sm.name)
-          throw InputError(file, line_of(mats[i]["name"]), "lagrange.materials[" + std::to_string(i) + "].name",
+          throw InputError(file, yaml_line(mats[i]["name"]), "lagrange.materials[" + std::to_string(i) + "].name",
                            "material '" + sm.name + "' is defined twice");
       lc.materials.push_back(sm);
     }
@@ -137,7 +135,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         for (std::size_t j = 0; j < lc.materials.size(); ++j)
           if (lc.materials[j].name == mat) s.material = int(j);
         if (s.material < 0)
-          throw InputError(file, line_of(src[i]["material"]), key + ".material",
+          throw InputError(file, yaml_line(src[i]["material"]), key + ".material",
                            "unknown material '" + mat + "' (define it in lagrange.materials)");
         s.size = vec3(src[i]["size"]);
         s.center = vec3(src[i]["center"]);
@@ -147,7 +145,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         const double blocks = double(s.k + 1) * double(s.k + 1) * double(s.k + 1);
         const double elems = blocks * double(s.m) * double(s.m) * double(s.m);
         if (elems > 1.0e9)
-          throw InputError(file, line_of(src[i]), key, "(k+1)^3 m^3 = " + std::to_string(elems) + " elements is more than 1e9");
+          throw InputError(file, yaml_line(src[i]), key, "(k+1)^3 m^3 = " + std::to_string(elems) + " elements is more than 1e9");
         lc.source_rocks.push_back(s);
       }
     }

@@ -167,8 +167,6 @@ Spec make_schema() {
 // ---------------------------------------------------------------------------------------------
 // Validation.
 
-int line_of(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
-
 std::string join_path(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
 
 const char* kind_name(Kind k) {
@@ -197,7 +195,7 @@ struct Validator {
   const std::string& file;
 
   [[noreturn]] void fail(const YAML::Node& n, const std::string& path, const std::string& reason) const {
-    throw InputError(file, line_of(n), path, reason);
+    throw InputError(file, yaml_line(n), path, reason);
   }
 
   void check_range(const Spec& s, double v, const YAML::Node& n, const std::string& path) const {
@@ -394,6 +392,8 @@ void markdown_fields(const std::vector<Spec>& fields, const std::string& path, s
 }
 
 }  // namespace
+
+int yaml_line(const YAML::Node& n) { return n.IsDefined() && n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
 const Spec& case_schema() {
   static const Spec schema = make_schema();

@@ -45,6 +45,9 @@ struct Spec {
   std::string variant_doc;  ///< description of each variant, same order, joined by '\n'
 };
 
+/// 1-based line of a parsed YAML node in its file, 0 if unknown (for error messages).
+int yaml_line(const YAML::Node& n);
+
 /// The root of the riverblock case schema.
 const Spec& case_schema();
 
