@@ -3,6 +3,8 @@
 //   EOS kernel: cells per second
 //   Euler step (Lagrange + remap, dam break 96 x 4 x 96 cells): cell updates per second
 //   Euler step on a 64³ and a 96³ box half filled with water (issue #3's figure of merit)
+//   contact: narrow-phase pair evaluations per second (and contact points per second) of a pile of
+//   (k+1)³ touching 1 m blocks on a plane, 10³ and about 10⁴ blocks (issue #4's figure of merit)
 // Run: cmake --build build --target benchmarks   (start-up excluded by the framework)
 #include <benchmark/benchmark.h>
 
@@ -11,6 +13,7 @@
 
 #include <petscsys.h>
 
+#include "coupling/contact.hpp"
 #include "euler/eos.hpp"
 #include "euler/water_grid.hpp"
 #include "lagrange/block_mesh.hpp"
@@ -95,6 +98,54 @@ void BM_euler_box_half_full(benchmark::State& state) {
   time_steps(state, w, e.cell_count());
 }
 BENCHMARK(BM_euler_box_half_full)->Arg(64)->Arg(96)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// Contact search and forces of a cube of (k+1)³ unit blocks, each blown up by 1e-4 about its
+// centre so that every face touches its neighbours' (and the bottom layer the ground): every
+// block pair across a face, an edge or a corner is a narrow-phase evaluation. Only the contact
+// phase is timed (the element forces are BM_hex8_internal_forces).
+void BM_contact_pile(benchmark::State& state) {
+  using namespace rb::lagrange;
+  rb::SourceRockConfig cfg;
+  const long n = state.range(0);
+  cfg.size = {double(n), double(n), double(n)};
+  cfg.center = {0, 0, 0.5 * double(n)};
+  cfg.k = n - 1;
+  cfg.m = 1;
+  cfg.material = 0;
+  BlockMesh mesh;
+  mesh.add_source_rock(cfg);
+  for (std::size_t b = 0; b < mesh.blocks(); ++b) {
+    double c[3] = {0, 0, 0};
+    for (int a = 0; a < 8; ++a) {
+      const auto id = std::size_t(8 * b + std::size_t(a));
+      c[0] += mesh.x[id] / 8, c[1] += mesh.y[id] / 8, c[2] += mesh.z[id] / 8;
+    }
+    for (int a = 0; a < 8; ++a) {
+      const auto id = std::size_t(8 * b + std::size_t(a));
+      mesh.x[id] = c[0] + 1.0001 * (mesh.x[id] - c[0]);
+      mesh.y[id] = c[1] + 1.0001 * (mesh.y[id] - c[1]);
+      mesh.z[id] = c[2] + 1.0001 * (mesh.z[id] - c[2]);
+    }
+  }
+  const auto law = StVenantKirchhoff::from_young_poisson(10e9, 0.25, 2500);
+  auto solids = std::make_shared<Solids>(PETSC_COMM_SELF, mesh, std::vector{law});
+  PlaneParams p;
+  p.half_size = {double(n), double(n)};
+  rb::coupling::Contact contact(PETSC_COMM_SELF, solids, std::vector{law}, make_plane(p));
+  rb::StepContext s;
+  s.dt = s.dt_prev = 1e-5;
+  double pairs = 0, points = 0;
+  for (auto _ : state) {
+    contact.compute_forces(s);
+    pairs += double(contact.stats().pair_evaluations);
+    points += double(contact.stats().points);
+  }
+  state.counters["blocks"] = double(mesh.blocks());
+  state.counters["pairs/s"] = benchmark::Counter(pairs, benchmark::Counter::kIsRate);
+  state.counters["points/s"] = benchmark::Counter(points, benchmark::Counter::kIsRate);
+  state.counters["pairs/step"] = pairs / double(state.iterations());
+}
+BENCHMARK(BM_contact_pile)->Arg(10)->Arg(22)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -38,7 +38,9 @@ rb_test(test_block_mesh SOURCES lagrange/test_block_mesh.cpp LIBS rb_lagrange)
 rb_test(test_solids SOURCES lagrange/test_solids.cpp LIBS rb_lagrange rb_io RANKS 2)
 rb_test(test_terrain SOURCES lagrange/test_terrain.cpp LIBS rb_lagrange)
 rb_test(test_terrain_files SOURCES io/test_terrain_files.cpp LIBS rb_io VTK::IOXML VTK::CommonDataModel)
-vtk_module_autoinit(TARGETS test_outputs test_terrain_files MODULES ${VTK_LIBRARIES})
+rb_test(test_checkpoint SOURCES io/test_checkpoint.cpp LIBS rb_io rb_euler rb_lagrange RANKS 2)
+rb_test(test_contact SOURCES coupling/test_contact.cpp LIBS rb_coupling RANKS 2)
+vtk_module_autoinit(TARGETS test_outputs test_terrain_files test_checkpoint MODULES ${VTK_LIBRARIES})
 
 # The command line: every shipped case passes `riverblock check`; every broken case in the
 # corpus fails with exit code 2 and its expected one-line message; run works under mpirun.
@@ -64,6 +66,21 @@ set_tests_properties(cli.default_run.np2 PROPERTIES PROCESSORS 2)
 add_test(NAME cli.default_run.np1
          COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> -DNP=1
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_default_np1 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_default.cmake)
+# Checkpoint and restart from the command line (tests/app/checkpoint_cli.sh): a run killed with
+# kill -9 and restarted, a run stopped by SIGTERM and resumed with the command it logs — both
+# bitwise equal to an uninterrupted run — and damaged checkpoints or another case refused.
+set(RB_CKPT_CASE ${CMAKE_CURRENT_SOURCE_DIR}/data/checkpoint/dam_break_small.yaml)
+foreach(mode kill9 sigterm sigint refuse)
+  add_test(NAME cli.checkpoint.${mode}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh ${mode} $<TARGET_FILE:riverblock>
+                   ${RB_CKPT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_${mode})
+endforeach()
+foreach(mode kill9 sigterm)
+  add_test(NAME cli.checkpoint.${mode}.np2
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh ${mode} $<TARGET_FILE:riverblock>
+                   ${RB_CKPT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_${mode}_np2 2 ${RB_MPIEXEC})
+  set_tests_properties(cli.checkpoint.${mode}.np2 PROPERTIES PROCESSORS 2)
+endforeach()
 # The case-file reference in docs/ is generated from the schema: it must never drift.
 add_test(NAME docs.case_reference_current
          COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> -DDOC=${RB_SOURCE_DIR}/docs/case-reference.md

@@ -1,12 +1,13 @@
 // riverblock — command-line entry point.
 //
 //   riverblock                         run the embedded default case (a small dam break)
-//   riverblock run [CASE.yaml] [--out DIR] [PETSc options, e.g. -log_view]
+//   riverblock run [CASE.yaml] [--out DIR] [--restart CHECKPOINT.h5 [--force]] [PETSc options, e.g. -log_view]
 //   riverblock check CASE.yaml         validate and print a summary (sizes, stable step, memory)
 //   riverblock schema                  print the case-file reference (Markdown)
 //   riverblock --help | --version
 // Works alone and under `mpirun -n P`. Exit codes: 0 success, 1 run-time error, 2 bad input
-// (case file, command line), 3 numerical blow-up (NaN, negative density, inverted element).
+// (case file, command line, a refused checkpoint), 3 numerical blow-up (NaN, negative density,
+// inverted element), 4 stopped by SIGTERM/SIGINT after writing a checkpoint (docs/checkpoint.md).
 #include <petscsys.h>
 #include <spdlog/spdlog.h>
 
@@ -20,20 +21,38 @@
 #include <vector>
 
 #include "app/summary.hpp"
+#include "app/terrain_setup.hpp"
 #include "core/case.hpp"
 #include "core/driver.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/schema.hpp"
+#include "core/stop_signal.hpp"
 #include "core/version.hpp"
+#include "coupling/contact.hpp"
 #include "euler/water_grid.hpp"
 #include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
 #include "io/run_outputs.hpp"
 #include "lagrange/solids.hpp"
 
 namespace {
 
-constexpr int kExitError = 1, kExitInput = 2, kExitNumerical = 3;
+constexpr int kExitError = 1, kExitInput = 2, kExitNumerical = 3, kExitSignal = 4;
+
+// How to restart / resume a run (`riverblock run` options beyond the case).
+struct RestartOptions {
+  std::string checkpoint;  ///< --restart FILE ("" : start from t = 0)
+  bool force = false;      ///< --force: restart even if the case differs from the checkpoint's
+  std::string case_arg;    ///< the CASE argument as given ("" : the embedded default case)
+};
+
+// The command that resumes this run from a checkpoint (for the log line after a signal).
+std::string resume_prefix(const RestartOptions& o, const std::string& out_dir, int size) {
+  std::string c = size > 1 ? fmt::format("mpirun -n {} riverblock run", size) : std::string("riverblock run");
+  if (!o.case_arg.empty()) c += " " + o.case_arg;
+  return c + " --out " + out_dir + " --restart";
+}
 
 // PETSc options start at the first argument that begins with a single '-' followed by a letter
 // and is not one of ours; everything from there on is handed to PetscInitialize.
@@ -41,7 +60,7 @@ bool is_petsc_option(const std::string& a) {
   return a.size() > 1 && a[0] == '-' && a[1] != '-' && std::isalpha(static_cast<unsigned char>(a[1])) && a != "-h";
 }
 
-int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool verbose) {
+int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool verbose, const RestartOptions& ro) {
   MPI_Comm comm = PETSC_COMM_WORLD;
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
@@ -50,7 +69,29 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   if (!out_override.empty()) cfg.output.dir = out_override;
   if (rank == 0) rb::io::make_dirs(cfg.output.dir);
   MPI_Barrier(comm);
-  rb::init_logging(rank, rank == 0 ? cfg.output.dir + "/riverblock.log" : "", verbose);
+  rb::init_logging(rank, rank == 0 ? cfg.output.dir + "/riverblock.log" : "", verbose, !ro.checkpoint.empty());
+  // From here on SIGTERM/SIGINT only ask the driver to checkpoint and stop (it looks after each
+  // step; PETSc's own handlers, installed by PetscInitialize, are replaced for these two).
+  rb::install_stop_signal_handlers();
+  // Verify the checkpoint before anything is built: a bad one is refused at once (exit code 2).
+  std::unique_ptr<rb::io::CheckpointReader> ckpt;
+  if (!ro.checkpoint.empty()) {
+    const double t0 = MPI_Wtime();
+    ckpt = std::make_unique<rb::io::CheckpointReader>(comm, ro.checkpoint);
+    const double verify_s = MPI_Wtime() - t0;
+    const auto& h = ckpt->header();
+    const std::string fp = rb::io::case_fingerprint(cfg);
+    if (h.case_fingerprint != fp) {
+      const std::string why = fmt::format("written for another case (from {}; case fingerprint {}, this case {})",
+                                          h.case_file, h.case_fingerprint, fp);
+      if (!ro.force) throw rb::InputError(ro.checkpoint, "", why + "; --force restarts anyway");
+      spdlog::warn("restarting from {} although it was {} (--force)", ro.checkpoint, why);
+    }
+    spdlog::info("restart from {} (verified in {:.2g} s): step {}, t = {:.9g} s, written by riverblock {} on {} "
+                 "rank{}{}",
+                 ro.checkpoint, verify_s, h.step, h.t, h.program_version, h.ranks, h.ranks > 1 ? "s" : "",
+                 h.ranks == size ? "" : " (another rank count: the continuation agrees to round-off, not bitwise)");
+  }
   spdlog::info("riverblock {} — case '{}' from {} on {} rank{}", RB_VERSION, cfg.name, cfg.file, size,
                size > 1 ? "s" : "");
   if (!cfg.description.empty()) spdlog::info("  {}", cfg.description);
@@ -60,15 +101,37 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   rb::io::FileOutputs outputs(comm, cfg);
   rb::Driver driver(comm, cfg, outputs);
   if (cfg.euler) driver.add(std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity));
-  if (cfg.lagrange)
-    driver.add(std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg)));
+  if (cfg.lagrange) {
+    auto solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg));
+    driver.add(solids);
+    if (cfg.contact) {
+      // After the solids: contact adds its forces and spring stiffness to theirs (DESIGN.md §2.4).
+      std::vector<rb::lagrange::StVenantKirchhoff> laws;
+      for (const auto& m : cfg.lagrange->materials)
+        laws.push_back(rb::lagrange::StVenantKirchhoff::from_young_poisson(m.E, m.nu, m.rho));
+      rb::lagrange::TerrainMesh terrain = rb::build_terrain(cfg);
+      spdlog::info("terrain: {} surface(s), {} triangles; contact: penalty factor {}, friction {} (blocks) / {} "
+                   "(terrain), restitution {} / {}",
+                   cfg.terrain.size(), terrain.triangles(), cfg.contact->penalty_factor,
+                   cfg.contact->friction_block_block, cfg.contact->friction_block_terrain,
+                   cfg.contact->restitution_block_block, cfg.contact->restitution_block_terrain);
+      driver.add(std::make_shared<rb::coupling::Contact>(comm, solids, std::move(laws), std::move(terrain),
+                                                         rb::coupling::contact_options(&*cfg.contact)));
+    }
+  }
 
+  rb::io::CheckpointFiles checkpoints(comm, cfg, resume_prefix(ro, cfg.output.dir, size));
+  driver.set_checkpoints(&checkpoints);
+  if (ckpt) {
+    driver.restart(*ckpt, ro.checkpoint);
+    ckpt.reset();  // closed before this run may replace the file
+  }
   const rb::RunSummary s = driver.run();
   spdlog::info("stopped: {} after {} steps at t = {:.6g} s ({:.2f} s wall)", s.stop_reason, s.steps, s.t, s.wall_s);
   if (s.steps > 0) spdlog::info("energy balance error at the end: {:.3e} of the largest ledger term", s.energy_error_rel);
-  spdlog::info("results in {}/ : open water.pvd / blocks.pvd in ParaView; history.csv, history.h5, state.h5",
+  spdlog::info("results in {}/ : open water.pvd / blocks.pvd / terrain.pvd in ParaView; history.csv, history.h5, state.h5",
                std::filesystem::absolute(cfg.output.dir).lexically_normal().string());
-  return 0;
+  return s.stop_signal != 0 ? kExitSignal : 0;
 }
 
 }  // namespace
@@ -91,6 +154,12 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a case (no CASE: the embedded default case); PETSc options may follow");
   run->add_option("case", run_case_file, "case file (YAML)")->check(CLI::ExistingFile);
   run->add_option("--out", run_out, "output folder (overrides output.dir)");
+  RestartOptions restart;
+  auto* restart_opt =
+      run->add_option("--restart", restart.checkpoint, "continue from this checkpoint (e.g. OUT/checkpoint.h5)")
+          ->check(CLI::ExistingFile);
+  run->add_flag("--force", restart.force, "with --restart: accept a checkpoint written for a different case")
+      ->needs(restart_opt);
   auto* check = app.add_subcommand("check", "validate a case and print a summary");
   check->add_option("case", check_case_file, "case file (YAML)")->required();
   auto* schema = app.add_subcommand("schema", "print the case-file reference (Markdown)");
@@ -142,7 +211,8 @@ int main(int argc, char** argv) {
   try {
     const rb::CaseConfig cfg = run_case_file.empty() ? rb::parse_case(rb::default_case_yaml(), "<embedded default case>")
                                                      : rb::load_case(run_case_file);
-    rc = run_case(cfg, run_out, verbose);
+    restart.case_arg = run_case_file;
+    rc = run_case(cfg, run_out, verbose, restart);
   } catch (const rb::InputError& e) {
     // Every rank read the same file and failed the same way: report once, exit cleanly.
     if (rank == 0) std::fprintf(stderr, "riverblock: error: %s\n", e.what());

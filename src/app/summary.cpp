@@ -6,6 +6,8 @@
 
 #include "euler/eos.hpp"
 #include "euler/water_grid.hpp"
+#include "app/terrain_setup.hpp"
+#include "coupling/contact.hpp"
 #include "lagrange/solids.hpp"
 
 namespace rb {
@@ -85,6 +87,32 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
     const StableStep s = lagrange::estimate_stable_step(*cfg.lagrange, lagrange::solids_options(cfg));
     if (s.dt < dt) dt = s.dt, dt_who = s.who + " (" + s.where + ")";
     memory += c.nodes * lagrange::bytes_per_node + c.elements * lagrange::bytes_per_element;
+  }
+  if (!cfg.terrain.empty()) {
+    const lagrange::TerrainMesh t = build_terrain(cfg);
+    const lagrange::BoundingBox b = t.bounds();
+    out.push_back(fmt::format("terrain: {} surface(s), {} triangles, {:.6g} m^2, box [{:.6g}, {:.6g}] x [{:.6g}, {:.6g}] x "
+                              "[{:.6g}, {:.6g}] m",
+                              cfg.terrain.size(), t.triangles(), t.total_area(), b.lo[0], b.hi[0], b.lo[1], b.hi[1],
+                              b.lo[2], b.hi[2]));
+  }
+  if (cfg.contact && cfg.lagrange && !cfg.lagrange->source_rocks.empty() && std::isfinite(dt)) {
+    // Penalty stiffness of the first body's blocks and what one block-block point on a corner
+    // node does to its Gershgorin step (docs/contact.md): sqrt(g / (g + 2 k_p)), g = 4 m / dt^2.
+    const auto& s = cfg.lagrange->source_rocks.front();
+    const auto& mat = cfg.lagrange->materials[std::size_t(s.material)];
+    const auto law = lagrange::StVenantKirchhoff::from_young_poisson(mat.E, mat.nu, mat.rho);
+    const double nb = double(s.k + 1), m = double(s.m);
+    const double ve = (s.size[0] / (nb * m)) * (s.size[1] / (nb * m)) * (s.size[2] / (nb * m));
+    const double kp = cfg.contact->penalty_factor * (law.lambda_Pa + 2.0 / 3.0 * law.mu_Pa) * std::cbrt(ve);
+    const double m_node = mat.rho * ve / 8.0, g = 4.0 * m_node / (dt * dt);
+    out.push_back(fmt::format("contact: k_p = {:.4g} N/m per point (penalty factor {:.3g}); one block-block point on a "
+                              "corner node lowers its step by {:.3f}, three by {:.3f}; friction {:.3g} / {:.3g} "
+                              "(blocks / terrain), restitution {:.3g} / {:.3g}",
+                              kp, cfg.contact->penalty_factor, coupling::contact_step_factor(g, kp, 2.0),
+                              coupling::contact_step_factor(g, kp, 6.0), cfg.contact->friction_block_block,
+                              cfg.contact->friction_block_terrain, cfg.contact->restitution_block_block,
+                              cfg.contact->restitution_block_terrain));
   }
   if (std::isfinite(dt))
     out.push_back(fmt::format("estimated stable step: {:.4g} s x cfl {:.3g} = {:.4g} s, set by {}; about {:.3g} steps",

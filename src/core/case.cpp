@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -49,6 +50,9 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
   c.output.float32 = o["field_precision"].as<std::string>() == "float32";
   c.output.compress = o["compress"].as<bool>();
   c.output.progress_interval = o["progress_interval"].as<double>();
+  c.output.checkpoint_wall_interval = o["checkpoint_wall_interval"].as<double>();
+  c.output.checkpoint_step_interval = o["checkpoint_step_interval"].as<long>();
+  c.output.checkpoint_at_end = o["checkpoint_at_end"].as<bool>();
 
   if (const YAML::Node e = root["euler"]; e.IsDefined()) {
     EulerConfig ec;
@@ -150,6 +154,82 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
       }
     }
     c.lagrange = lc;
+  }
+
+  if (const YAML::Node tr = root["terrain"]; tr.IsDefined()) {
+    for (std::size_t i = 0; i < tr.size(); ++i) {
+      const YAML::Node n = tr[i];
+      const std::string key = "terrain[" + std::to_string(i) + "]";
+      TerrainConfig tc;
+      tc.line = yaml_line(n);
+      const std::string type = n["type"].as<std::string>();
+      tc.translate = vec3(n["translate"]);
+      if (type == "plane") {
+        tc.type = TerrainConfig::Type::Plane;
+        tc.point = vec3(n["point"]);
+        tc.normal = vec3(n["normal"]);
+        if (tc.normal[0] == 0 && tc.normal[1] == 0 && tc.normal[2] == 0)
+          throw InputError(file, yaml_line(n["normal"]), key + ".normal", "must not be the zero vector");
+        tc.half_length_u = n["half_length_u"].as<double>();
+        tc.half_length_v = n["half_length_v"].as<double>();
+        tc.max_edge = n["max_edge"].as<double>();
+      } else if (type == "chute") {
+        tc.type = TerrainConfig::Type::Chute;
+        tc.angle_deg = n["angle_deg"].as<double>();
+        tc.slope_length = n["slope_length"].as<double>();
+        tc.runout_length = n["runout_length"].as<double>();
+        tc.width_slope = n["width_slope"].as<double>();
+        tc.width_runout_end = n["width_runout_end"].as<double>();
+        tc.origin = vec3(n["origin"]);
+        tc.max_edge = n["max_edge"].as<double>();
+      } else if (type == "valley") {
+        tc.type = TerrainConfig::Type::Valley;
+        tc.source_angle_deg = n["source_angle_deg"].as<double>();
+        tc.opposite_angle_deg = n["opposite_angle_deg"].as<double>();
+        tc.bed_width = n["bed_width"].as<double>();
+        tc.river_length = n["river_length"].as<double>();
+        tc.source_height = n["source_height"].as<double>();
+        tc.opposite_height = n["opposite_height"].as<double>();
+        tc.origin = vec3(n["origin"]);
+        tc.max_edge = n["max_edge"].as<double>();
+      } else if (type == "tank") {
+        tc.type = TerrainConfig::Type::Tank;
+        tc.lo = vec3(n["lo"]);
+        tc.hi = vec3(n["hi"]);
+        for (int a = 0; a < 3; ++a)
+          if (!(tc.lo[std::size_t(a)] < tc.hi[std::size_t(a)]))
+            throw InputError(file, yaml_line(n), key, std::string("tank lo must be below hi on every axis (axis ") +
+                                                          char('x' + a) + ")");
+        tc.max_edge = n["max_edge"].as<double>();
+      } else {
+        tc.type = TerrainConfig::Type::File;
+        tc.path = n["path"].as<std::string>();
+        const std::filesystem::path fp(tc.path);
+        if (fp.is_relative() && file.find('<') != 0)
+          tc.path = (std::filesystem::path(file).parent_path() / fp).lexically_normal().string();
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(tc.path, ec))
+          throw InputError(file, yaml_line(n["path"]), key + ".path", "no such file: '" + tc.path + "'");
+        tc.format = n["format"].as<std::string>();
+        tc.scale = n["scale"].as<double>();
+        tc.flip = n["flip"].as<bool>();
+      }
+      c.terrain.push_back(tc);
+    }
+  }
+  if (const YAML::Node ct = root["contact"]; ct.IsDefined() || !c.terrain.empty()) {
+    ContactConfig cc;
+    if (ct.IsDefined()) {
+      cc.penalty_factor = ct["penalty_factor"].as<double>();
+      cc.friction_block_block = ct["friction_block_block"].as<double>();
+      cc.friction_block_terrain = ct["friction_block_terrain"].as<double>();
+      cc.restitution_block_block = ct["restitution_block_block"].as<double>();
+      cc.restitution_block_terrain = ct["restitution_block_terrain"].as<double>();
+      cc.skin = ct["skin"].as<double>();
+      if (!c.lagrange)
+        throw InputError(file, yaml_line(ct), "contact", "contact needs solids: the case has no lagrange section");
+    }
+    if (c.lagrange) c.contact = cc;
   }
 
   if (!c.euler && !c.lagrange)

@@ -30,6 +30,10 @@ struct OutputConfig {
   bool float32 = true;
   bool compress = true;
   double progress_interval = 10;  ///< s of wall-clock time
+  // Checkpoints (docs/checkpoint.md): <dir>/checkpoint.h5, the one before it checkpoint.prev.h5.
+  double checkpoint_wall_interval = 3600;  ///< s of wall-clock time between checkpoints; 0: off
+  long checkpoint_step_interval = 0;       ///< steps between checkpoints; 0: off
+  bool checkpoint_at_end = true;           ///< also one when the run stops
 };
 
 enum class BoundaryKind { Wall, Open, Sponge };
@@ -80,6 +84,38 @@ struct LagrangeConfig {
   std::vector<SourceRockConfig> source_rocks;
 };
 
+/// One fixed terrain surface (DESIGN.md §2.2): a built-in generator or a file. The generators'
+/// parameters mirror lagrange/terrain.hpp (docs/terrain.md); only the ones of `type` are used.
+struct TerrainConfig {
+  enum class Type { Plane, Chute, Valley, Tank, File } type = Type::Plane;
+  int line = 0;  ///< line of the entry in the case file (for errors found while building it)
+  // plane
+  Vec3 point{0, 0, 0}, normal{0, 0, 1};
+  double half_length_u = 50, half_length_v = 50;  ///< m
+  // chute
+  double angle_deg = 35, slope_length = 4, runout_length = 10, width_slope = 2, width_runout_end = 6;
+  // valley
+  double source_angle_deg = 45, opposite_angle_deg = 30, bed_width = 2.68, river_length = 150,
+         source_height = 150, opposite_height = 110;
+  Vec3 origin{0, 0, 0};      ///< m, chute and valley
+  Vec3 lo{0, 0, 0}, hi{1, 1, 1};  ///< m, tank
+  double max_edge = 0;       ///< m, generators
+  // file
+  std::string path;          ///< resolved against the case file's folder
+  std::string format = "auto";  ///< auto | stl | obj | esri_ascii
+  double scale = 1;
+  bool flip = false;
+  Vec3 translate{0, 0, 0};   ///< m, every type: added after generating / reading (and scaling)
+};
+
+/// Penalty contact with Coulomb friction between blocks and with the terrain (DESIGN.md §2.4).
+struct ContactConfig {
+  double penalty_factor = 0.2;             ///< f_p in k_p = f_p K V_e^(1/3)
+  double friction_block_block = 0.2, friction_block_terrain = 0.2;
+  double restitution_block_block = 1, restitution_block_terrain = 1;  ///< 1: no contact damping
+  double skin = 0;                         ///< m; 0: 0.2 x the smallest block side
+};
+
 struct CaseConfig {
   std::string file;  ///< where it came from ("<embedded default>" for the built-in case)
   std::string name, description;
@@ -88,6 +124,8 @@ struct CaseConfig {
   OutputConfig output;
   std::optional<EulerConfig> euler;
   std::optional<LagrangeConfig> lagrange;
+  std::vector<TerrainConfig> terrain;
+  std::optional<ContactConfig> contact;  ///< on if given, or if the case has a terrain (defaults)
   std::string effective_yaml;  ///< the normalised case with every default filled in
 };
 

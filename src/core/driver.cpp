@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "core/error.hpp"
+#include "core/stop_signal.hpp"
 
 namespace rb {
 
@@ -151,17 +152,100 @@ void Driver::progress(const StepContext& s, const StableStep& limit, bool force)
   }
 }
 
+// The driver's own state in a checkpoint: the step context, the output schedule and the
+// ledger's memory (E_total(0), scale); the modules' and the outputs' sections follow it.
+void Driver::restart(StateReader& r, const std::string& from) {
+  r.section("driver");
+  start_.step = long(r.integer("step"));
+  start_.t = r.scalar("t_s");
+  start_.dt_prev = r.scalar("dt_prev_s");
+  start_.dt = 0;
+  frame_ = int(r.integer("frame"));
+  next_history_t_ = r.scalar("next_history_t_s");
+  next_field_t_ = r.scalar("next_field_t_s");
+  Ledger::Memory mem;
+  mem.reference_total = r.scalar("ledger_reference_total_J");
+  mem.scale = r.scalar("ledger_scale_J");
+  mem.has_reference = r.integer("ledger_has_reference") != 0;
+  ledger_.restore(mem);
+  std::string mine;
+  for (const auto& m : modules_) mine += m->name() + "\n";
+  std::string saved = r.text("module_names");
+  if (r.integer("modules") != std::int64_t(modules_.size()) || saved != mine) {
+    std::replace(saved.begin(), saved.end(), '\n', ' ');
+    std::replace(mine.begin(), mine.end(), '\n', ' ');
+    throw InputError(from.empty() ? "checkpoint" : from, "/driver/module_names",
+                     "the checkpoint holds the modules [ " + saved + "], this run has [ " + mine +
+                         "] (a different case?)");
+  }
+  for (const auto& m : modules_) {
+    r.section(m->name());
+    m->load_state(r);
+  }
+  r.section("outputs");
+  out_.load_state(r);
+  restarted_ = true;
+  restart_from_ = from;
+  last_checkpoint_step_ = start_.step;  // that state is on disk already
+}
+
+bool Driver::checkpoint(const StepContext& s, RunSummary& summary) {
+  if (!store_ || s.step == last_checkpoint_step_) return store_ != nullptr;
+  StateWriter& w = store_->begin(s.t, s.step);
+  try {
+    w.section("driver");
+    w.integer("step", s.step);
+    w.scalar("t_s", s.t);
+    w.scalar("dt_prev_s", s.dt_prev);
+    w.integer("frame", frame_);
+    w.scalar("next_history_t_s", next_history_t_);
+    w.scalar("next_field_t_s", next_field_t_);
+    const Ledger::Memory mem = ledger_.memory();
+    w.scalar("ledger_reference_total_J", mem.reference_total);
+    w.scalar("ledger_scale_J", mem.scale);
+    w.integer("ledger_has_reference", mem.has_reference ? 1 : 0);
+    w.integer("modules", std::int64_t(modules_.size()));
+    std::string names;
+    for (const auto& m : modules_) names += m->name() + "\n";
+    w.text("module_names", names);
+    for (const auto& m : modules_) {
+      w.section(m->name());
+      m->save_state(w);
+    }
+    w.section("outputs");
+    out_.save_state(w);
+  } catch (const Error& e) {
+    // Every rank has the same modules, so every rank fails here alike (no collective is half done).
+    store_->abandon();
+    spdlog::warn("cannot write a checkpoint: {}; checkpoints are off for the rest of this run", e.what());
+    store_ = nullptr;
+    return false;
+  }
+  const CheckpointRecord rec = store_->commit();
+  last_checkpoint_step_ = s.step;
+  last_checkpoint_wall_ = MPI_Wtime();
+  summary.checkpoint = rec.path;
+  spdlog::info("checkpoint at step {} t = {:.9g} s: {} ({:.3g} MB in {:.3g} s)", s.step, s.t, rec.path, rec.bytes / 1e6,
+               rec.seconds);
+  return true;
+}
+
 RunSummary Driver::run() {
   RunSummary summary;
   wall_start_ = MPI_Wtime();
-  StepContext s;
+  last_checkpoint_wall_ = wall_start_;
+  StepContext s = start_;
   const bool dynamic = std::any_of(modules_.begin(), modules_.end(), [](const auto& m) { return m->has_dynamics(); });
 
-  check_health(s);
-  write_history(s);
-  write_frame(s);
-  next_history_t_ = cfg_.output.history_interval;
-  next_field_t_ = cfg_.output.field_interval > 0 ? cfg_.output.field_interval : cfg_.time.end_time;
+  if (restarted_) {
+    spdlog::info("restarted at step {}, t = {:.9g} s (frame {} next)", s.step, s.t, frame_);
+  } else {
+    check_health(s);
+    write_history(s);
+    write_frame(s);
+    next_history_t_ = cfg_.output.history_interval;
+    next_field_t_ = cfg_.output.field_interval > 0 ? cfg_.output.field_interval : cfg_.time.end_time;
+  }
 
   if (!dynamic) {
     spdlog::warn("no module in this case evolves in time yet (the solvers that would are not implemented in this "
@@ -175,6 +259,8 @@ RunSummary Driver::run() {
   const double t_tol = 1e-12 * t_end;
   StableStep limit;
   summary.stop_reason = "end time reached";
+  const double wall_interval = cfg_.output.checkpoint_wall_interval;
+  const long step_interval = cfg_.output.checkpoint_step_interval;
   while (s.t < t_end - t_tol) {
     if (cfg_.time.max_steps > 0 && s.step >= cfg_.time.max_steps) {
       summary.stop_reason = "step limit reached";
@@ -225,6 +311,28 @@ RunSummary Driver::run() {
         while (next_field_t_ <= s.t + t_tol) next_field_t_ += cfg_.output.field_interval;
     }
     progress(s, limit, false);
+    // 6. stop request and checkpoint schedule, agreed over the ranks: one allreduce of two ints
+    //    per step (no allocation). Signals: any rank's; the wall clock: rank 0's.
+    int flags[2] = {stop_signal(), 0};
+    if (rank_ == 0 && store_ && wall_interval > 0 && MPI_Wtime() - last_checkpoint_wall_ >= wall_interval) flags[1] = 1;
+    MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, comm_);
+    if (flags[0] != 0) {
+      summary.stop_signal = flags[0];
+      summary.stop_reason = std::string(stop_signal_name(flags[0])) + " received";
+      break;
+    }
+    if (flags[1] != 0 || (step_interval > 0 && s.step % step_interval == 0)) checkpoint(s, summary);
+  }
+  if (cfg_.output.checkpoint_at_end || summary.stop_signal != 0) checkpoint(s, summary);
+  if (summary.stop_signal != 0) {
+    if (summary.checkpoint.empty() && last_checkpoint_step_ == s.step && restarted_) summary.checkpoint = restart_from_;
+    const bool saved = !summary.checkpoint.empty() && store_ && last_checkpoint_step_ == s.step;
+    if (rank_ == 0 && saved)
+      spdlog::warn("stopped by {} at step {}, t = {:.9g} s; resume with:  {}", stop_signal_name(summary.stop_signal),
+                   s.step, s.t, store_->resume_command(summary.checkpoint));
+    else if (rank_ == 0)
+      spdlog::error("stopped by {} at step {}, t = {:.9g} s; no checkpoint of this state could be written",
+                    stop_signal_name(summary.stop_signal), s.step, s.t);
   }
   progress(s, limit, true);
   if (tty_) std::fprintf(stderr, "\n");

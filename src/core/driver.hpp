@@ -7,6 +7,10 @@
 // A fault found by any rank (NaN, negative density, inverted element) stops every rank with a
 // NumericalError naming quantity, place, step and time; the last frame written before it is the
 // last good state on disk, and the faulty state is written beside it for diagnosis.
+// Checkpoints (docs/checkpoint.md): after a step's outputs, every checkpoint_step_interval steps
+// and every checkpoint_wall_interval s of wall-clock time (rank 0's clock), at the end, and when
+// a SIGTERM/SIGINT arrives (polled once per step and agreed over the ranks by one small
+// allreduce; then the run stops with RunSummary::stop_signal set).
 #pragma once
 
 #include <mpi.h>
@@ -19,6 +23,7 @@
 #include "core/history.hpp"
 #include "core/ledger.hpp"
 #include "core/module.hpp"
+#include "core/state_io.hpp"
 
 namespace rb {
 
@@ -40,10 +45,37 @@ class RunOutputs {
   virtual void flush() = 0;
   /// Human-readable description of the last good state on disk ("" if none yet).
   virtual std::string last_good_state() const = 0;
+  /// What the outputs carry from step to step (history rows, frame collections), for
+  /// checkpoints (collective; core/state_io.hpp). The defaults keep nothing.
+  virtual void save_state(StateWriter&) const {}
+  virtual void load_state(StateReader&) {}
+};
+
+/// A checkpoint that has been made whole on disk.
+struct CheckpointRecord {
+  std::string path;
+  double bytes = 0;    ///< file size
+  double seconds = 0;  ///< wall-clock time to write and commit it
+};
+
+/// Where the driver writes checkpoints (implemented in io/checkpoint.hpp). Collective calls.
+class CheckpointStore {
+ public:
+  virtual ~CheckpointStore() = default;
+  /// Start a checkpoint of the state at (t, step); the driver then writes its sections.
+  virtual StateWriter& begin(double t_s, long step) = 0;
+  /// Make it whole and current (the previous one is kept until then).
+  virtual CheckpointRecord commit() = 0;
+  /// Drop a checkpoint that was begun but cannot be completed (a module without support).
+  virtual void abandon() = 0;
+  /// The command line that resumes from `checkpoint` (for the log).
+  virtual std::string resume_command(const std::string& checkpoint) const = 0;
 };
 
 struct RunSummary {
   long steps = 0;
+  int stop_signal = 0;          ///< SIGTERM / SIGINT that stopped the run, 0 if none
+  std::string checkpoint;       ///< the last checkpoint written by this run ("" if none)
   double t = 0;                 ///< s
   double wall_s = 0;            ///< s of wall-clock time in the time loop
   std::string stop_reason;
@@ -58,6 +90,14 @@ class Driver {
   void add(std::shared_ptr<Module> module);
   RunSummary run();
 
+  /// Write checkpoints into `store` at the case's intervals, at the end and on SIGTERM/SIGINT
+  /// (output.checkpoint_*); without a store the run writes none (and still stops on a signal).
+  void set_checkpoints(CheckpointStore* store) { store_ = store; }
+  /// Continue from a checkpoint instead of the initial state (collective; call after add() and
+  /// before run()): the driver's own state, every module's and the outputs'.
+  /// `from`: where the checkpoint came from (for the log).
+  void restart(StateReader& reader, const std::string& from = "");
+
   /// The reduced stable step and its origin (collective), before the factor f.
   StableStep global_stable_step() const;
 
@@ -66,6 +106,9 @@ class Driver {
   void write_frame(const StepContext& s);
   void check_health(const StepContext& s);
   void progress(const StepContext& s, const StableStep& limit, bool force);
+  /// Write a checkpoint of the state after step s.step; false if a module cannot (logged once,
+  /// checkpoints then stay off for this run).
+  bool checkpoint(const StepContext& s, RunSummary& summary);
 
   MPI_Comm comm_;
   int rank_ = 0;
@@ -75,6 +118,12 @@ class Driver {
   Ledger ledger_;
   int frame_ = 0;
   double next_history_t_ = 0, next_field_t_ = 0;
+  CheckpointStore* store_ = nullptr;
+  bool restarted_ = false;
+  std::string restart_from_;
+  StepContext start_;             ///< the state to start from (restored by restart())
+  double last_checkpoint_wall_ = 0;
+  long last_checkpoint_step_ = -1;
   double wall_start_ = 0, last_log_wall_ = -1e30, last_tty_wall_ = -1e30;
   bool tty_ = false;
 };

@@ -39,6 +39,16 @@ class Ledger {
   /// Scale for the relative error: the largest |term| seen (or the reference total).
   double scale() const;
 
+  /// What the ledger carries from step to step (checkpoints): E_total(0) and the scale so far.
+  struct Memory {
+    double reference_total = 0, scale = 0;
+    bool has_reference = false;
+  };
+  Memory memory() const { return {reference_total_, scale_, has_reference_}; }
+  void restore(const Memory& m) {
+    reference_total_ = m.reference_total, scale_ = m.scale, has_reference_ = m.has_reference;
+  }
+
  private:
   std::vector<Term> terms_;
   double reference_total_ = 0;

@@ -8,7 +8,7 @@
 
 namespace rb {
 
-void init_logging(int rank, const std::string& log_file, bool verbose) {
+void init_logging(int rank, const std::string& log_file, bool verbose, bool append) {
   std::vector<spdlog::sink_ptr> sinks;
   if (rank == 0) {
     auto console = std::make_shared<spdlog::sinks::stdout_sink_mt>();
@@ -17,7 +17,7 @@ void init_logging(int rank, const std::string& log_file, bool verbose) {
     sinks.push_back(console);
     if (!log_file.empty()) {
       try {
-        auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file, true);
+        auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file, !append);
         file->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
         file->set_level(spdlog::level::debug);
         sinks.push_back(file);

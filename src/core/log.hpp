@@ -6,7 +6,8 @@
 
 namespace rb {
 
-/// Set up the default logger. `log_file` empty: console only.
-void init_logging(int rank, const std::string& log_file, bool verbose);
+/// Set up the default logger. `log_file` empty: console only; `append`: continue the file (a
+/// restarted run) instead of starting it afresh.
+void init_logging(int rank, const std::string& log_file, bool verbose, bool append = false);
 
 }  // namespace rb

@@ -11,6 +11,10 @@
 //                        x(n+1) = x(n) + dt(n+1) v(n+½)   (Euler: its Lagrange + remap step)
 //   4. check_health()    NaN/Inf, negative density, inverted element → a HealthFault
 //   5. energy(), history(), write_fields()  at the output intervals
+// Checkpoints (docs/checkpoint.md): save_state() at the end of a step, after its outputs;
+// load_state() on restart, into a module constructed from the same case (its initial state is
+// then overwritten). Together they must carry everything the next steps read — a restarted run
+// continues bitwise like an uninterrupted one on the same rank count.
 // Hot loops live in the modules' kernels; this interface is called once per module per phase.
 #pragma once
 
@@ -18,6 +22,8 @@
 #include <optional>
 #include <string>
 
+#include "core/error.hpp"
+#include "core/state_io.hpp"
 #include "core/types.hpp"
 
 namespace rb {
@@ -68,6 +74,12 @@ class Module {
   virtual void energy(Ledger&) const {}
   virtual void history(HistoryRow&) const {}
   virtual void write_fields(FieldSink&) const {}
+
+  /// Checkpoint hook (collective; see core/state_io.hpp). A module that evolves state must
+  /// implement both; the defaults refuse, so a run with such a module cannot checkpoint rather
+  /// than restart into a wrong state.
+  virtual void save_state(StateWriter&) const { throw Error(name() + ": no checkpoint support"); }
+  virtual void load_state(StateReader&) { throw Error(name() + ": no checkpoint support"); }
 };
 
 }  // namespace rb

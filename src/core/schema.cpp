@@ -96,7 +96,13 @@ Spec make_schema() {
        choice("field_precision", "float32", {"float32", "float64"}, "floating-point type of VTK field arrays"),
        boolean("compress", "true", "zlib-compress VTK appended data"),
        gt(real("progress_interval", "10", "s (wall clock)", "interval of the plain progress lines in the log file"),
-          0.0)}));
+          0.0),
+       ge(real("checkpoint_wall_interval", "3600", "s (wall clock)",
+               "write checkpoint.h5 (restart file, docs/checkpoint.md) this often (0: off)"),
+          0.0),
+       ge(integer("checkpoint_step_interval", "0", "write checkpoint.h5 every this many steps (0: off)"), 0),
+       boolean("checkpoint_at_end", "true",
+               "write checkpoint.h5 when the run ends (end time, step limit); SIGTERM/SIGINT always write one")}));
 
   std::vector<Spec> material = {
       gt(real("rho0", "1000", "kg/m^3", "reference density rho0"), 0.0),
@@ -159,6 +165,75 @@ Spec make_schema() {
   root.push_back(map("lagrange", Presence::Optional,
                      "Lagrangian solid bodies (DESIGN.md §2.2). Absent: no solids.",
                      {rock_material, solid_bulk, source}));
+
+  // Fixed terrain (DESIGN.md §2.2, docs/terrain.md): a list of generated or read surfaces.
+  auto translate = [] {
+    return vec3("translate", "[0, 0, 0]", "m", "added to every point after generating (or reading and scaling)");
+  };
+  auto max_edge = [] {
+    return ge(real("max_edge", "0", "m", "longest triangle edge (0: the coarsest mesh, one quad per planar part)"), 0.0);
+  };
+  auto angle = [](std::string key, std::string def, std::string doc) {
+    return lt(gt(real(std::move(key), std::move(def), "deg", std::move(doc)), 0.0), 90.0);
+  };
+  Spec terrain = list("terrain", Presence::Optional,
+                      "Fixed terrain surfaces (triangulated, normals to the free side): built-in generators or "
+                      "files (docs/terrain.md). With solids, their contact is on (see `contact`).",
+                      {});
+  terrain.variants = {
+      {"plane",
+       {vec3("point", "[0, 0, 0]", "m", "centre of the rectangle"),
+        vec3("normal", "[0, 0, 1]", "-", "normal towards the free side (need not be unit, must not be zero)"),
+        gt(real("half_length_u", "50", "m", "half extent along u (the global x axis projected on the plane)"), 0.0),
+        gt(real("half_length_v", "50", "m", "half extent along v = n x u"), 0.0), max_edge(), translate()}},
+      {"chute",
+       {angle("angle_deg", "35", "slope angle to the horizontal"),
+        gt(real("slope_length", "4", "m", "slope length L along the slope"), 0.0),
+        ge(real("runout_length", "10", "m", "horizontal run-out length (0: none)"), 0.0),
+        gt(real("width_slope", "2", "m", "width of the slope and of the run-out at the break"), 0.0),
+        gt(real("width_runout_end", "6", "m", "width at the end of the run-out"), 0.0),
+        vec3("origin", "[0, 0, 0]", "m", "centre of the slope break"), max_edge(), translate()}},
+      {"valley",
+       {angle("source_angle_deg", "45", "source slope angle"), angle("opposite_angle_deg", "30", "opposite slope angle"),
+        ge(real("bed_width", "2.68", "m", "flat bed width (0: a V valley)"), 0.0),
+        gt(real("river_length", "150", "m", "length along the river (+y)"), 0.0),
+        gt(real("source_height", "150", "m", "top of the source slope above the bed"), 0.0),
+        gt(real("opposite_height", "110", "m", "top of the opposite slope above the bed"), 0.0),
+        vec3("origin", "[0, 0, 0]", "m", "foot of the source slope at the upstream end"), max_edge(), translate()}},
+      {"tank",
+       {vec3("lo", "[0, 0, 0]", "m", "lower corner of the box (the floor)"),
+        vec3("hi", "[1, 1, 1]", "m", "upper corner (the walls' top)"), max_edge(), translate()}},
+      {"file",
+       {string("path", "", "STL (ASCII or binary), OBJ or ESRI ASCII grid; relative to the case file's folder"),
+        choice("format", "auto", {"auto", "stl", "obj", "esri_ascii"}, "file format (auto: from the extension)"),
+        gt(real("scale", "1", "-", "file units to m (e.g. 0.001 for mm), applied before translate"), 0.0),
+        boolean("flip", "false", "reverse every triangle (the file's normals point into the ground)"), translate()}}};
+  terrain.variant_doc =
+      "plane: a rectangle about a point\nchute: the laboratory rockfall slope and run-out (DESIGN.md §3.4)\n"
+      "valley: the river valley of DESIGN.md §3.2\ntank: the inside of an open-top box\n"
+      "file: a surface read from a file";
+  root.push_back(terrain);
+
+  root.push_back(map(
+      "contact", Presence::Optional,
+      "Penalty contact with Coulomb friction, block-block and block-terrain (DESIGN.md §2.4, docs/contact.md). "
+      "On when given or when the case has a terrain; absent without terrain: blocks pass through each other.",
+      {le(gt(real("penalty_factor", "0.2", "-",
+                   "f_p in the normal penalty stiffness k_p = f_p K V_e^(1/3) (K bulk modulus, V_e element volume); "
+                   "at 0.2 and above undamped resting contacts can chatter unstably: give piles some damping (docs/contact.md)"),
+              0.0),
+           10.0),
+       ge(real("friction_block_block", "0.2", "-", "Coulomb friction coefficient between blocks"), 0.0),
+       ge(real("friction_block_terrain", "0.2", "-", "Coulomb friction coefficient between blocks and terrain"), 0.0),
+       le(gt(real("restitution_block_block", "1", "-",
+                  "coefficient of restitution of the normal contact damping between blocks (1: no damping)"),
+             0.0),
+          1.0),
+       le(gt(real("restitution_block_terrain", "1", "-",
+                  "coefficient of restitution of the normal contact damping on the terrain (1: no damping)"),
+             0.0),
+          1.0),
+       ge(real("skin", "0", "m", "Verlet skin of the contact search (0: 0.2 x the smallest block side)"), 0.0)}));
 
   Spec s = map("", Presence::Required, "A riverblock case file.", std::move(root));
   return s;

@@ -1,4 +1,4 @@
-# Penalty contact and water–structure coupling arrive with their issues; the target exists so
-# that the dependency direction (euler, lagrange <- coupling <- app) is fixed from the start.
-add_library(rb_coupling INTERFACE)
-target_link_libraries(rb_coupling INTERFACE rb_euler rb_lagrange)
+# Solid contact (penalty, Coulomb friction; DESIGN.md §2.4) and, later, water–structure coupling.
+# Dependencies point one way: euler, lagrange <- coupling <- app.
+add_library(rb_coupling STATIC broad_phase.cpp contact.cpp)
+target_link_libraries(rb_coupling PUBLIC rb_euler rb_lagrange PRIVATE rb_warnings)

@@ -44,6 +44,10 @@ class WaterGrid final : public Module {
   void energy(Ledger& ledger) const override;
   void history(HistoryRow& row) const override;
   void write_fields(FieldSink& sink) const override;
+  /// Checkpoint (euler/water_grid_checkpoint.cpp): m, W, E per cell and u, ub per face as global
+  /// arrays in grid index order, the step counter and the cumulative ledger terms.
+  void save_state(StateWriter& w) const override;
+  void load_state(StateReader& r) override;
 
   /// This rank's owned cells [begin, end) per axis.
   Int3 begin() const { return {box_.os[0], box_.os[1], box_.os[2]}; }

@@ -309,6 +309,30 @@ void FrameWriter::write_pvd() const {
   }
 }
 
+// One line per frame, "piece\ttime\tfile", then a last line "\tlast_good".
+std::string FrameWriter::memory() const {
+  std::string m;
+  for (const auto& [name, frames] : collections_)
+    for (const auto& [t, f] : frames) m += fmt::format("{}\t{:.17g}\t{}\n", name, t, f);
+  return m + "\t" + last_good_;
+}
+
+void FrameWriter::restore(const std::string& memory) {
+  collections_.clear();
+  std::size_t at = 0;
+  while (at < memory.size()) {
+    const std::size_t nl = memory.find('\n', at);
+    if (nl == std::string::npos) break;
+    const std::string line = memory.substr(at, nl - at);
+    at = nl + 1;
+    const std::size_t a = line.find('\t'), b = line.find('\t', a + 1);
+    if (a == std::string::npos || b == std::string::npos) continue;
+    if (rank_ == 0)
+      collections_[line.substr(0, a)].emplace_back(std::stod(line.substr(a + 1, b - a - 1)), line.substr(b + 1));
+  }
+  last_good_ = at < memory.size() ? memory.substr(at + 1) : std::string();
+}
+
 void FrameWriter::end() {
   h5::check(H5Fflush(h5_->file, H5F_SCOPE_GLOBAL), "flush " + h5_->temp_path);
   h5::check(H5Fclose(h5_->file), "close " + h5_->temp_path);

@@ -39,6 +39,10 @@ class FrameWriter final : public FieldSink {
   /// "state.h5 (t = …, step …)" of the last complete good frame, "" if none.
   std::string last_good_state() const { return last_good_; }
   const std::string& out_dir() const { return dir_; }
+  /// The .pvd collections and the last good state as text, and back (checkpoints; rank 0's
+  /// collections are the ones that count).
+  std::string memory() const;
+  void restore(const std::string& memory);
 
  private:
   std::string frame_tag() const;

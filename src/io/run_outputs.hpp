@@ -26,8 +26,13 @@ class FileOutputs final : public RunOutputs {
   void flush() override;
   std::string last_good_state() const override { return frames_.last_good_state(); }
   const std::string& dir() const { return frames_.out_dir(); }
+  /// Checkpoints: every history row so far and the frame collections. On restart the rows
+  /// after the checkpoint are dropped (rewritten by the continued run) and the files rewritten.
+  void save_state(StateWriter& w) const override;
+  void load_state(StateReader& r) override;
 
  private:
+  MPI_Comm comm_;
   int rank_ = 0;
   FrameWriter frames_;
   std::unique_ptr<TimeHistory> history_;  ///< rank 0 only

@@ -29,6 +29,12 @@ void TimeHistory::append(const HistoryRow& row) {
       if (names_[i] == c.name) data_[i].back() = c.value;
 }
 
+void TimeHistory::restore(std::vector<std::string> names, std::vector<std::vector<double>> data) {
+  names_ = std::move(names);
+  data_ = std::move(data);
+  data_.resize(names_.size());
+}
+
 void TimeHistory::flush() const {
   // CSV: full precision (%.17g round-trips doubles).
   std::string csv;

@@ -20,6 +20,10 @@ class TimeHistory {
   void flush() const;
   const std::vector<std::string>& names() const { return names_; }
   std::size_t rows() const { return data_.empty() ? 0 : data_[0].size(); }
+  /// Columns of every row so far, data()[column][row] (checkpoints).
+  const std::vector<std::vector<double>>& data() const { return data_; }
+  /// Replace every row (restart from a checkpoint): the rows written after it are dropped.
+  void restore(std::vector<std::string> names, std::vector<std::vector<double>> data);
 
  private:
   std::string csv_path_, h5_path_, case_yaml_;

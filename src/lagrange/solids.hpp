@@ -105,6 +105,11 @@ class Solids final : public Module {
   /// Mesh piece "blocks": point data displacement_m, velocity_m_s; cell data block_id,
   /// material_id, cauchy_stress_Pa (xx, yy, zz, xy, yz, zx), von_mises_Pa.
   void write_fields(FieldSink& sink) const override;
+  /// Checkpoint (lagrange/solids_checkpoint.cpp): node positions, velocities, forces, the
+  /// Gershgorin workspace and constraint masks in rank order, the last force evaluation and the
+  /// cumulative energy terms.
+  void save_state(StateWriter& w) const override;
+  void load_state(StateReader& r) override;
 
   // ---- state ----------------------------------------------------------------------------------
   const BlockMesh& mesh() const { return mesh_; }

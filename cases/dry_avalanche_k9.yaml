@@ -1,0 +1,34 @@
+# Dry rock avalanche (issue #4, DESIGN.md §3.2 without water): the study's 25 m source cube cut by
+# k = 9 planes per axis into 1000 separate 2.5 m blocks (no cohesion: each block its own body,
+# in contact with its neighbours), released at rest on the 45° source slope of the river valley,
+# 30 s. Geometry of the reconstruction (docs/terrain.md, valley defaults): the bed z = 0 for
+# 0 <= x <= 2.68 m, the source slope rising towards -x (z = -x), the river along +y over 150 m.
+# The cube's base is centred 150 m along the slope above the river bank (the 10 m water line at
+# x = -10 m): base centre (-116.07, 75, 116.07) m, the cube centre 12.5 m further along the slope
+# normal (sin 45°, 0, cos 45°): (-107.23, 75, 124.91) m; rotated 45° about y so its base lies on
+# the slope. Check of the reconstruction (DESIGN.md §3.2): at mu = 0.2 a block slides at
+# g (sin 45° - 0.2 cos 45°) = 5.55 m/s² and covers the 150 m in about 7.4 s.
+# KNOWN PROBLEM in this version (docs/contact.md, "Dry avalanche"): the packed cube slides
+# correctly for about 1 s, then its contacts turn unstable and the pile flies apart.
+case:
+  name: dry_avalanche_k9
+  description: "1000 separate 2.5 m blocks (k = 9, no cohesion) on the 45 degree source slope of the valley, no water, 30 s"
+time:
+  end_time: 30.0
+output:
+  history_interval: 0.05
+  field_interval: 0.5
+lagrange:
+  materials:
+    - {name: rock, E: 1.0e10, nu: 0.25, rho: 2500}   # nu = 0.25 is an assumption (DESIGN.md §2.2)
+  source_rock:
+    - {name: source, material: rock, size: [25, 25, 25], center: [-107.2317, 75, 124.9117], rotation: [0, 45, 0], k: 9, m: 1}
+terrain:
+  - {type: valley, source_angle_deg: 45, opposite_angle_deg: 30, bed_width: 2.68, river_length: 150,
+     source_height: 150, opposite_height: 110, origin: [0, 0, 0], max_edge: 10}
+contact:
+  penalty_factor: 0.1           # LS-DYNA's default; above ~0.2 undamped resting contacts chatter unstably (docs/contact.md)
+  friction_block_block: 0.2     # DESIGN.md §2.4: mu = 0.2 for blocks, slopes and broken planes
+  friction_block_terrain: 0.2
+  restitution_block_block: 0.5  # rock impacts are inelastic; also damps the contact chatter of resting blocks
+  restitution_block_terrain: 0.5

@@ -1,0 +1,919 @@
+// riverblock — penalty contact with Coulomb friction. Method and equations: contact.hpp,
+// docs/contact.md.
+#include "coupling/contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+#include <numbers>
+
+#include "core/case.hpp"
+#include "core/error.hpp"
+#include "core/field_sink.hpp"
+#include "core/history.hpp"
+#include "core/ledger.hpp"
+
+namespace rb::coupling {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::uint8_t kVertexFace = 0, kEdgeEdge = 1, kVertexTerrain = 2, kEdgeTerrain = 3;
+
+// Block faces by corner (hex node order), counter-clockwise seen from outside:
+// 0 z−, 1 z+, 2 y−, 3 x+, 4 y+, 5 x−.
+constexpr int kFace[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+// Block edges by corner, and their two adjacent faces.
+constexpr int kEdge[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+constexpr int kEdgeFaces[12][2] = {{0, 2}, {0, 3}, {0, 4}, {0, 5}, {1, 2}, {1, 3}, {1, 4}, {1, 5}, {2, 5}, {2, 3}, {3, 4}, {4, 5}};
+
+struct V3 {
+  double x, y, z;
+};
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline V3 operator-(V3 a) { return {-a.x, -a.y, -a.z}; }
+inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+
+// n on the shorter great-circle arc from a to b (n ⟂ the arc's axis by construction): strictly
+// inside, so that parallel faces (an arc end point) never make an edge–edge axis.
+inline bool in_arc(V3 n, V3 a, V3 b) {
+  const V3 ab = cross(a, b);
+  const double eps = 1e-9 * dot(ab, ab);
+  return dot(cross(a, n), ab) > eps && dot(cross(n, b), ab) > eps;
+}
+
+// Closest points of segments p0 + s d1 and q0 + t d2, s, t ∈ [0, 1] (Ericson §5.1.9).
+void closest_segments(V3 p0, V3 d1, V3 q0, V3 d2, double& s, double& t) {
+  const V3 r = p0 - q0;
+  const double a = dot(d1, d1), e = dot(d2, d2), f = dot(d2, r), c = dot(d1, r), b = dot(d1, d2);
+  const double den = a * e - b * b;
+  s = den > 1e-14 * a * e ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
+  t = (b * s + f) / e;
+  if (t < 0) {
+    t = 0, s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1) {
+    t = 1, s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+}
+
+}  // namespace
+
+double damping_ratio_from_restitution(double e) {
+  if (!(e < 1.0)) return 0.0;
+  const double l = std::log(e);
+  return -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
+}
+
+double contact_step_factor(double g, double kp, double S) { return std::sqrt(g / (g + S * kp)); }
+
+ContactOptions contact_options(const ContactConfig* c) {
+  ContactOptions o;
+  if (!c) return o;
+  o.penalty_factor = c->penalty_factor;
+  o.friction_block_block = c->friction_block_block;
+  o.friction_block_terrain = c->friction_block_terrain;
+  o.restitution_block_block = c->restitution_block_block;
+  o.restitution_block_terrain = c->restitution_block_terrain;
+  o.skin = c->skin;
+  return o;
+}
+
+void Contact::Points::clear() {
+  for (auto* v : {&key_a, &key_b, &node_a, &node_b}) v->clear();
+  for (auto* v : {&kind, &na, &nb, &matched, &has_prev}) v->clear();
+  for (auto* v : {&w_a, &w_b, &nx, &ny, &nz, &depth, &px, &py, &pz, &k, &mu, &m_eff, &sx, &sy, &sz, &ddot, &fd,
+                  &ddot_prev, &fd_prev})
+    v->clear();
+  manifold.clear(), block.clear();
+}
+
+Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
+                 std::vector<lagrange::StVenantKirchhoff> materials, lagrange::TerrainMesh terrain,
+                 const ContactOptions& options)
+    : comm_(comm), solids_(std::move(solids)), terrain_(std::move(terrain)), opt_(options) {
+  RB_CHECK(solids_, "contact: no solids");
+  RB_CHECK(opt_.penalty_factor > 0 && opt_.tangential_ratio > 0,
+           "contact: penalty factor " << opt_.penalty_factor << " and k_t/k_p " << opt_.tangential_ratio
+                                      << " must be > 0");
+  RB_CHECK(opt_.friction_block_block >= 0 && opt_.friction_block_terrain >= 0, "contact: friction must be >= 0");
+  RB_CHECK(opt_.restitution_block_block > 0 && opt_.restitution_block_block <= 1 &&
+               opt_.restitution_block_terrain > 0 && opt_.restitution_block_terrain <= 1,
+           "contact: restitution must be in (0, 1]");
+  zeta_bb_ = damping_ratio_from_restitution(opt_.restitution_block_block);
+  zeta_bt_ = damping_ratio_from_restitution(opt_.restitution_block_terrain);
+
+  const lagrange::BlockMesh& m = solids_->mesh();
+  const std::size_t nb = m.blocks();
+  const auto mass = solids_->nodal_mass();
+  node0_.resize(nb), lx_.resize(nb), ly_.resize(nb), lz_.resize(nb);
+  kp_.resize(nb), side_.resize(nb), mass_.resize(nb), face_area_.resize(6 * nb);
+  surf_first_.assign(nb + 1, 0);
+  double min_side = kInf, max_extent = 0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    const auto e0 = std::size_t(m.block_first_elem[b]), e1 = std::size_t(m.block_first_elem[b + 1]);
+    const std::int64_t* h = m.hex.data() + 8 * e0;
+    const std::int64_t n0 = h[0];
+    const long nx = long(h[3] - h[0] - 1);
+    const long ny = nx >= 1 ? long((h[4] - h[0]) / (nx + 1) - 1) : 0;
+    const long ne = long(e1 - e0);
+    const long nz = nx >= 1 && ny >= 1 ? ne / (nx * ny) : 0;
+    const std::int64_t last = n0 + std::int64_t((nx + 1) * (ny + 1) * (nz + 1)) - 1;
+    RB_CHECK(h[1] - h[0] == 1 && nx >= 1 && ny >= 1 && nz >= 1 && nx * ny * nz == ne &&
+                 m.hex[8 * (e1 - 1) + 6] == last,
+             "contact: block " << b << " is not a lattice of hexahedra as BlockMesh::add_brick / add_source_rock "
+                                  "build them");
+    node0_[b] = n0, lx_[b] = nx, ly_[b] = ny, lz_[b] = nz;
+    double M = 0;
+    for (std::int64_t n = n0; n <= last; ++n) M += mass[std::size_t(n)];
+    mass_[b] = M;
+    // Reference corners.
+    V3 c[8];
+    for (int k = 0; k < 8; ++k) {
+      long i, j, l;
+      corner_lattice(b, k, i, j, l);
+      const auto n = std::size_t(lattice_node(b, i, j, l));
+      c[k] = {m.X[n], m.Y[n], m.Z[n]};
+    }
+    const double a = std::sqrt(dot(c[1] - c[0], c[1] - c[0])), bb = std::sqrt(dot(c[3] - c[0], c[3] - c[0])),
+                 cc = std::sqrt(dot(c[4] - c[0], c[4] - c[0]));
+    side_[b] = std::min({a, bb, cc});
+    min_side = std::min(min_side, side_[b]);
+    max_extent = std::max(max_extent, std::sqrt(a * a + bb * bb + cc * cc));
+    for (int f = 0; f < 6; ++f) {
+      const V3 d = cross(c[kFace[f][2]] - c[kFace[f][0]], c[kFace[f][3]] - c[kFace[f][1]]);
+      face_area_[6 * b + std::size_t(f)] = 0.5 * std::sqrt(dot(d, d));
+    }
+    const auto& law = materials.at(std::size_t(m.elem_material[e0]));
+    const double K = law.lambda_Pa + 2.0 / 3.0 * law.mu_Pa;
+    const double Ve = a * bb * cc / double(ne);
+    kp_[b] = opt_.penalty_factor * K * std::cbrt(Ve);
+    // Surface nodes of the lattice.
+    for (long l = 0; l <= nz; ++l)
+      for (long j = 0; j <= ny; ++j)
+        for (long i = 0; i <= nx; ++i)
+          if (i == 0 || i == nx || j == 0 || j == ny || l == 0 || l == nz) surf_nodes_.push_back(lattice_node(b, i, j, l));
+    surf_first_[b + 1] = std::int64_t(surf_nodes_.size());
+  }
+  skin_ = opt_.skin > 0 ? opt_.skin : (nb > 0 ? 0.2 * min_side : 0.0);
+  cx_.resize(8 * nb), cy_.resize(8 * nb), cz_.resize(8 * nb);
+  fnx_.resize(6 * nb), fny_.resize(6 * nb), fnz_.resize(6 * nb), fo_.resize(6 * nb);
+  box_.resize(nb), vbox_.resize(nb);
+  node_terrain_.assign(2 * m.nodes(), -1);
+  node_k_.assign(m.nodes(), 0.0), node_c_.assign(m.nodes(), 0.0);
+  node_kmem_.assign(m.nodes(), 0.0), node_cmem_.assign(m.nodes(), 0.0);
+
+  // Terrain: normals, offsets, feature edges (boundary, or convex ridge above 1°).
+  const std::size_t nt = terrain_.triangles();
+  tnx_.resize(nt), tny_.resize(nt), tnz_.resize(nt), to_.resize(nt);
+  tfeature_.assign(nt, 0);
+  tarc_x_.assign(3 * nt, 0), tarc_y_.assign(3 * nt, 0), tarc_z_.assign(3 * nt, 0);
+  auto tp = [&](std::size_t t, int v) {
+    const auto id = std::size_t(terrain_.tri[3 * t + std::size_t(v)]);
+    return V3{terrain_.x[id], terrain_.y[id], terrain_.z[id]};
+  };
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Vec3 n = terrain_.normal(t);
+    tnx_[t] = n[0], tny_[t] = n[1], tnz_[t] = n[2];
+    to_[t] = dot({n[0], n[1], n[2]}, tp(t, 0));
+  }
+  if (nb > 0 && nt > 0) {
+    struct E {
+      std::int64_t p, q;
+      std::int32_t t, k;
+    };
+    std::vector<E> edges;
+    edges.reserve(3 * nt);
+    for (std::size_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const std::int64_t p = terrain_.tri[3 * t + std::size_t(k)], q = terrain_.tri[3 * t + std::size_t((k + 1) % 3)];
+        edges.push_back({std::min(p, q), std::max(p, q), std::int32_t(t), k});
+      }
+    std::sort(edges.begin(), edges.end(), [](const E& a, const E& b) { return a.p != b.p ? a.p < b.p : a.q < b.q; });
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i;
+      while (j < edges.size() && edges[j].p == edges[i].p && edges[j].q == edges[i].q) ++j;
+      const auto t1 = std::size_t(edges[i].t);
+      const int k1 = edges[i].k;
+      const V3 n1{tnx_[t1], tny_[t1], tnz_[t1]};
+      const V3 a = tp(t1, k1), b = tp(t1, (k1 + 1) % 3), opp = tp(t1, (k1 + 2) % 3);
+      V3 other{0, 0, 0};
+      bool feature = false;
+      if (j - i == 1) {
+        // Boundary: the arc runs from n to the outward in-plane perpendicular.
+        V3 out = cross(b - a, n1);
+        if (dot(out, opp - a) > 0) out = -out;
+        const double l = std::sqrt(dot(out, out));
+        if (l > 0) other = (1.0 / l) * out, feature = true;
+      } else if (j - i == 2) {
+        const auto t2 = std::size_t(edges[i + 1].t);
+        const int k2 = edges[i + 1].k;
+        const V3 n2{tnx_[t2], tny_[t2], tnz_[t2]};
+        const V3 opp2 = tp(t2, (k2 + 2) % 3);
+        if (dot(n1, n2) < std::cos(std::numbers::pi / 180) && dot(n1, opp2 - a) < 0) other = n2, feature = true;
+      }
+      if (feature) {
+        tfeature_[t1] = std::uint8_t(tfeature_[t1] | (1u << k1));
+        tarc_x_[3 * t1 + std::size_t(k1)] = other.x;
+        tarc_y_[3 * t1 + std::size_t(k1)] = other.y;
+        tarc_z_[3 * t1 + std::size_t(k1)] = other.z;
+      }
+      i = j;
+    }
+    tgrid_ = TriangleGrid(terrain_, max_extent + skin_);
+  }
+  // The state x(0): points and penalty energy for the first ledger row (no force applied).
+  if (nb > 0) {
+    update_geometry();
+    build_lists();
+    StepContext s0;
+    compute_forces(s0);
+  }
+}
+
+// ---- lattice helpers ------------------------------------------------------------------------------
+
+std::int64_t Contact::lattice_node(std::size_t b, long i, long j, long k) const {
+  return node0_[b] + std::int64_t(i + (lx_[b] + 1) * (j + (ly_[b] + 1) * k));
+}
+
+void Contact::corner_lattice(std::size_t b, int c, long& i, long& j, long& k) const {
+  i = (c == 1 || c == 2 || c == 5 || c == 6) ? lx_[b] : 0;
+  j = (c == 2 || c == 3 || c == 6 || c == 7) ? ly_[b] : 0;
+  k = c >= 4 ? lz_[b] : 0;
+}
+
+void Contact::edge_nodes(std::size_t b, int e, double t, std::int64_t nodes[2], double w[2]) const {
+  long a[3], c[3];
+  corner_lattice(b, kEdge[e][0], a[0], a[1], a[2]);
+  corner_lattice(b, kEdge[e][1], c[0], c[1], c[2]);
+  long step[3], n = 0;
+  for (int d = 0; d < 3; ++d) {
+    const long diff = c[d] - a[d];
+    n += diff < 0 ? -diff : diff;
+    step[d] = diff > 0 ? 1 : diff < 0 ? -1 : 0;
+  }
+  const long seg = std::min(long(t * double(n)), n - 1);
+  const double tt = std::clamp(t * double(n) - double(seg), 0.0, 1.0);
+  nodes[0] = lattice_node(b, a[0] + seg * step[0], a[1] + seg * step[1], a[2] + seg * step[2]);
+  nodes[1] = lattice_node(b, a[0] + (seg + 1) * step[0], a[1] + (seg + 1) * step[1], a[2] + (seg + 1) * step[2]);
+  w[0] = 1 - tt, w[1] = tt;
+}
+
+bool Contact::face_uv(std::size_t b, int f, const double p[3], double& u, double& v) const {
+  const std::size_t o = 8 * b;
+  auto C = [&](int k) {
+    const std::size_t i = o + std::size_t(kFace[f][k]);
+    return V3{cx_[i], cy_[i], cz_[i]};
+  };
+  const V3 c0 = C(0), e1 = C(1) - c0, e3 = C(3) - c0, h = c0 - C(1) + C(2) - C(3), q = V3{p[0], p[1], p[2]} - c0;
+  u = dot(q, e1) / dot(e1, e1);
+  v = dot(q, e3) / dot(e3, e3);
+  for (int it = 0; it < 3; ++it) {
+    // Gauss–Newton on x(u, v) = c0 + u e1 + v e3 + u v h ≈ p.
+    const V3 r = u * e1 + v * e3 + (u * v) * h - q;
+    const V3 ju = e1 + v * h, jv = e3 + u * h;
+    const double a11 = dot(ju, ju), a12 = dot(ju, jv), a22 = dot(jv, jv), b1 = -dot(ju, r), b2 = -dot(jv, r);
+    const double det = a11 * a22 - a12 * a12;
+    if (!(std::abs(det) > 0)) break;
+    u += (a22 * b1 - a12 * b2) / det;
+    v += (a11 * b2 - a12 * b1) / det;
+  }
+  constexpr double tol = 1e-3;
+  return u >= -tol && u <= 1 + tol && v >= -tol && v <= 1 + tol;
+}
+
+void Contact::face_weights(std::size_t b, int f, double u, double v, std::int64_t nodes[4], double w[4]) const {
+  long c0[3], c1[3], c3[3];
+  corner_lattice(b, kFace[f][0], c0[0], c0[1], c0[2]);
+  corner_lattice(b, kFace[f][1], c1[0], c1[1], c1[2]);
+  corner_lattice(b, kFace[f][3], c3[0], c3[1], c3[2]);
+  long su[3], sv[3], nu = 0, nv = 0;
+  for (int d = 0; d < 3; ++d) {
+    const long du = c1[d] - c0[d], dv = c3[d] - c0[d];
+    nu += du < 0 ? -du : du, nv += dv < 0 ? -dv : dv;
+    su[d] = du > 0 ? 1 : du < 0 ? -1 : 0;
+    sv[d] = dv > 0 ? 1 : dv < 0 ? -1 : 0;
+  }
+  // Not clamped: a vertex just outside the face (within the 1e-3 tolerance) gets the bilinear
+  // extrapolation (weights summing to 1, slightly negative ones), so that the reaction acts at the
+  // vertex's own projection and the pair of forces is collinear (no spurious couple).
+  const long p = std::clamp(long(std::floor(u * double(nu))), 0L, nu - 1);
+  const long q = std::clamp(long(std::floor(v * double(nv))), 0L, nv - 1);
+  const double uu = u * double(nu) - double(p), vv = v * double(nv) - double(q);
+  auto node = [&](long a, long c) {
+    return lattice_node(b, c0[0] + a * su[0] + c * sv[0], c0[1] + a * su[1] + c * sv[1], c0[2] + a * su[2] + c * sv[2]);
+  };
+  nodes[0] = node(p, q), nodes[1] = node(p + 1, q), nodes[2] = node(p + 1, q + 1), nodes[3] = node(p, q + 1);
+  w[0] = (1 - uu) * (1 - vv), w[1] = uu * (1 - vv), w[2] = uu * vv, w[3] = (1 - uu) * vv;
+}
+
+double Contact::node_area(std::size_t b, std::int64_t node, int f) const {
+  long c0[3], c1[3], c3[3];
+  corner_lattice(b, kFace[f][0], c0[0], c0[1], c0[2]);
+  corner_lattice(b, kFace[f][1], c1[0], c1[1], c1[2]);
+  corner_lattice(b, kFace[f][3], c3[0], c3[1], c3[2]);
+  const std::int64_t local = node - node0_[b];
+  const long n1 = lx_[b] + 1, n2 = ly_[b] + 1;
+  const long at[3] = {long(local % n1), long((local / n1) % n2), long(local / (n1 * n2))};
+  double count = 1;
+  long cells = 1;
+  for (int d = 0; d < 3; ++d) {
+    const bool along_u = c1[d] != c0[d], along_v = c3[d] != c0[d];
+    if (!along_u && !along_v) {
+      if (at[d] != c0[d]) return 0.0;  // not on this face
+      continue;
+    }
+    const long n = std::abs(along_u ? c1[d] - c0[d] : c3[d] - c0[d]);
+    cells *= n;
+    count *= (at[d] > 0 && at[d] < n) ? 2.0 : 1.0;
+  }
+  return face_area_[6 * b + std::size_t(f)] / double(cells) * count / 4.0;
+}
+
+// ---- geometry and Verlet lists ------------------------------------------------------------------
+
+void Contact::update_geometry() {
+  const auto x = solids_->positions();
+  const std::size_t nb = node0_.size();
+  const double h = 0.5 * skin_;
+  for (std::size_t b = 0; b < nb; ++b) {
+    for (int c = 0; c < 8; ++c) {
+      long i, j, k;
+      corner_lattice(b, c, i, j, k);
+      const auto n = std::size_t(lattice_node(b, i, j, k));
+      cx_[8 * b + std::size_t(c)] = x.x[n], cy_[8 * b + std::size_t(c)] = x.y[n], cz_[8 * b + std::size_t(c)] = x.z[n];
+    }
+    for (int f = 0; f < 6; ++f) {
+      auto C = [&](int k) {
+        const std::size_t i = 8 * b + std::size_t(kFace[f][k]);
+        return V3{cx_[i], cy_[i], cz_[i]};
+      };
+      V3 n = cross(C(2) - C(0), C(3) - C(1));
+      n = (1.0 / std::sqrt(dot(n, n))) * n;
+      const V3 cen = 0.25 * (C(0) + C(1) + C(2) + C(3));
+      const std::size_t i = 6 * b + std::size_t(f);
+      fnx_[i] = n.x, fny_[i] = n.y, fnz_[i] = n.z, fo_[i] = dot(n, cen);
+    }
+    double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+    for (std::int64_t s = surf_first_[b]; s < surf_first_[b + 1]; ++s) {
+      const auto n = std::size_t(surf_nodes_[std::size_t(s)]);
+      lo[0] = std::min(lo[0], x.x[n]), hi[0] = std::max(hi[0], x.x[n]);
+      lo[1] = std::min(lo[1], x.y[n]), hi[1] = std::max(hi[1], x.y[n]);
+      lo[2] = std::min(lo[2], x.z[n]), hi[2] = std::max(hi[2], x.z[n]);
+    }
+    box_.lo_x[b] = lo[0], box_.lo_y[b] = lo[1], box_.lo_z[b] = lo[2];
+    box_.hi_x[b] = hi[0], box_.hi_y[b] = hi[1], box_.hi_z[b] = hi[2];
+    vbox_.lo_x[b] = lo[0] - h, vbox_.lo_y[b] = lo[1] - h, vbox_.lo_z[b] = lo[2] - h;
+    vbox_.hi_x[b] = hi[0] + h, vbox_.hi_y[b] = hi[1] + h, vbox_.hi_z[b] = hi[2] + h;
+  }
+}
+
+void Contact::build_lists() {
+  grid_.find_pairs(vbox_, bb_pairs_);
+  bt_pairs_.clear();
+  if (!tgrid_.empty())
+    for (std::size_t b = 0; b < node0_.size(); ++b) {
+      query_.clear();
+      const double lo[3] = {vbox_.lo_x[b], vbox_.lo_y[b], vbox_.lo_z[b]};
+      const double hi[3] = {vbox_.hi_x[b], vbox_.hi_y[b], vbox_.hi_z[b]};
+      tgrid_.query(lo, hi, query_);
+      std::sort(query_.begin(), query_.end());
+      for (const auto t : query_) bt_pairs_.emplace_back(std::int32_t(b), t);
+    }
+  const auto x = solids_->positions();
+  x_build_.assign(x.x.begin(), x.x.end());
+  y_build_.assign(x.y.begin(), x.y.end());
+  z_build_.assign(x.z.begin(), x.z.end());
+  built_ = true;
+  ++stats_.rebuilds;
+}
+
+// ---- narrow phase -----------------------------------------------------------------------------------
+
+void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64_t node, std::int32_t rb, int face,
+                              double nx, double ny, double nz, double depth, double u, double v, double k, double mu,
+                              double m_eff, std::uint8_t kind) {
+  Points& P = cur_;
+  const auto x = solids_->positions();
+  std::int64_t nodes[4];
+  double w[4];
+  face_weights(std::size_t(rb), face, u, v, nodes, w);
+  // The depth from the face point x_s = Σ w_i x_i that carries the reaction (not from the face's
+  // mean plane): then ∂d/∂x_i = w_i n for the face nodes and −n for the vertex, the normal
+  // stiffness k c cᵀ ⊗ n nᵀ is symmetric and the contact conserves energy. (The mean plane made
+  // the stiffness unsymmetric on warped, vibrating faces: a flutter that blew up resting stacks.)
+  {
+    const auto n = std::size_t(node);
+    double xs[3] = {0, 0, 0};
+    for (int q = 0; q < 4; ++q) {
+      const auto j = std::size_t(nodes[q]);
+      xs[0] += w[q] * x.x[j], xs[1] += w[q] * x.y[j], xs[2] += w[q] * x.z[j];
+    }
+    depth = nx * (xs[0] - x.x[n]) + ny * (xs[1] - x.y[n]) + nz * (xs[2] - x.z[n]);
+    if (!(depth > 0)) return;
+  }
+  P.key_a.push_back(node);
+  P.key_b.push_back(std::int64_t(rb) * 4 + kind);
+  P.kind.push_back(kind), P.na.push_back(1), P.nb.push_back(4);
+  P.node_a.insert(P.node_a.end(), {node, 0, 0, 0});
+  P.w_a.insert(P.w_a.end(), {1.0, 0.0, 0.0, 0.0});
+  P.node_b.insert(P.node_b.end(), nodes, nodes + 4);
+  P.w_b.insert(P.w_b.end(), w, w + 4);
+  P.nx.push_back(nx), P.ny.push_back(ny), P.nz.push_back(nz), P.depth.push_back(depth);
+  const auto n = std::size_t(node);
+  P.px.push_back(x.x[n]), P.py.push_back(x.y[n]), P.pz.push_back(x.z[n]);
+  P.k.push_back(k), P.mu.push_back(mu), P.m_eff.push_back(m_eff);
+  P.manifold.push_back(manifold), P.block.push_back(vb);
+  P.sx.push_back(0), P.sy.push_back(0), P.sz.push_back(0);
+  P.matched.push_back(0);
+    P.ddot.push_back(0), P.fd.push_back(0), P.ddot_prev.push_back(0), P.fd_prev.push_back(0), P.has_prev.push_back(0);
+}
+
+void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
+  const auto a = std::size_t(A), b = std::size_t(B);
+  if (!box_.overlap(a, b)) return;
+  ++stats_.pair_evaluations;
+  auto corner = [&](std::size_t blk, int c) {
+    const std::size_t i = 8 * blk + std::size_t(c);
+    return V3{cx_[i], cy_[i], cz_[i]};
+  };
+  auto fnormal = [&](std::size_t blk, int f) {
+    const std::size_t i = 6 * blk + std::size_t(f);
+    return V3{fnx_[i], fny_[i], fnz_[i]};
+  };
+  // Face axes.
+  double best_s = -kInf;
+  std::size_t ref = a;
+  int ref_face = 0;
+  for (int side = 0; side < 2; ++side) {
+    const std::size_t R = side == 0 ? a : b, I = side == 0 ? b : a;
+    for (int f = 0; f < 6; ++f) {
+      const V3 n = fnormal(R, f);
+      double s = kInf;
+      for (int c = 0; c < 8; ++c) s = std::min(s, dot(n, corner(I, c)));
+      s -= fo_[6 * R + std::size_t(f)];
+      if (s > 0) return;  // separated
+      if (s > best_s) best_s = s, ref = R, ref_face = f;
+    }
+  }
+  // Edge axes (Minkowski faces only).
+  double best_e = -kInf;
+  int best_ea = -1, best_eb = -1;
+  V3 best_n{0, 0, 0};
+  for (int ea = 0; ea < 12; ++ea) {
+    const V3 pa = corner(a, kEdge[ea][0]), da = corner(a, kEdge[ea][1]) - pa;
+    const V3 a1 = fnormal(a, kEdgeFaces[ea][0]), a2 = fnormal(a, kEdgeFaces[ea][1]);
+    for (int eb = 0; eb < 12; ++eb) {
+      const V3 pb = corner(b, kEdge[eb][0]), db = corner(b, kEdge[eb][1]) - pb;
+      V3 n = cross(da, db);
+      const double nn = dot(n, n);
+      if (!(nn > 1e-6 * dot(da, da) * dot(db, db))) continue;  // (nearly) parallel edges
+      n = (1.0 / std::sqrt(nn)) * n;
+      const V3 b1 = fnormal(b, kEdgeFaces[eb][0]), b2 = fnormal(b, kEdgeFaces[eb][1]);
+      if (!(in_arc(n, b1, b2) && in_arc(-n, a1, a2))) {
+        n = -n;
+        if (!(in_arc(n, b1, b2) && in_arc(-n, a1, a2))) continue;
+      }
+      const double s = dot(n, pa - pb);
+      if (s > 0) return;  // separated
+      if (s > best_e) best_e = s, best_ea = ea, best_eb = eb, best_n = n;
+    }
+  }
+  const double side = std::min(side_[a], side_[b]);
+  const double k = std::min(kp_[a], kp_[b]), mu = opt_.friction_block_block;
+  const double m_eff = mass_[a] * mass_[b] / (mass_[a] + mass_[b]);
+  const auto manifold = std::int32_t(pair);
+  // Face points first: vertices of the incident block I on the reference face, and vertices of
+  // the reference block on the face of I most opposed to it.
+  const std::size_t n_before = cur_.size();
+  {
+    const auto x = solids_->positions();
+    const std::size_t I = ref == a ? b : a;
+    const V3 n = fnormal(ref, ref_face);
+    int inc_face = 0;
+    double most = kInf;
+    for (int g = 0; g < 6; ++g) {
+      const double c = dot(fnormal(I, g), n);
+      if (c < most) most = c, inc_face = g;
+    }
+    for (int dir = 0; dir < 2; ++dir) {
+      const std::size_t R = dir == 0 ? ref : I, V = dir == 0 ? I : ref;
+      const int f = dir == 0 ? ref_face : inc_face;
+      const V3 nf = fnormal(R, f);
+      const double off = fo_[6 * R + std::size_t(f)], dmax = 0.5 * side_[R];
+      for (std::int64_t si = surf_first_[V]; si < surf_first_[V + 1]; ++si) {
+        const std::int64_t node = surf_nodes_[std::size_t(si)];
+        const auto nn = std::size_t(node);
+        const double p[3] = {x.x[nn], x.y[nn], x.z[nn]};
+        const double dist = nf.x * p[0] + nf.y * p[1] + nf.z * p[2] - off;
+        if (!(dist < 0 && dist > -dmax)) continue;
+        double u, v;
+        if (!face_uv(R, f, p, u, v)) continue;
+        add_vertex_face(manifold, std::int32_t(V), node, std::int32_t(R), f, nf.x, nf.y, nf.z, -dist, u, v, k, mu,
+                        m_eff, kVertexFace);
+      }
+    }
+  }
+  // An edge–edge point only when no vertex is inside a face (two edges crossing), and when the
+  // edge axis is the contact axis (the face axes' bias, Box2D's); its closest points on the edge
+  // LINES must lie on both edges (then the edges are the support features along n, depth −s_e).
+  if (cur_.size() > n_before || best_ea < 0 || !(best_e > 0.98 * best_s + 1e-4 * side)) return;
+  const V3 pa = corner(a, kEdge[best_ea][0]), da = corner(a, kEdge[best_ea][1]) - pa;
+  const V3 pb = corner(b, kEdge[best_eb][0]), db = corner(b, kEdge[best_eb][1]) - pb;
+  const V3 r = pa - pb;
+  const double aa = dot(da, da), bb2 = dot(da, db), cc = dot(db, db), dd = dot(da, r), ee = dot(db, r);
+  const double den = aa * cc - bb2 * bb2;
+  const double s = (bb2 * ee - cc * dd) / den, t = (aa * ee - bb2 * dd) / den;
+  if (!(s >= 0 && s <= 1 && t >= 0 && t <= 1)) return;
+  const V3 qa = pa + s * da;
+  const double d = -best_e;
+  if (!(d > 0)) return;
+  Points& P = cur_;
+  std::int64_t n_a[2], n_b[2];
+  double w_a[2], w_b[2];
+  edge_nodes(a, best_ea, s, n_a, w_a);
+  edge_nodes(b, best_eb, t, n_b, w_b);
+  P.key_a.push_back(std::int64_t(12 * a + std::size_t(best_ea)));
+  P.key_b.push_back(std::int64_t(12 * b + std::size_t(best_eb)) * 4 + kEdgeEdge);
+  P.kind.push_back(kEdgeEdge), P.na.push_back(2), P.nb.push_back(2);
+  P.node_a.insert(P.node_a.end(), {n_a[0], n_a[1], 0, 0});
+  P.w_a.insert(P.w_a.end(), {w_a[0], w_a[1], 0.0, 0.0});
+  P.node_b.insert(P.node_b.end(), {n_b[0], n_b[1], 0, 0});
+  P.w_b.insert(P.w_b.end(), {w_b[0], w_b[1], 0.0, 0.0});
+  P.nx.push_back(best_n.x), P.ny.push_back(best_n.y), P.nz.push_back(best_n.z), P.depth.push_back(d);
+  P.px.push_back(qa.x), P.py.push_back(qa.y), P.pz.push_back(qa.z);
+  P.k.push_back(k), P.mu.push_back(mu), P.m_eff.push_back(m_eff);
+  P.manifold.push_back(manifold), P.block.push_back(A);
+  P.sx.push_back(0), P.sy.push_back(0), P.sz.push_back(0);
+  P.matched.push_back(0);
+  P.ddot.push_back(0), P.fd.push_back(0), P.ddot_prev.push_back(0), P.fd_prev.push_back(0), P.has_prev.push_back(0);
+}
+
+void Contact::block_terrain(std::int32_t B, std::int32_t T) {
+  const auto b = std::size_t(B), t = std::size_t(T);
+  const Boxes& tb = tgrid_.triangle_boxes();
+  if (!(box_.lo_x[b] <= tb.hi_x[t] && tb.lo_x[t] <= box_.hi_x[b] && box_.lo_y[b] <= tb.hi_y[t] &&
+        tb.lo_y[t] <= box_.hi_y[b] && box_.lo_z[b] <= tb.hi_z[t] && tb.lo_z[t] <= box_.hi_z[b]))
+    return;
+  const V3 n{tnx_[t], tny_[t], tnz_[t]};
+  const double off = to_[t];
+  double lowest = kInf;
+  for (int c = 0; c < 8; ++c) {
+    const std::size_t i = 8 * b + std::size_t(c);
+    lowest = std::min(lowest, n.x * cx_[i] + n.y * cy_[i] + n.z * cz_[i] - off);
+  }
+  if (lowest >= 0) return;  // the whole block is on the free side of the triangle's plane
+  ++stats_.pair_evaluations;
+  const double dmax = 0.5 * side_[b], k = kp_[b], mu = opt_.friction_block_terrain, m_eff = mass_[b];
+  const auto manifold = std::int32_t(bb_pairs_.size() + b);
+  const auto x = solids_->positions();
+  auto tp = [&](int v) {
+    const auto id = std::size_t(terrain_.tri[3 * t + std::size_t(v)]);
+    return V3{terrain_.x[id], terrain_.y[id], terrain_.z[id]};
+  };
+  const V3 ta = tp(0), tb1 = tp(1), tc = tp(2);
+  const V3 v0 = tb1 - ta, v1 = tc - ta;
+  const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), den = d00 * d11 - d01 * d01;
+  Points& P = cur_;
+  for (std::int64_t si = surf_first_[b]; si < surf_first_[b + 1]; ++si) {
+    const std::int64_t node = surf_nodes_[std::size_t(si)];
+    const auto nn = std::size_t(node);
+    const V3 p{x.x[nn], x.y[nn], x.z[nn]};
+    const double dist = dot(n, p) - off;
+    if (!(dist < 0 && dist > -dmax)) continue;
+    const V3 v2 = p - ta;
+    const double d20 = dot(v2, v0), d21 = dot(v2, v1);
+    const double beta = (d11 * d20 - d01 * d21) / den, gamma = (d00 * d21 - d01 * d20) / den;
+    constexpr double tol = -1e-9;
+    if (!(beta >= tol && gamma >= tol && 1 - beta - gamma >= tol)) continue;
+    // One point per node and distinct terrain normal.
+    std::int32_t* slot = &node_terrain_[2 * nn];
+    bool dup = false;
+    int free_slot = -1;
+    for (int q = 0; q < 2; ++q) {
+      if (slot[q] < 0) {
+        if (free_slot < 0) free_slot = q;
+        continue;
+      }
+      const auto j = std::size_t(slot[q]);
+      if (P.nx[j] * n.x + P.ny[j] * n.y + P.nz[j] * n.z > 0.999) dup = true;
+    }
+    if (dup || free_slot < 0) continue;
+    if (slot[0] < 0 && slot[1] < 0) touched_nodes_.push_back(node);
+    slot[free_slot] = std::int32_t(P.size());
+    P.key_a.push_back(node);
+    P.key_b.push_back(std::int64_t(terrain_.surface_id[t]) * 4 + kVertexTerrain);
+    P.kind.push_back(kVertexTerrain), P.na.push_back(1), P.nb.push_back(0);
+    P.node_a.insert(P.node_a.end(), {node, 0, 0, 0});
+    P.w_a.insert(P.w_a.end(), {1.0, 0.0, 0.0, 0.0});
+    P.node_b.insert(P.node_b.end(), {0, 0, 0, 0});
+    P.w_b.insert(P.w_b.end(), {0.0, 0.0, 0.0, 0.0});
+    P.nx.push_back(n.x), P.ny.push_back(n.y), P.nz.push_back(n.z), P.depth.push_back(-dist);
+    P.px.push_back(p.x), P.py.push_back(p.y), P.pz.push_back(p.z);
+    P.k.push_back(k), P.mu.push_back(mu), P.m_eff.push_back(m_eff);
+    P.manifold.push_back(manifold), P.block.push_back(B);
+    P.sx.push_back(0), P.sy.push_back(0), P.sz.push_back(0);
+    P.matched.push_back(0);
+    P.ddot.push_back(0), P.fd.push_back(0), P.ddot_prev.push_back(0), P.fd_prev.push_back(0), P.has_prev.push_back(0);
+  }
+  if (!tfeature_[t]) return;
+  // Block edges against the triangle's feature edges.
+  auto corner = [&](int c) {
+    const std::size_t i = 8 * b + std::size_t(c);
+    return V3{cx_[i], cy_[i], cz_[i]};
+  };
+  auto fnormal = [&](int f) {
+    const std::size_t i = 6 * b + std::size_t(f);
+    return V3{fnx_[i], fny_[i], fnz_[i]};
+  };
+  const V3 tv[3] = {ta, tb1, tc};
+  for (int kk = 0; kk < 3; ++kk) {
+    if (!(tfeature_[t] & (1u << kk))) continue;
+    const V3 q0 = tv[kk], dq = tv[(kk + 1) % 3] - q0;
+    const V3 t2{tarc_x_[3 * t + std::size_t(kk)], tarc_y_[3 * t + std::size_t(kk)], tarc_z_[3 * t + std::size_t(kk)]};
+    for (int e = 0; e < 12; ++e) {
+      const V3 p0 = corner(kEdge[e][0]), dp = corner(kEdge[e][1]) - p0;
+      V3 m = cross(dp, dq);
+      const double mm = dot(m, m);
+      if (!(mm > 1e-6 * dot(dp, dp) * dot(dq, dq))) continue;
+      m = (1.0 / std::sqrt(mm)) * m;
+      const V3 f1 = fnormal(kEdgeFaces[e][0]), f2 = fnormal(kEdgeFaces[e][1]);
+      if (!(in_arc(m, n, t2) && in_arc(-m, f1, f2))) {
+        m = -m;
+        if (!(in_arc(m, n, t2) && in_arc(-m, f1, f2))) continue;
+      }
+      double s, u;
+      closest_segments(p0, dp, q0, dq, s, u);
+      if (!(s > 1e-9 && s < 1 - 1e-9 && u > 1e-9 && u < 1 - 1e-9)) continue;
+      const V3 pb = p0 + s * dp, pt = q0 + u * dq;
+      const double d = dot(m, pt - pb);
+      if (!(d > 0 && d < dmax)) continue;
+      std::int64_t nodes[2];
+      double w[2];
+      edge_nodes(b, e, s, nodes, w);
+      P.key_a.push_back(std::int64_t(12 * b + std::size_t(e)));
+      P.key_b.push_back(std::int64_t(3 * t + std::size_t(kk)) * 4 + kEdgeTerrain);
+      P.kind.push_back(kEdgeTerrain), P.na.push_back(2), P.nb.push_back(0);
+      P.node_a.insert(P.node_a.end(), {nodes[0], nodes[1], 0, 0});
+      P.w_a.insert(P.w_a.end(), {w[0], w[1], 0.0, 0.0});
+      P.node_b.insert(P.node_b.end(), {0, 0, 0, 0});
+      P.w_b.insert(P.w_b.end(), {0.0, 0.0, 0.0, 0.0});
+      P.nx.push_back(m.x), P.ny.push_back(m.y), P.nz.push_back(m.z), P.depth.push_back(d);
+      P.px.push_back(pb.x), P.py.push_back(pb.y), P.pz.push_back(pb.z);
+      P.k.push_back(k), P.mu.push_back(mu), P.m_eff.push_back(m_eff);
+      P.manifold.push_back(manifold), P.block.push_back(B);
+      P.sx.push_back(0), P.sy.push_back(0), P.sz.push_back(0);
+      P.matched.push_back(0);
+    P.ddot.push_back(0), P.fd.push_back(0), P.ddot_prev.push_back(0), P.fd_prev.push_back(0), P.has_prev.push_back(0);
+    }
+  }
+}
+
+// ---- history ------------------------------------------------------------------------------------------
+
+void Contact::find_history() {
+  Points& P = cur_;
+  const Points& Q = prev_;
+  const std::size_t np = Q.size();
+  prev_order_.resize(np);
+  for (std::size_t i = 0; i < np; ++i) prev_order_[i] = std::uint32_t(i);
+  std::sort(prev_order_.begin(), prev_order_.end(), [&](std::uint32_t i, std::uint32_t j) {
+    return Q.key_a[i] != Q.key_a[j] ? Q.key_a[i] < Q.key_a[j] : Q.key_b[i] < Q.key_b[j];
+  });
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const std::int64_t ka = P.key_a[i], kb = P.key_b[i];
+    auto lo = std::lower_bound(prev_order_.begin(), prev_order_.end(), 0u, [&](std::uint32_t j, std::uint32_t) {
+      return Q.key_a[j] != ka ? Q.key_a[j] < ka : Q.key_b[j] < kb;
+    });
+    std::size_t best = np;
+    double best_dot = 0.5;
+    for (auto it = lo; it != prev_order_.end() && Q.key_a[*it] == ka && Q.key_b[*it] == kb; ++it) {
+      if (prev_.matched[*it]) continue;
+      const double c = Q.nx[*it] * P.nx[i] + Q.ny[*it] * P.ny[i] + Q.nz[*it] * P.nz[i];
+      if (c > best_dot) best_dot = c, best = *it;
+    }
+    if (best == np) continue;
+    prev_.matched[best] = 1;
+    // Rotate the spring with the contact frame: project on the new tangent plane, keep its length.
+    const V3 n{P.nx[i], P.ny[i], P.nz[i]};
+    V3 s{Q.sx[best], Q.sy[best], Q.sz[best]};
+    const double len = std::sqrt(dot(s, s));
+    s = s - dot(s, n) * n;
+    const double l2 = std::sqrt(dot(s, s));
+    if (l2 > 0) s = (len / l2) * s;
+    P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
+    P.ddot_prev[i] = Q.ddot[best], P.fd_prev[i] = Q.fd[best], P.has_prev[i] = 1;
+  }
+}
+
+// ---- the phases -------------------------------------------------------------------------------------------
+
+void Contact::compute_forces(const StepContext& st) {
+  const std::size_t nb = node0_.size();
+  if (nb == 0) return;
+  update_geometry();
+  {
+    const auto x = solids_->positions();
+    double mx = 0;
+    const std::size_t nn = x.x.size();
+    for (std::size_t n = 0; n < nn; ++n) {
+      const double dx = x.x[n] - x_build_[n], dy = x.y[n] - y_build_[n], dz = x.z[n] - z_build_[n];
+      mx = std::max(mx, dx * dx + dy * dy + dz * dz);
+    }
+    if (!built_ || mx > 0.25 * skin_ * skin_) build_lists();
+  }
+  std::swap(cur_, prev_);
+  cur_.clear();
+  for (const auto n : touched_nodes_) node_terrain_[2 * std::size_t(n)] = -1, node_terrain_[2 * std::size_t(n) + 1] = -1;
+  touched_nodes_.clear();
+  stats_.pair_evaluations = 0;
+  for (std::size_t p = 0; p < bb_pairs_.size(); ++p) block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
+  const std::size_t n_bb = cur_.size();
+  for (const auto& [b, t] : bt_pairs_) block_terrain(b, t);
+  find_history();
+
+  manifold_count_.assign(bb_pairs_.size() + nb, 0);
+  Points& P = cur_;
+  const std::size_t np = P.size();
+  for (std::size_t i = 0; i < np; ++i) ++manifold_count_[std::size_t(P.manifold[i])];
+
+  const auto v = solids_->velocities();
+  const auto mass = solids_->nodal_mass();
+  auto f = solids_->external_force();
+  auto g = solids_->gershgorin_workspace();
+  const bool apply = st.dt > 0;  // the constructor's evaluation of x(0) applies nothing
+  const double dt_u = st.dt_prev, kt_ratio = opt_.tangential_ratio;
+  double e_pen = 0, d_slip = 0, d_damp = 0, area = 0;
+  stats_.max_depth_m = 0, stats_.max_depth_rel = 0, stats_.max_depth_block = -1;
+  std::size_t edges = 0;
+  for (std::size_t i = 0; i < np; ++i) {
+    const std::int64_t* na = &P.node_a[4 * i];
+    const std::int64_t* nbn = &P.node_b[4 * i];
+    const double* wa = &P.w_a[4 * i];
+    const double* wb = &P.w_b[4 * i];
+    const int ca = P.na[i], cb = P.nb[i];
+    const V3 n{P.nx[i], P.ny[i], P.nz[i]};
+    const double d = P.depth[i], k = P.k[i], kt = kt_ratio * k;
+    V3 vr{0, 0, 0};
+    for (int q = 0; q < ca; ++q) {
+      const auto j = std::size_t(na[q]);
+      vr = vr + wa[q] * V3{v.x[j], v.y[j], v.z[j]};
+    }
+    for (int q = 0; q < cb; ++q) {
+      const auto j = std::size_t(nbn[q]);
+      vr = vr - wb[q] * V3{v.x[j], v.y[j], v.z[j]};
+    }
+    const bool bb = P.kind[i] <= kEdgeEdge;
+    const double zeta = bb ? zeta_bb_ : zeta_bt_;
+    const double m_eff = P.m_eff[i] / double(manifold_count_[std::size_t(P.manifold[i])]);
+    const double c = 2.0 * zeta * std::sqrt(k * m_eff);
+    const double vn = dot(vr, n), d_dot = -vn;
+    const double d_dot_n = d_dot;
+    const double Fd = c * d_dot_n;
+    const double Fn = k * d + Fd;
+    // Work of the damping force over the step just done (trapezoidal, as the kinetic energy).
+    d_damp += 0.5 * (P.fd_prev[i] + Fd) * d_dot * dt_u;
+    P.ddot[i] = d_dot, P.fd[i] = Fd;
+    // Coulomb friction: elastic predictor, return mapping onto the cone.
+    V3 s{P.sx[i], P.sy[i], P.sz[i]};
+    s = s + dt_u * (vr - vn * n);
+    V3 Ft = -kt * s;
+    const double limit = P.mu[i] * std::max(Fn, 0.0);
+    const double ft = std::sqrt(dot(Ft, Ft));
+    if (ft > limit) {
+      const V3 Fs = ft > 0 ? (limit / ft) * Ft : V3{0, 0, 0};
+      const V3 s_new = (-1.0 / kt) * Fs;
+      const V3 slip = s - s_new;
+      d_slip += limit * std::sqrt(dot(slip, slip));
+      Ft = Fs, s = s_new;
+    }
+    P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
+    e_pen += 0.5 * k * d * d + 0.5 * kt * dot(s, s);
+    const V3 F = Fn * n + Ft;
+    const double S = bb ? 2.0 : 1.0, kg = std::max(k, kt) * S, cg = c * S;
+    if (apply) {
+      for (int q = 0; q < ca; ++q) {
+        const auto j = std::size_t(na[q]);
+        f.x[j] += wa[q] * F.x, f.y[j] += wa[q] * F.y, f.z[j] += wa[q] * F.z;
+        if (node_k_[j] == 0) loaded_nodes_.push_back(na[q]);
+        node_k_[j] += std::abs(wa[q]) * kg, node_c_[j] += std::abs(wa[q]) * cg;
+      }
+      for (int q = 0; q < cb; ++q) {
+        const auto j = std::size_t(nbn[q]);
+        f.x[j] -= wb[q] * F.x, f.y[j] -= wb[q] * F.y, f.z[j] -= wb[q] * F.z;
+        if (node_k_[j] == 0) loaded_nodes_.push_back(nbn[q]);
+        node_k_[j] += std::abs(wb[q]) * kg, node_c_[j] += std::abs(wb[q]) * cg;
+      }
+    }
+    // Statistics.
+    const auto blk = std::size_t(P.block[i]);
+    const double rel = d / side_[blk];
+    if (rel > stats_.max_depth_rel)
+      stats_.max_depth_rel = rel, stats_.max_depth_m = d, stats_.max_depth_block = P.block[i],
+      stats_.max_depth_at = {P.px[i], P.py[i], P.pz[i]};
+    if (P.kind[i] == kEdgeEdge || P.kind[i] == kEdgeTerrain) ++edges;
+    if (P.kind[i] == kVertexTerrain) {
+      int face = 0;
+      double most = kInf;
+      for (int q = 0; q < 6; ++q) {
+        const std::size_t j = 6 * blk + std::size_t(q);
+        const double cq = fnx_[j] * n.x + fny_[j] * n.y + fnz_[j] * n.z;
+        if (cq < most) most = cq, face = q;
+      }
+      area += node_area(blk, na[0], face);
+    }
+  }
+  // Springs of points that ended: the cone closed on them.
+  for (std::size_t j = 0; j < prev_.size(); ++j)
+    if (!prev_.matched[j])
+      d_slip += 0.5 * kt_ratio * prev_.k[j] *
+                (prev_.sx[j] * prev_.sx[j] + prev_.sy[j] * prev_.sy[j] + prev_.sz[j] * prev_.sz[j]);
+  // The nodes' Gershgorin sums: contact springs, then the damping factor of the node's highest
+  // mode. The step of the next increment is chosen before its contacts are known, so a node
+  // remembers its largest contact stiffness and damping, fading by 1 % a step: a resting contact
+  // that opens for a step (chatter) must not let the step grow past its stiffness' limit, or the
+  // contact turns unstable the step it closes again (measured: a stack of two cubes blew up at
+  // f = 0.9 and was stable at 0.45 without this memory).
+  for (const auto node : loaded_nodes_) {
+    const auto j = std::size_t(node);
+    if (node_kmem_[j] == 0 && node_cmem_[j] == 0) mem_nodes_.push_back(node);
+    node_kmem_[j] = std::max(node_kmem_[j], node_k_[j]);
+    node_cmem_[j] = std::max(node_cmem_[j], node_c_[j]);
+    node_k_[j] = 0, node_c_[j] = 0;
+  }
+  loaded_nodes_.clear();
+  if (apply) {
+    std::size_t keep = 0;
+    for (std::size_t q = 0; q < mem_nodes_.size(); ++q) {
+      const auto j = std::size_t(mem_nodes_[q]);
+      const double gt = g[j] + node_kmem_[j];
+      const double xi = node_cmem_[j] > 0 ? node_cmem_[j] / (2.0 * std::sqrt(gt * mass[j])) : 0.0;
+      const double phi = std::sqrt(1.0 + xi * xi) - xi;
+      g[j] = gt / (phi * phi);
+      node_kmem_[j] *= 0.99, node_cmem_[j] *= 0.99;
+      if (node_kmem_[j] < 1e-3 * (g[j] - node_kmem_[j])) {
+        node_kmem_[j] = 0, node_cmem_[j] = 0;  // faded below 0.1 % of the node's own stiffness
+      } else {
+        mem_nodes_[keep++] = mem_nodes_[q];
+      }
+    }
+    mem_nodes_.resize(keep);
+  }
+  e_pen_ = e_pen;
+  if (apply) d_fric_ += d_slip, d_damp_ += d_damp;
+  stats_.points = np, stats_.points_block_block = n_bb, stats_.points_block_terrain = np - n_bb;
+  stats_.edge_points = edges;
+  stats_.pairs_block_block = bb_pairs_.size(), stats_.pairs_block_terrain = bt_pairs_.size();
+  stats_.area_block_terrain_m2 = area;
+}
+
+std::optional<HealthFault> Contact::check_health() const {
+  if (stats_.max_depth_rel > 0.5)
+    return HealthFault{"penetration depth / block side",
+                       fmt::format("block {} (depth {:.4g} m, side {:.4g} m), contact point", stats_.max_depth_block,
+                                   stats_.max_depth_m, side_[std::size_t(stats_.max_depth_block)]),
+                       stats_.max_depth_at, stats_.max_depth_rel};
+  return std::nullopt;
+}
+
+void Contact::energy(Ledger& ledger) const {
+  ledger.add("Ep_contact", Ledger::Role::Stored, e_pen_);
+  ledger.add("friction_contact", Ledger::Role::Dissipated, d_fric_);
+  ledger.add("damping_contact", Ledger::Role::Dissipated, d_damp_);
+}
+
+void Contact::history(HistoryRow& row) const {
+  row.set("contacts", double(stats_.points));
+  row.set("contacts_block_terrain", double(stats_.points_block_terrain));
+  row.set("contacts_edge", double(stats_.edge_points));
+  row.set("contact_area_blocks_terrain_m2", stats_.area_block_terrain_m2);
+  row.set("contact_max_penetration_m", stats_.max_depth_m, HistoryRow::Reduce::Max);
+  row.set("contact_max_penetration_rel", stats_.max_depth_rel, HistoryRow::Reduce::Max);
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  struct {
+    double v;
+    int r;
+  } in{stats_.max_depth_rel, rank}, out{};
+  MPI_Allreduce(&in, &out, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm_);
+  const bool mine = out.r == rank;
+  row.set("contact_max_penetration_x_m", mine ? stats_.max_depth_at[0] : 0.0);
+  row.set("contact_max_penetration_y_m", mine ? stats_.max_depth_at[1] : 0.0);
+  row.set("contact_max_penetration_z_m", mine ? stats_.max_depth_at[2] : 0.0);
+}
+
+void Contact::write_fields(FieldSink& sink) const {
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  if (rank == 0) {
+    lagrange::write_terrain(sink, terrain_);
+  } else {
+    lagrange::write_terrain(sink, lagrange::TerrainMesh{});
+  }
+}
+
+}  // namespace rb::coupling

@@ -1,0 +1,241 @@
+// riverblock — block–terrain and block–block penalty contact with Coulomb friction
+// (DESIGN.md §2.4; theory, tests and measured figures: docs/contact.md).
+//
+// Geometry. Every block is an m_x × m_y × m_z lattice of hexahedra (lagrange/block_mesh.hpp);
+// while its strain is small it is a convex hexahedron with 8 corners, 6 faces (outward normal
+// from the corner diagonals, n = (c2 − c0) × (c3 − c1)/|…|) and 12 edges. The terrain is a fixed
+// triangle soup whose normals point to the free side (lagrange/terrain.hpp).
+//
+// Narrow phase, block pair (A, B) — separating-axis test with one manifold per pair:
+//   face axes   n_f of the 6 faces of A and of B:  s_f = min_(corners of the other) n_f·x − n_f·c_f
+//   edge axes   n = ±(e_A × e_B)/|…| for the 144 edge pairs that form a Minkowski face (n lies in
+//               the arc of B's two face normals at e_B and −n in A's), s_e = n·(p_A − p_B)
+//   any s > 0: separated. Otherwise the face axis of largest s gives the reference face f of R
+//   (incident block I), and
+//   * every surface node of I below f (0 < depth < ½ side of R) whose projection lies in f is a
+//     vertex–face point; so is, with the face g of I most opposed to n_f as reference, every
+//     surface node of R below g within g;
+//   * only if there is no such point (two edges crossing) and the best edge axis beats the best
+//     face axis by 2 % + 1e-4 of the block side (Box2D's bias), one edge–edge point at the closest
+//     points of the two edge lines (which must lie on both edges), depth −s_e. Switching between a
+//     face manifold and a single edge point at the same depth would pump energy into resting
+//     piles (measured: a 1000-block avalanche gained its own potential-energy drop), so the
+//     face points always win.
+// Narrow phase, block–terrain triangle (B, t):
+//   * vertex–triangle: every surface node of B with −½ side < n_t·(x − a_t) < 0 whose projection
+//     is inside t (barycentric ≥ 0); a node gets one point per distinct terrain normal, so that
+//     coplanar neighbours do not count twice (a concave fold gives two);
+//   * edge–edge: the 12 block edges against the feature edges of t (a boundary edge, or a convex
+//     ridge with a dihedral above 1°, each assigned to one triangle), valid when n lies in the
+//     arc of the terrain's normals at the edge and −n in the block edge's, and both closest points
+//     are interior. A convex terrain ridge pressing into the middle of a block face is not found
+//     (the built-in generators have no convex ridges; docs/contact.md).
+// A point's force is distributed with the same weights w (1 for a vertex, linear along an edge
+// segment, bilinear on a face sub-quad) to the nodes of both sides: equal and opposite, so the
+// momentum of a block–block collision is conserved to round-off.
+//
+// Normal law (per point, d > 0 penetration, n from B to A):
+//   F_n = k_p d + c ḋ(n),  ḋ(n) ≈ 3/2 ḋ(n−½) − 1/2 ḋ(n−3/2) (second-order in time; ḋ(n−½) from the
+//   velocities v(n−½) of the nodes, a new point uses ḋ(n−½)),   k_p = f_p K V_e^(1/3)   (f_p: contact.penalty_factor, K = λ + 2μ/3 of the
+//   block's material, V_e its element volume; block–block: the smaller k_p of the two)
+//   c = 2 ζ √(k_p m_eff),  ζ = −ln e / √(π² + ln² e)   (e: coefficient of restitution)
+//   m_eff = M_A M_B / (M_A + M_B) / n_pair, or M_B / n_B on the terrain (n: points of the manifold)
+//   The damping may pull while d > 0: then a linear spring–dashpot rebounds with exactly e.
+// Tangential law (elastic spring k_t = k_p with a return mapping onto the Coulomb cone):
+//   s_trial = R s_old + Δu_t,  Δu_t = (v_rel − (v_rel·n) n) Δt(n)
+//   F_t = −k_t s_trial if |k_t s_trial| ≤ μ max(F_n, 0); else F_t = −μ F_n s_trial/|s_trial|,
+//   s = −F_t/k_t and the slip work μ F_n |s_trial − s| is dissipated. R: the old spring projected
+//   on the new tangent plane and rescaled to its old length (rotation with the contact frame).
+//   A point's history s is found next step by its feature key (node or edge, other block, kind);
+//   a point that disappears releases ½ k_t |s|² into the friction dissipation (the cone closes).
+// Stable step: every point adds k_g w_i S to the contact stiffness k_c of each of its nodes
+//   (S = 2 block–block, 1 on the terrain; k_g = max(k_p, k_t)) and c w_i S to its damping c_c;
+//   then the node's Gershgorin sum becomes g ← (g + k_c) / φ², φ = √(1+ξ²) − ξ,
+//   ξ = c_c / (2 √((g + k_c) m)) the damping ratio of the node's highest mode (hex8.hpp: the same
+//   factor as the bulk viscosity's). k_c and c_c are the largest of this step's and a memory that
+//   fades by 1 % per step: the next step is chosen before its contacts exist, and a resting
+//   contact that opens for a step must not let the step grow past its limit.
+// Ledger: Ep_contact (stored) = Σ ½ k_p d² + ½ k_t |s|² at x(n); friction_contact (dissipated),
+//   the sum of the return-mapping slip work through x(n); damping_contact (dissipated), the work
+//   of the damping forces by the trapezoidal rule, Σ ½ (F_d(n−1) + F_d(n)) ḋ(n−½) Δt(n), the rule
+//   the solids' kinetic energy follows.
+//
+// Broad phase: coupling/broad_phase.hpp (hashed grids, Verlet skin, rebuilt when some node moved
+// more than half the skin since the last build).
+//
+// All blocks live on rank 0 in this version; the other ranks hold no block and do nothing.
+//
+// References: J. O. Hallquist, G. L. Goudreau, D. J. Benson, CMAME 51 (1985) 107 (penalty
+// stiffness f K A²/V of the segment); P. Wriggers, "Computational Contact Mechanics", 2nd ed.,
+// Springer 2006, §4.2 and §6.3 (penalty, return mapping of the Coulomb law); P. A. Cundall,
+// "Formulation of a three-dimensional distinct element model", Int. J. Rock Mech. 25 (1988) 107
+// (block contact by a single plane per pair); D. Gregorius, "The separating axis test between
+// convex polyhedra", GDC 2013 (edge–edge axes restricted to Minkowski faces); E. Catto, Box2D
+// b2CollidePolygons (face-axis bias); C. Thornton, K. Yin / LAMMPS GRANULAR (damping ratio from
+// the restitution coefficient, tangential history rotation by projection and rescaling).
+#pragma once
+
+#include <mpi.h>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "core/module.hpp"
+#include "coupling/broad_phase.hpp"
+#include "lagrange/hex8.hpp"
+#include "lagrange/solids.hpp"
+#include "lagrange/terrain.hpp"
+
+namespace rb {
+struct ContactConfig;
+}
+
+namespace rb::coupling {
+
+struct ContactOptions {
+  double penalty_factor = 0.2;             ///< f_p in k_p = f_p K V_e^(1/3) [-]
+  double friction_block_block = 0.2;       ///< μ [-]
+  double friction_block_terrain = 0.2;     ///< μ [-]
+  double restitution_block_block = 1.0;    ///< e in (0, 1]; 1: no damping
+  double restitution_block_terrain = 1.0;  ///< e in (0, 1]
+  double skin = 0;                         ///< m, Verlet skin; 0: 0.2 × the smallest block side
+  double tangential_ratio = 1.0;           ///< k_t / k_p [-]
+};
+
+/// The options of a case's contact map (defaults when it has none).
+ContactOptions contact_options(const ContactConfig* cfg);
+
+/// ζ = −ln e / √(π² + ln² e) (0 for e = 1).
+double damping_ratio_from_restitution(double e);
+
+/// What the last compute_forces found (this rank).
+struct ContactStats {
+  std::size_t points = 0, points_block_block = 0, points_block_terrain = 0;
+  std::size_t edge_points = 0;          ///< edge–edge points among them
+  std::size_t pairs_block_block = 0;    ///< Verlet pairs
+  std::size_t pairs_block_terrain = 0;  ///< Verlet (block, triangle) pairs
+  std::size_t pair_evaluations = 0;     ///< narrow-phase pair tests done in the last step
+  std::size_t rebuilds = 0;             ///< Verlet list builds so far
+  double area_block_terrain_m2 = 0;     ///< tributary area of the block–terrain vertex points
+  double max_depth_m = 0, max_depth_rel = 0;  ///< deepest point, and its depth / block side
+  Vec3 max_depth_at{};                  ///< m
+  std::int32_t max_depth_block = -1;
+};
+
+class Contact final : public Module {
+ public:
+  /// Contact of the blocks of `solids` with each other and with `terrain`. `materials`: the
+  /// solids' laws by material id (for K). Throws rb::Error if a block is not a hexahedral lattice.
+  Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids, std::vector<lagrange::StVenantKirchhoff> materials,
+          lagrange::TerrainMesh terrain, const ContactOptions& options = {});
+
+  std::string name() const override { return "contact"; }
+  bool has_dynamics() const override { return false; }
+  /// Adds contact forces into solids.external_force() and stiffness into its Gershgorin sums.
+  void compute_forces(const StepContext& s) override;
+  std::optional<HealthFault> check_health() const override;
+  void energy(Ledger& ledger) const override;
+  /// Columns: contacts, contacts_block_terrain, contacts_edge, contact_area_blocks_terrain_m2,
+  /// contact_max_penetration_m, contact_max_penetration_rel, contact_max_penetration_{x,y,z}_m.
+  /// Collective.
+  void history(HistoryRow& row) const override;
+  /// The terrain (piece "terrain"; rank 0 holds it, the others an empty piece). Collective.
+  void write_fields(FieldSink& sink) const override;
+
+  const ContactStats& stats() const { return stats_; }
+  /// Stored penalty energy of the last evaluation, dissipations through it [J].
+  double penalty_energy() const { return e_pen_; }
+  double friction_dissipation() const { return d_fric_; }
+  double damping_dissipation() const { return d_damp_; }
+  /// Normal penalty stiffness of block b [N/m].
+  double block_stiffness(std::size_t b) const { return kp_[b]; }
+  double block_side(std::size_t b) const { return side_[b]; }
+  const lagrange::TerrainMesh& terrain() const { return terrain_; }
+  /// Verlet lists (for tests).
+  const std::vector<std::pair<std::int32_t, std::int32_t>>& block_pairs() const { return bb_pairs_; }
+
+ private:
+  // One contact point: node sets and weights of both sides (side B empty on the terrain).
+  struct Points {
+    std::vector<std::int64_t> key_a, key_b;
+    std::vector<std::uint8_t> kind, na, nb;
+    std::vector<std::int64_t> node_a, node_b;  // 4 per point
+    std::vector<double> w_a, w_b;              // 4 per point
+    std::vector<double> nx, ny, nz, depth, px, py, pz;
+    std::vector<double> k, mu, m_eff;
+    std::vector<std::int32_t> manifold, block;  // manifold id; block of side A (for the depth check)
+    std::vector<double> sx, sy, sz;             // tangential spring [m]
+    std::vector<double> ddot, fd;               // penetration rate (v(n−½)) [m/s], damping force [N]
+    std::vector<double> ddot_prev, fd_prev;     // the same of the previous step (from the history)
+    std::vector<std::uint8_t> has_prev;
+    std::vector<std::uint8_t> matched;
+    void clear();
+    std::size_t size() const { return kind.size(); }
+  };
+
+  void update_geometry();
+  void build_lists();
+  void block_pair(std::size_t pair, std::int32_t a, std::int32_t b);
+  void block_terrain(std::int32_t b, std::int32_t t);
+  void add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64_t node, std::int32_t rb, int face,
+                       double nx, double ny, double nz, double depth, double u, double v, double k, double mu,
+                       double m_eff, std::uint8_t kind);
+  std::int64_t lattice_node(std::size_t b, long i, long j, long k) const;
+  void corner_lattice(std::size_t b, int c, long& i, long& j, long& k) const;
+  void edge_nodes(std::size_t b, int e, double t, std::int64_t nodes[2], double w[2]) const;
+  bool face_uv(std::size_t b, int f, const double p[3], double& u, double& v) const;
+  void face_weights(std::size_t b, int f, double u, double v, std::int64_t nodes[4], double w[4]) const;
+  double node_area(std::size_t b, std::int64_t node, int face) const;
+  void find_history();
+
+  MPI_Comm comm_;
+  std::shared_ptr<lagrange::Solids> solids_;
+  lagrange::TerrainMesh terrain_;
+  ContactOptions opt_;
+  double zeta_bb_ = 0, zeta_bt_ = 0;
+
+  // per block (constant)
+  std::vector<std::int64_t> node0_;
+  std::vector<long> lx_, ly_, lz_;              // lattice cells per axis
+  std::vector<double> kp_, side_, mass_, face_area_;  // face_area_: 6 per block (reference)
+  std::vector<std::int64_t> surf_first_, surf_nodes_;
+  // per block (current): 8 corners, 6 face normals and offsets, bounding box
+  std::vector<double> cx_, cy_, cz_;          // 8 per block
+  std::vector<double> fnx_, fny_, fnz_, fo_;  // 6 per block
+  Boxes box_, vbox_;                          // tight, and inflated by ½ skin (Verlet)
+  // terrain (constant)
+  TriangleGrid tgrid_;
+  std::vector<double> tnx_, tny_, tnz_, to_;  // per triangle normal and offset
+  std::vector<std::uint8_t> tfeature_;        // 3 bits per triangle: its edge k is a feature edge
+  std::vector<double> tarc_x_, tarc_y_, tarc_z_;  // 3 per triangle: the other normal of the edge's arc
+  // Verlet lists
+  double skin_ = 0;
+  BoxGrid grid_;
+  std::vector<std::pair<std::int32_t, std::int32_t>> bb_pairs_, bt_pairs_;
+  std::vector<double> x_build_, y_build_, z_build_;
+  bool built_ = false;
+  std::vector<std::int32_t> query_;
+  // points of this step and of the previous one
+  Points cur_, prev_;
+  std::vector<std::uint32_t> prev_order_;
+  std::vector<std::int32_t> manifold_count_;
+  std::vector<std::int32_t> node_terrain_;  // per node: first terrain point this step (−1), 2 slots
+  std::vector<std::int64_t> touched_nodes_;
+  std::vector<double> node_k_, node_c_;     // per node: contact stiffness and damping of this step
+  std::vector<std::int64_t> loaded_nodes_;
+  std::vector<double> node_kmem_, node_cmem_;  // per node: remembered contact stiffness, damping
+  std::vector<std::int64_t> mem_nodes_;
+
+  // energies
+  double e_pen_ = 0, d_fric_ = 0, d_damp_ = 0;
+  ContactStats stats_;
+};
+
+/// ω bound helper for docs and tests: the factor by which one contact point of stiffness k_p on
+/// a node with element stiffness sum g lowers that node's Gershgorin step, √(g / (g + S k_p)).
+double contact_step_factor(double g_element_N_m, double kp_N_m, double S);
+
+}  // namespace rb::coupling

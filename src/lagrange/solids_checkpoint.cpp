@@ -1,0 +1,68 @@
+// riverblock — the solids' part of a checkpoint (docs/checkpoint.md).
+//
+// After the step to x(n+1) the solids hold x(n+1), v(n+½) and — for the ledger's state x(n) and
+// the next stable step — the forces, the Gershgorin workspace (with the springs other modules
+// added into it) and the result of the force evaluation at x(n). All of it is saved, per node in
+// rank order (core/state_io.hpp "pieces"), with the cumulative terms in one record per rank
+// that holds nodes; the reference mesh, masses and element data are rebuilt from the case.
+#include <limits>
+
+#include "core/error.hpp"
+#include "lagrange/solids.hpp"
+
+namespace rb::lagrange {
+
+namespace {
+
+constexpr std::size_t kRecord = 11;  // doubles in the per-rank record
+
+}  // namespace
+
+void Solids::save_state(StateWriter& w) const {
+  const std::pair<const char*, const std::vector<double>*> node_arrays[] = {
+      {"x_m", &mesh_.x},       {"y_m", &mesh_.y},       {"z_m", &mesh_.z},       {"vx_m_s", &vx_},
+      {"vy_m_s", &vy_},        {"vz_m_s", &vz_},        {"fx_int_N", &fx_int_},  {"fy_int_N", &fy_int_},
+      {"fz_int_N", &fz_int_},  {"fx_ext_N", &fx_ext_},  {"fy_ext_N", &fy_ext_},  {"fz_ext_N", &fz_ext_},
+      {"gershgorin_N_m", &g_work_}};
+  for (const auto& [name, v] : node_arrays) w.pieces(name, std::span<const double>(*v));
+  std::vector<std::int64_t> fixed(fixed_.begin(), fixed_.end());
+  w.pieces("constraints", std::span<const std::int64_t>(fixed));
+  std::vector<double> record;
+  if (mesh_.nodes() > 0)
+    record = {last_.strain_energy_J,  last_.bulk_viscosity_power_W, last_.max_damping_ratio,
+              double(last_.n_inverted), double(last_.first_inverted), potential_n_,
+              dt_last_,                bulk_acc_,                   work_acc_,
+              bulk_state_,             work_state_};
+  w.pieces("state_record", std::span<const double>(record));
+}
+
+void Solids::load_state(StateReader& r) {
+  const std::pair<const char*, std::vector<double>*> node_arrays[] = {
+      {"x_m", &mesh_.x},       {"y_m", &mesh_.y},       {"z_m", &mesh_.z},       {"vx_m_s", &vx_},
+      {"vy_m_s", &vy_},        {"vz_m_s", &vz_},        {"fx_int_N", &fx_int_},  {"fy_int_N", &fy_int_},
+      {"fz_int_N", &fz_int_},  {"fx_ext_N", &fx_ext_},  {"fy_ext_N", &fy_ext_},  {"fz_ext_N", &fz_ext_},
+      {"gershgorin_N_m", &g_work_}};
+  for (const auto& [name, v] : node_arrays) r.pieces(name, std::span<double>(*v));
+  std::vector<std::int64_t> fixed(fixed_.size());
+  r.pieces("constraints", std::span<std::int64_t>(fixed));
+  for (std::size_t n = 0; n < fixed.size(); ++n) {
+    fixed_[n] = std::uint8_t(fixed[n] & kFixAll);
+    mass_step_[n] = fixed_[n] == kFixAll ? std::numeric_limits<double>::infinity() : mass_[n];
+  }
+  std::vector<double> record(mesh_.nodes() > 0 ? kRecord : 0);
+  r.pieces("state_record", std::span<double>(record));
+  if (record.empty()) return;
+  last_.strain_energy_J = record[0];
+  last_.bulk_viscosity_power_W = record[1];
+  last_.max_damping_ratio = record[2];
+  last_.n_inverted = Index(record[3]);
+  last_.first_inverted = Index(record[4]);
+  potential_n_ = record[5];
+  dt_last_ = record[6];
+  bulk_acc_ = record[7];
+  work_acc_ = record[8];
+  bulk_state_ = record[9];
+  work_state_ = record[10];
+}
+
+}  // namespace rb::lagrange

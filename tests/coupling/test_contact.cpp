@@ -1,0 +1,570 @@
+// Tests of the penalty contact with Coulomb friction (src/coupling/contact.*, broad_phase.*), run
+// through the real driver with the real solids. Every expected value is an independent truth:
+//  * a rigid block on a slope of angle θ under gravity slides at a = g (sin θ − μ cos θ) and
+//    stays put when tan θ < μ (Coulomb);
+//  * a spring–dashpot with ζ = −ln e / √(π² + ln² e) rebounds with e (the block hits the plane
+//    face down without gravity, so the contact is the only force);
+//  * a column of 10 cubes on a base tilted to 0.8 atan μ neither slides (tan θ < μ) nor topples;
+//  * forces are equal and opposite: the momentum of two colliding blocks is conserved;
+//  * a block sliding to rest on a plane loses exactly its kinetic energy to friction, over
+//    v0² / (2 μ g);
+//  * a cube tumbling corner-, edge- or edge-on-edge-first into another at 10 m/s stays out of
+//    it to 1 % of its side;
+//  * the hashed grid finds the same pairs as the O(n²) search, with O(n) work.
+// The rock of these tests has E = 1 GPa unless stated (the contact laws and the truths do not
+// depend on E; the step is 3× longer than with 10 GPa). Meshes live on rank 0, every rank runs.
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <set>
+
+#include "core/driver.hpp"
+#include "core/field_sink.hpp"
+#include "core/history.hpp"
+#include "coupling/broad_phase.hpp"
+#include "coupling/contact.hpp"
+#include "lagrange/solids.hpp"
+#include "lagrange/terrain.hpp"
+
+namespace fs = std::filesystem;
+using namespace rb;
+using namespace rb::lagrange;
+using namespace rb::coupling;
+
+namespace {
+
+constexpr double kRho = 2500, kNu = 0.25, kG = 9.81;
+StVenantKirchhoff rock(double E = 1e9) { return StVenantKirchhoff::from_young_poisson(E, kNu, kRho); }
+
+int rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+CaseConfig config(const std::string& name, double end_time) {
+  CaseConfig c;
+  c.name = name;
+  c.file = "<test>";
+  c.time.end_time = end_time;
+  c.time.cfl = 0.9;
+  c.output.dir = (fs::temp_directory_path() / ("rb_test_contact_" + name)).string();
+  c.output.history_interval = 1e9;
+  c.output.field_interval = 0;
+  c.output.progress_interval = 1e9;
+  c.effective_yaml = "case: {name: " + name + "}";
+  return c;
+}
+
+class NullSink final : public FieldSink {
+ public:
+  void image(const ImagePiece&) override {}
+  void mesh(const MeshPiece&) override {}
+};
+class MemoryOutputs final : public RunOutputs {
+ public:
+  std::vector<HistoryRow> rows;
+  void history_row(const HistoryRow& r) override { rows.push_back(r); }
+  FieldSink& begin_frame(int, double, long) override { return sink_; }
+  void end_frame() override {}
+  FieldSink& begin_fault_frame(double, long) override { return sink_; }
+  void end_fault_frame() override {}
+  void flush() override {}
+  std::string last_good_state() const override { return ""; }
+
+ private:
+  NullSink sink_;
+};
+
+double column(const HistoryRow& r, const std::string& name) {
+  for (const auto& c : r.columns())
+    if (c.name == name) return c.value;
+  ADD_FAILURE() << "no history column " << name;
+  return NAN;
+}
+
+// Runs after the other modules' advance: x(n+1), v(n+½) at t(n+1) = s.t + s.dt.
+class Watch final : public Module {
+ public:
+  std::function<void(const StepContext&)> after;
+  std::string name() const override { return "watch"; }
+  bool has_dynamics() const override { return false; }
+  void advance(const StepContext& s) override {
+    if (after) after(s);
+  }
+};
+
+SolidsOptions gravity(Vec3 g) {
+  SolidsOptions o;
+  o.gravity_m_s2 = g;
+  o.bulk_viscosity.reset();
+  return o;
+}
+
+TerrainMesh ground(double z = 0, double half = 20) {
+  PlaneParams p;
+  p.point = {0, 0, z};
+  p.half_size = {half, half};
+  return make_plane(p);
+}
+
+struct Body {
+  Vec3 center{}, size{1, 1, 1}, rotation_deg{};
+  long m = 1;
+};
+BlockMesh blocks(const std::vector<Body>& bodies) {
+  BlockMesh mesh;
+  if (rank() != 0) return mesh;
+  for (const auto& b : bodies) {
+    SourceRockConfig c;
+    c.material = 0;
+    c.size = b.size, c.center = b.center, c.rotation_deg = b.rotation_deg, c.m = b.m;
+    mesh.add_source_rock(c);
+  }
+  return mesh;
+}
+
+// Centre-of-mass velocity of block b from v(n+½) [m/s].
+Vec3 block_velocity(const Solids& s, std::int32_t b) {
+  Vec3 p{0, 0, 0};
+  double M = 0;
+  for (std::size_t n = 0; n < std::size_t(s.n_nodes()); ++n) {
+    if (s.node_block()[n] != b) continue;
+    const double m = s.nodal_mass()[n];
+    M += m;
+    p[0] += m * s.velocities().x[n], p[1] += m * s.velocities().y[n], p[2] += m * s.velocities().z[n];
+  }
+  return {p[0] / M, p[1] / M, p[2] / M};
+}
+Vec3 block_position(const Solids& s, std::int32_t b) {
+  Vec3 p{0, 0, 0};
+  double M = 0;
+  for (std::size_t n = 0; n < std::size_t(s.n_nodes()); ++n) {
+    if (s.node_block()[n] != b) continue;
+    const double m = s.nodal_mass()[n];
+    M += m;
+    p[0] += m * s.positions().x[n], p[1] += m * s.positions().y[n], p[2] += m * s.positions().z[n];
+  }
+  return {p[0] / M, p[1] / M, p[2] / M};
+}
+
+void set_velocity(Solids& s, Vec3 v, Vec3 omega = {0, 0, 0}, Vec3 about = {0, 0, 0}, std::int32_t only = -1) {
+  for (std::size_t n = 0; n < std::size_t(s.n_nodes()); ++n) {
+    if (only >= 0 && s.node_block()[n] != only) continue;
+    const double r[3] = {s.positions().x[n] - about[0], s.positions().y[n] - about[1], s.positions().z[n] - about[2]};
+    s.velocities().x[n] = v[0] + omega[1] * r[2] - omega[2] * r[1];
+    s.velocities().y[n] = v[1] + omega[2] * r[0] - omega[0] * r[2];
+    s.velocities().z[n] = v[2] + omega[0] * r[1] - omega[1] * r[0];
+  }
+  s.evaluate_state();
+}
+
+// Gravity tilted by θ about y: the plane z = 0 is then a slope falling towards +x.
+Vec3 tilted_gravity(double theta) { return {kG * std::sin(theta), 0.0, -kG * std::cos(theta)}; }
+
+// Lower the block so that it starts in equilibrium on its 4 corners (k_p each, load N).
+void preload(Solids& s, double N, double kp) {
+  for (auto& z : s.positions().z) z -= N / (4 * kp);
+  s.evaluate_state();
+}
+
+}  // namespace
+
+// ---- friction on a slope -----------------------------------------------------------------------
+
+TEST(Contact, BlockSlidesDownASlopeAtGTimesSinMinusMuCos) {
+  const double theta = 30 * std::numbers::pi / 180, mu = 0.2;
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks({{{0, 0, 0.5}}}), std::vector{rock()},
+                                    gravity(tilted_gravity(theta)));
+  ContactOptions o;
+  o.friction_block_terrain = mu;
+  const double kp = o.penalty_factor * (rock().lambda_Pa + 2 * rock().mu_Pa / 3);  // V_e = 1 m³
+  if (rank() == 0) preload(*s, kRho * kG * std::cos(theta), kp);
+  const double dt_free = s->stable_step().dt;
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, ground(), o);
+  if (rank() == 0) {
+    EXPECT_NEAR(c->block_stiffness(0), kp, 1e-6 * kp);
+    // The preloaded block rests on its 4 corners: the whole base is the contact area.
+    EXPECT_EQ(c->stats().points_block_terrain, 4u);
+    EXPECT_NEAR(c->stats().area_block_terrain_m2, 1.0, 1e-9);
+  }
+  // Least-squares slope of the block's velocity over 0.1 s < t < 1 s.
+  double st = 0, sv = 0, stt = 0, stv = 0, n = 0, z_min = 1e9, z_max = -1e9;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext& ctx) {
+    if (rank() != 0) return;
+    const double t = ctx.t + 0.5 * ctx.dt;  // v(n+½)
+    const Vec3 v = block_velocity(*s, 0);
+    z_min = std::min(z_min, block_position(*s, 0)[2]), z_max = std::max(z_max, block_position(*s, 0)[2]);
+    if (t < 0.1) return;
+    st += t, sv += v[0], stt += t * t, stv += t * v[0], n += 1;
+  };
+  MemoryOutputs out;
+  const CaseConfig cfg = config("slide", 1.0);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c), d.add(w);
+  const RunSummary sum = d.run();
+  std::printf("[slide] %s: %ld steps, dt %.3g s (%s: %s)\n", sum.stop_reason.c_str(), sum.steps, 1.0 / double(sum.steps), sum.last_limit.who.c_str(),
+              sum.last_limit.where.c_str());
+  if (rank() != 0) return;
+  std::printf("[slide] stable step of the block %.4g s free, %.4g s on its 4 corner contacts (factor %.3f)\n", dt_free,
+              s->stable_step().dt, s->stable_step().dt / dt_free);
+  const double a = (n * stv - st * sv) / (n * stt - st * st);
+  const double a_true = kG * (std::sin(theta) - mu * std::cos(theta));
+  std::printf("[slide] a = %.6f m/s^2, g (sin - mu cos) = %.6f, error %.2e; block z in [%.6f, %.6f] m; "
+              "friction dissipation %.6g J, ledger error %.2e\n",
+              a, a_true, a / a_true - 1, z_min, z_max, c->friction_dissipation(), sum.energy_error_rel);
+  EXPECT_NEAR(a, a_true, 0.01 * a_true);
+  EXPECT_LT(z_max - z_min, 1e-3);  // the block neither jumps nor sinks (it rocks on its corners by 0.1 mm)
+  EXPECT_LT(sum.energy_error_rel, 0.01);
+}
+
+TEST(Contact, BlockStaysPutWhenTanThetaIsBelowMu) {
+  const double theta = 8 * std::numbers::pi / 180, mu = 0.2;  // tan θ = 0.14 < μ
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks({{{0, 0, 0.5}}}), std::vector{rock()},
+                                    gravity(tilted_gravity(theta)));
+  ContactOptions o;
+  o.friction_block_terrain = mu;
+  const double kp = o.penalty_factor * (rock().lambda_Pa + 2 * rock().mu_Pa / 3);
+  if (rank() == 0) preload(*s, kRho * kG * std::cos(theta), kp);
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, ground(), o);
+  const Vec3 x0 = rank() == 0 ? block_position(*s, 0) : Vec3{};
+  MemoryOutputs out;
+  const CaseConfig cfg = config("stick", 1.0);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c);
+  d.run();
+  if (rank() != 0) return;
+  const Vec3 x1 = block_position(*s, 0);
+  std::printf("[stick] drift %.3g m along the slope after 1 s; slip work %.3g J\n", x1[0] - x0[0],
+              c->friction_dissipation());
+  EXPECT_LT(std::abs(x1[0] - x0[0]), 1e-4);
+}
+
+// ---- restitution ---------------------------------------------------------------------------------
+
+TEST(Contact, CubeDroppedOnAPlaneReboundsWithTheSetRestitution) {
+  // penalty_factor 0.05: a spring–dashpot only rebounds with its e when the contact lasts many
+  // steps (here about 30); at the default 0.5 a face-down impact lasts about 6 steps and the
+  // rebound is off by up to 60 % (docs/contact.md).
+  for (const double e : {0.8, 0.5, 0.3}) {
+    auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks({{{0, 0, 0.51}}}), std::vector{rock()},
+                                      gravity({0, 0, 0}));
+    const double v_in = 2.0;
+    if (rank() == 0) set_velocity(*s, {0, 0, -v_in});
+    ContactOptions o;
+    o.restitution_block_terrain = e;
+    o.penalty_factor = 0.05;
+    auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, ground(), o);
+    double v_out = NAN;
+    bool touched = false;
+    auto w = std::make_shared<Watch>();
+    w->after = [&](const StepContext&) {
+      if (rank() != 0) return;
+      if (c->stats().points > 0) touched = true;
+      if (touched && c->stats().points == 0 && std::isnan(v_out)) v_out = block_velocity(*s, 0)[2];
+    };
+    MemoryOutputs out;
+    const CaseConfig cfg = config("rebound", 0.03);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+    d.add(s), d.add(c), d.add(w);
+    const RunSummary sum = d.run();
+    if (rank() != 0) continue;
+    std::printf("[rebound] e = %.2f: v_out / v_in = %.4f (error %.2f %%), damping dissipation %.4g J of %.4g J, "
+                "ledger error %.2e\n",
+                e, v_out / v_in, 100 * (v_out / v_in / e - 1), c->damping_dissipation(), 0.5 * kRho * v_in * v_in,
+                sum.energy_error_rel);
+    EXPECT_NEAR(v_out / v_in, e, 0.05 * e);
+    // The penalty spring starts and ends between steps: a few % of the impact energy.
+    EXPECT_LT(sum.energy_error_rel, 0.05);
+  }
+}
+
+// ---- a column of cubes at rest -------------------------------------------------------------------
+
+TEST(Contact, ColumnOfTenCubesOnATiltedBaseStandsStill) {
+  // μ = 0.1: with μ = 0.2 a column of 10 unit cubes on a base tilted to 0.8 atan μ = 9.1° topples
+  // (its centre of mass 5 m up overhangs the base edge by 5 tan 9.1° − 0.5 = 0.3 m); at 0.8 atan 0.1
+  // = 4.6° it overhangs nothing (0.40 m < 0.5 m) and tan θ = 0.08 < μ: it must neither slide nor tip.
+  const double mu = 0.1, theta = 0.8 * std::atan(mu);
+  // E = 10 GPa (the study's rock): the column is an elastic chain of penalty joints whose lean under
+  // the tilted load scales with 1/E; with 1 GPa its sway ratchets the unloaded corners downhill.
+  const double EC = 10e9;
+  std::vector<Body> column;
+  const int NC = 10;
+  for (int i = 0; i < NC; ++i) column.push_back({{0, 0, 0.5 + i}});
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks(column), std::vector{rock(EC)},
+                                    gravity(tilted_gravity(theta)));
+  ContactOptions o;
+  o.friction_block_block = o.friction_block_terrain = mu;
+  // e = 0.2 damps the start-up: the load is applied at once at t = 0 (an undamped column chatters).
+  o.restitution_block_block = o.restitution_block_terrain = 0.2;
+  // Start near static equilibrium: each joint pre-compressed by its load (4 points of k_p on the
+  // terrain, 8 between two blocks: the corners of each against the other's face).
+  const double kp = o.penalty_factor * (rock(EC).lambda_Pa + 2 * rock(EC).mu_Pa / 3), W = kRho * kG * std::cos(theta);
+  if (rank() == 0) {
+    for (std::size_t n = 0; n < std::size_t(s->n_nodes()); ++n) {
+      const int b = s->node_block()[n];
+      double shift = NC * W / (4 * kp);
+      for (int j = 1; j <= b; ++j) shift += (NC - j) * W / (8 * kp);
+      s->positions().z[n] -= shift;
+    }
+    s->evaluate_state();
+  }
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock(EC)}, ground(), o);
+  std::vector<Vec3> x0;
+  if (rank() == 0)
+    for (std::int32_t b = 0; b < NC; ++b) x0.push_back(block_position(*s, b));
+  double drift = 0;
+  auto w = std::make_shared<Watch>();
+  std::vector<Vec3> x_half;
+  w->after = [&](const StepContext& ctx) {
+    if (rank() != 0) return;
+    if (x_half.empty() && ctx.t + ctx.dt >= 0.5)
+      for (std::int32_t b = 0; b < NC; ++b) x_half.push_back(block_position(*s, b));
+  };
+  MemoryOutputs out;
+  const CaseConfig cfg = config("column", 2.0);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c), d.add(w);
+  const RunSummary sum = d.run();
+  if (rank() != 0) return;
+  // Drift after the load has settled (the column first shortens elastically by ~N/k per joint):
+  // tangential motion of every block between t = 0.5 s and 2 s.
+  double settle = 0;
+  for (std::int32_t b = 0; b < NC; ++b) {
+    const Vec3 x = block_position(*s, b);
+    drift = std::max({drift, std::abs(x[0] - x_half[std::size_t(b)][0]), std::abs(x[1] - x_half[std::size_t(b)][1])});
+    settle = std::max(settle, std::abs(x[0] - x0[std::size_t(b)][0]));
+  }
+  std::printf("[column] %ld steps; tangential drift 0.5 s -> 2 s: %.3g m (of the 1 m side); from t = 0: %.3g m; "
+              "%zu contact points; ledger error %.2e\n",
+              sum.steps, drift, settle, c->stats().points, sum.energy_error_rel);
+  EXPECT_LT(drift, 1e-3);
+  EXPECT_LT(settle, 0.03);  // the start-up sway (measured 1.5 cm at the top, docs/contact.md)
+}
+
+// ---- conservation -------------------------------------------------------------------------------------
+
+TEST(Contact, MomentumIsConservedToRoundOffInABlockBlockCollision) {
+  // A spinning, tilted cube hits a resting one off-centre, no gravity, no terrain.
+  auto s = std::make_shared<Solids>(
+      MPI_COMM_WORLD, blocks({{{0, 0, 0}, {1, 1, 1}, {20, 35, 10}}, {{1.45, 0.3, 0.2}, {1, 1, 1}, {0, 0, 0}, 2}}),
+      std::vector{rock()}, gravity({0, 0, 0}));
+  if (rank() == 0) set_velocity(*s, {5, 0.5, -0.3}, {3, -8, 5}, {0, 0, 0}, 0);
+  ContactOptions o;
+  o.friction_block_block = 0.4;
+  o.restitution_block_block = 0.5;
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, TerrainMesh{}, o);
+  auto momentum = [&] {
+    Vec3 p{0, 0, 0};
+    for (std::size_t n = 0; n < std::size_t(s->n_nodes()); ++n) {
+      const double m = s->nodal_mass()[n];
+      p[0] += m * s->velocities().x[n], p[1] += m * s->velocities().y[n], p[2] += m * s->velocities().z[n];
+    }
+    return p;
+  };
+  const Vec3 p0 = momentum();
+  std::size_t max_points = 0, edge_points = 0;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext&) {
+    max_points = std::max(max_points, c->stats().points);
+    edge_points += c->stats().edge_points;
+  };
+  MemoryOutputs out;
+  const CaseConfig cfg = config("momentum", 0.15);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c), d.add(w);
+  const RunSummary sum = d.run();
+  if (rank() != 0) return;
+  const Vec3 p1 = momentum();
+  const Vec3 v1 = block_velocity(*s, 1);
+  const double scale = 2500 * 5.0;
+  double err = 0;
+  for (int a = 0; a < 3; ++a) err = std::max(err, std::abs(p1[std::size_t(a)] - p0[std::size_t(a)]) / scale);
+  std::printf("[momentum] %ld steps, up to %zu contact points (%zu edge-point steps); block 1 leaves at (%.3f, %.3f, "
+              "%.3f) m/s; |dp| / p0 = %.2e; friction %.4g J, damping %.4g J, ledger error %.2e\n",
+              sum.steps, max_points, edge_points, v1[0], v1[1], v1[2], err, c->friction_dissipation(),
+              c->damping_dissipation(), sum.energy_error_rel);
+  EXPECT_GT(max_points, 0u);
+  EXPECT_GT(v1[0], 0.5);  // the collision happened
+  EXPECT_LT(err, 1e-13);
+  EXPECT_LT(sum.energy_error_rel, 0.05);
+}
+
+TEST(Contact, FrictionDissipationEqualsTheLossOfKineticEnergy) {
+  const double mu = 0.3, v0 = 3;
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks({{{0, 0, 0.5}}}), std::vector{rock()},
+                                    gravity({0, 0, -kG}));
+  ContactOptions o;
+  o.friction_block_terrain = mu;
+  const double kp = o.penalty_factor * (rock().lambda_Pa + 2 * rock().mu_Pa / 3);
+  if (rank() == 0) {
+    preload(*s, kRho * kG, kp);
+    set_velocity(*s, {v0, 0, 0});
+  }
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, ground(), o);
+  const Vec3 x0 = rank() == 0 ? block_position(*s, 0) : Vec3{};
+  MemoryOutputs out;
+  CaseConfig cfg = config("friction_energy", 1.5);
+  cfg.output.history_interval = 0.5;
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c);
+  const RunSummary sum = d.run();
+  const HistoryRow& first = out.rows.front();
+  const HistoryRow& last = out.rows.back();
+  const double dE = column(first, "Ek_blocks_J") + column(first, "Ep_blocks_J") + column(first, "Es_blocks_J") +
+                    column(first, "Ep_contact_J") -
+                    (column(last, "Ek_blocks_J") + column(last, "Ep_blocks_J") + column(last, "Es_blocks_J") +
+                     column(last, "Ep_contact_J"));
+  const double D = column(last, "friction_contact_J");
+  if (rank() != 0) return;
+  const double travel = block_position(*s, 0)[0] - x0[0], travel_true = v0 * v0 / (2 * mu * kG);
+  std::printf("[friction energy] mechanical energy lost %.6g J, friction dissipation %.6g J (error %.2e; "
+              "1/2 m v0^2 = %.6g J); slid %.5f m, v0^2/(2 mu g) = %.5f m; final speed %.2e m/s\n",
+              dE, D, D / dE - 1, 0.5 * kRho * v0 * v0, travel, travel_true, std::abs(block_velocity(*s, 0)[0]));
+  EXPECT_NEAR(D, dE, 0.01 * dE);
+  EXPECT_NEAR(dE, 0.5 * kRho * v0 * v0, 0.01 * dE);
+  EXPECT_NEAR(travel, travel_true, 0.01 * travel_true);
+  EXPECT_LT(sum.energy_error_rel, 0.01);
+}
+
+// ---- corners and edges --------------------------------------------------------------------------------
+
+namespace {
+
+// Largest penetration / side of a cube of rock (E = 10 GPa, the study's) thrown at `speed` against
+// a resting one, with the given orientation and spin.
+double tumbling_penetration(double speed, Vec3 rotation_deg, Vec3 target_rotation_deg, std::size_t* edge_steps) {
+  const auto law = rock(10e9);
+  auto s = std::make_shared<Solids>(
+      MPI_COMM_WORLD, blocks({{{0, 0, 0}, {1, 1, 1}, rotation_deg}, {{1.75, 0.05, -0.04}, {1, 1, 1}, target_rotation_deg}}),
+      std::vector{law}, gravity({0, 0, 0}));
+  if (rank() == 0) set_velocity(*s, {speed, 0, 0}, {2, 5, -3}, {0, 0, 0}, 0);
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{law}, TerrainMesh{}, ContactOptions{});
+  double worst = 0;
+  std::size_t edges = 0;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext&) {
+    worst = std::max(worst, c->stats().max_depth_rel);
+    edges += c->stats().edge_points > 0 ? 1 : 0;
+  };
+  MemoryOutputs out;
+  const CaseConfig cfg = config("tumble", 0.5 / speed + 0.01);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c), d.add(w);
+  d.run();
+  if (rank() == 0) {
+    EXPECT_GT(block_velocity(*s, 1)[0], 0.1 * speed) << "no collision";
+  }
+  if (edge_steps) *edge_steps = edges;
+  return worst;
+}
+
+}  // namespace
+
+TEST(Contact, TumblingCubeHittingCornerOrEdgeFirstStaysOutToOnePercentOfItsSide) {
+  struct Case {
+    const char* name;
+    Vec3 rot, target;
+  };
+  // Corner first: the body diagonal along x; edge first: an edge across the impact; edge on edge:
+  // two crossed edges (only the edge–edge axes can hold it).
+  const Case cases[] = {{"corner on face", {0, 35.264, 45}, {0, 0, 0}},
+                        {"edge on face", {0, 0, 45}, {0, 0, 0}},
+                        {"edge on edge", {0, 0, 45}, {0, 45, 0}}};
+  for (const auto& k : cases) {
+    std::size_t edges = 0;
+    const double p10 = tumbling_penetration(10, k.rot, k.target, &edges);
+    const double p40 = tumbling_penetration(40, k.rot, k.target, nullptr);
+    if (rank() == 0)
+      std::printf("[tumble] %s: max penetration / side %.4f %% at 10 m/s (%zu steps with edge-edge points), "
+                  "%.4f %% at 40 m/s\n",
+                  k.name, 100 * p10, edges, 100 * p40);
+    if (rank() != 0) continue;
+    EXPECT_LT(p10, 0.01) << k.name;
+    if (std::string(k.name) == "edge on edge") {
+      EXPECT_GT(edges, 0u);
+    }
+  }
+}
+
+// ---- broad phase --------------------------------------------------------------------------------------------
+
+TEST(BroadPhase, GridFindsTheBruteForcePairsWithLinearWork) {
+  std::mt19937 rng(7);
+  auto cloud = [&](std::size_t n) {
+    // Boxes of 0.5–1.5 m at a fixed density: a cube of side ∝ n^(1/3).
+    const double L = 1.6 * std::cbrt(double(n));
+    std::uniform_real_distribution<double> pos(0, L), size(0.5, 1.5);
+    Boxes b;
+    b.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = pos(rng), y = pos(rng), z = pos(rng);
+      b.lo_x[i] = x, b.lo_y[i] = y, b.lo_z[i] = z;
+      b.hi_x[i] = x + size(rng), b.hi_y[i] = y + size(rng), b.hi_z[i] = z + size(rng);
+    }
+    return b;
+  };
+  BoxGrid grid;
+  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
+  std::size_t tests[2] = {0, 0}, found[2] = {0, 0};
+  const std::size_t sizes[2] = {1000, 8000};
+  for (int k = 0; k < 2; ++k) {
+    const Boxes b = cloud(sizes[k]);
+    grid.find_pairs(b, pairs);
+    tests[k] = grid.tests(), found[k] = pairs.size();
+    std::vector<std::pair<std::int32_t, std::int32_t>> brute;
+    for (std::size_t i = 0; i < b.size(); ++i)
+      for (std::size_t j = i + 1; j < b.size(); ++j)
+        if (b.overlap(i, j)) brute.emplace_back(std::int32_t(i), std::int32_t(j));
+    EXPECT_EQ(pairs, brute) << sizes[k] << " boxes";
+  }
+  std::printf("[broad phase] 1000 boxes: %zu pairs, %zu box tests; 8000: %zu pairs, %zu tests (ratio %.2f; "
+              "brute force: 64x)\n",
+              found[0], tests[0], found[1], tests[1], double(tests[1]) / double(tests[0]));
+  EXPECT_GT(double(tests[1]) / double(tests[0]), 6.0);
+  EXPECT_LT(double(tests[1]) / double(tests[0]), 10.0);
+}
+
+TEST(BroadPhase, TerrainGridReturnsEveryTriangleNearABox) {
+  ValleyParams v;
+  v.max_edge = 7;
+  const TerrainMesh t = make_valley(v);
+  TriangleGrid grid(t, 3.0);
+  std::mt19937 rng(3);
+  const BoundingBox bb = t.bounds();
+  std::uniform_real_distribution<double> ux(bb.lo[0], bb.hi[0]), uy(bb.lo[1], bb.hi[1]), uz(bb.lo[2], bb.hi[2]);
+  std::vector<std::int32_t> got;
+  for (int q = 0; q < 200; ++q) {
+    const double lo[3] = {ux(rng), uy(rng), uz(rng)}, hi[3] = {lo[0] + 2.5, lo[1] + 2.5, lo[2] + 2.5};
+    got.clear();
+    grid.query(lo, hi, got);
+    std::sort(got.begin(), got.end());
+    // Every triangle that truly intersects the box (by a fine sampling of the triangle) is found.
+    for (std::size_t tri = 0; tri < t.triangles(); ++tri) {
+      bool hit = false;
+      const auto a = std::size_t(t.tri[3 * tri]), b = std::size_t(t.tri[3 * tri + 1]), c = std::size_t(t.tri[3 * tri + 2]);
+      for (int i = 0; i <= 40 && !hit; ++i)
+        for (int j = 0; i + j <= 40 && !hit; ++j) {
+          const double u = i / 40.0, w = j / 40.0;
+          const double p[3] = {t.x[a] + u * (t.x[b] - t.x[a]) + w * (t.x[c] - t.x[a]),
+                               t.y[a] + u * (t.y[b] - t.y[a]) + w * (t.y[c] - t.y[a]),
+                               t.z[a] + u * (t.z[b] - t.z[a]) + w * (t.z[c] - t.z[a])};
+          hit = p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] && p[2] >= lo[2] && p[2] <= hi[2];
+        }
+      if (hit) {
+        EXPECT_TRUE(std::binary_search(got.begin(), got.end(), std::int32_t(tri))) << "triangle " << tri;
+      }
+    }
+    EXPECT_TRUE(std::adjacent_find(got.begin(), got.end()) == got.end()) << "a triangle returned twice";
+  }
+}
