@@ -1,5 +1,7 @@
 #include "euler/remap.hpp"
 
+#include "euler/plic.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -290,7 +292,58 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
         double dW;
         if (ad < eps) dW = 0.0;
         else if (ad > 1.0 - eps) dW = adv;
-        else if (an == au) dW = ad * adv;
+        else if (s.interface == Interface::Plic) {
+          // PLIC: the plane with Youngs' normal (−∇α from the 3×3×3 neighbourhood, weights 1-2-1
+          // across the difference) holding the donor's α; the water in the swept slab.
+          double g[3] = {0.0, 0.0, 0.0};
+          const long st[3] = {b.stride(0), b.stride(1), b.stride(2)};
+          for (int e = 0; e < 3; ++e) {
+            const int e1 = (e + 1) % 3, e2 = (e + 2) % 3;
+            double acc = 0;
+            // Differences along e, summed in mirror-symmetric pairs across e1 and e2 (a mirrored
+            // state then gives exactly the mirrored normal).
+            const auto diff = [&](long off) {
+              return f.W[std::size_t(long(donor) + off + st[e])] - f.W[std::size_t(long(donor) + off - st[e])];
+            };
+            const auto row = [&](long o1) {
+              return (diff(o1 - st[e2]) + diff(o1 + st[e2])) + 2.0 * diff(o1);
+            };
+            acc = (row(-st[e1]) + row(st[e1])) + 2.0 * row(0);
+            g[e] = acc;
+          }
+          if (g[0] == 0 && g[1] == 0 && g[2] == 0) dW = ad * adv;
+          else {
+            std::array<double, 3> nrm{-g[0], -g[1], -g[2]};
+            if (s.normal == Normal::CentredColumns) {
+              // Centred columns (Pilliod & Puckett 2004; the CC half of Aulisa et al.'s mixed
+              // scheme): along each axis z', the water heights H of the 3-cell columns around the
+              // donor; the slopes of H by central differences give the other components, exact for
+              // a plane that the columns capture; n_z' = −sign g_z'. Of the three, the one most
+              // aligned with its own column (largest |n_z'| / |n|₁: its columns cross the interface
+              // most steeply, so they capture it). Youngs' normal where no column applies.
+              const auto l1 = [](const std::array<double, 3>& v) { return std::abs(v[0]) + std::abs(v[1]) + std::abs(v[2]); };
+              double best = -1;
+              std::array<double, 3> cc_best{};
+              for (int z = 0; z < 3; ++z) {
+                if (b.n[std::size_t(z)] < 3) continue;  // no column along a one-cell axis
+                const long sz3 = st[z];
+                const auto H = [&](long off) {
+                  const long c0 = long(donor) + off;
+                  return f.W[std::size_t(c0)] + (f.W[std::size_t(c0 - sz3)] + f.W[std::size_t(c0 + sz3)]);
+                };
+                std::array<double, 3> cc{};
+                for (int e = 0; e < 3; ++e)
+                  if (e != z) cc[std::size_t(e)] = -(H(st[e]) - H(-st[e])) / (2.0 * V);
+                cc[std::size_t(z)] = g[z] > 0 ? -1.0 : g[z] < 0 ? 1.0 : 0.0;
+                if (cc[std::size_t(z)] == 0) continue;
+                const double align = 1.0 / l1(cc);
+                if (align > best) best = align, cc_best = cc;
+              }
+              if (best > 0) nrm = cc_best;
+            }
+            dW = pd * plic_slab_fraction(nrm, ad, d, nu, pos);
+          }
+        } else if (an == au) dW = ad * adv;
         else {
           // THINC/SW (Xiao, Ii & Chen 2011): the steepness along the sweep scales with the interface
           // normal's component on it, n = ∇α / |∇α| (central differences in the donor), so an

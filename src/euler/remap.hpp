@@ -60,6 +60,12 @@ struct LocalBox {
 
 enum class Face : int { Wall = 0, Open = 1 };
 
+/// Interface reconstruction of the remap: PLIC (Youngs' normal, one plane per mixed cell) or
+/// THINC/SW (a tanh profile along each sweep).
+enum class Interface : int { Plic = 0, Thinc = 1 };
+/// Normal estimate of the PLIC reconstruction.
+enum class Normal : int { Youngs = 0, CentredColumns = 1 };
+
 /// Pointers into the ghosted local arrays of one rank.
 struct FieldPtrs {
   double *m, *W, *E, *P;  ///< cell: mass [kg], water volume [m³], internal energy [J], stress pressure [Pa]
@@ -75,7 +81,9 @@ struct SolverParams {
   double rho_free = 0;                 ///< kg/m³, density at p = 0: water in a cell with void (a free
                                        ///< surface against air at 0 gauge) cannot hold tension
   std::array<Face, 6> faces{};         ///< x_min, x_max, y_min, y_max, z_min, z_max
-  double thinc_beta = 3.5;
+  Interface interface = Interface::Plic;
+  Normal normal = Normal::CentredColumns;
+  double thinc_beta = 3.5;             ///< THINC steepness (Interface::Thinc only)
   double dims = 3;                     ///< D, the number of axes with more than one cell
   double mu = 0;                       ///< Pa s, dynamic viscosity (Newtonian)
   double alpha_eps = 1e-9;             ///< α below this: empty for the interface reconstruction

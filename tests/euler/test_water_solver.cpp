@@ -232,6 +232,39 @@ TEST(WaterSolver, DamBreakIsTheSameOnEveryRankCount) {
     return -1.0;
   };
   const double f1 = front(serial), fp = max(front(parallel));
-  EXPECT_GT(f1, 0.12);  // it ran out
+  EXPECT_GT(f1, 0.105);  // it ran out (the column stood on x < 0.1)
   EXPECT_NEAR(fp, f1, 1e-12);
+}
+
+// A sphere of water carried along the grid diagonal by a uniform velocity, no gravity, no
+// pressure (c0 small, the sphere unloaded): the exact solution is the same sphere shifted by
+// u t. L1 error of α relative to the sphere's volume at R/h = 4 and 8, and its order; an
+// axis-aligned block would pass trivially, a sphere tests the interface reconstruction in
+// every orientation. Measured (docs/euler.md): 0.038 and 0.0099 (order 1.9); 0.0029 at R/h = 16.
+double sphere_advection_error(long n) {
+  const double R = 0.08, L = 0.4, h = L / double(n), u = 1.0, t_end = 0.1;
+  auto e = grid({n, n, n}, h, 10);
+  e.samples = 8;
+  e.material.viscosity = 0;
+  e.water.push_back({rb::WaterRegion::Type::Sphere, {0.15, 0.15, 0.15}, {0, 0, 0}, R});
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, 0});
+  w.set_face_velocity([&](const rb::Vec3&, int) { return u; });
+  Runner r{w};
+  r.until(t_end);
+  EXPECT_LT(r.t, t_end + 0.1 * h);  // the shift is (nearly) a whole number of cells
+  auto e2 = e;
+  e2.water[0].min = {0.15 + u * r.t, 0.15 + u * r.t, 0.15 + u * r.t};
+  rb::euler::WaterGrid exact(MPI_COMM_WORLD, e2, {0, 0, 0});
+  const auto a = w.alpha(), b = exact.alpha();
+  double l1 = 0;
+  for (std::size_t c = 0; c < a.size(); ++c) l1 += std::abs(a[c] - b[c]);
+  return sum(l1) * h * h * h / (4.0 / 3.0 * M_PI * R * R * R);
+}
+
+TEST(WaterSolver, SphereCarriedDiagonallyKeepsItsShape) {
+  const double e1 = sphere_advection_error(20), e2 = sphere_advection_error(40);
+  const double order = std::log2(e1 / e2);
+  std::printf("sphere advection: L1/V = %.4f (R/h = 4), %.4f (R/h = 8), order %.2f\n", e1, e2, order);
+  EXPECT_GE(order, 1.0);
+  EXPECT_LT(e2, 0.02);
 }
