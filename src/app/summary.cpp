@@ -73,8 +73,10 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
                               u_fall, e.material.c0, u_fall / e.material.c0, H,
                               e.material.c0 < 1500 ? "; c0 below 1500 m/s: a weakly compressible run" : ""));
     const euler::MieGruneisen eos{e.material.rho0, e.material.c0, e.material.s, e.material.gamma0, e.material.p_min};
-    const double dte = e.h / eos.sound_speed(e.material.rho0, 0.0);
-    if (dte < dt) dt = dte, dt_who = "euler.cfl (h / c0, water at rest)";
+    // The solver's bound for water at rest (docs/euler.md): h / (c √D), D the axes with > 1 cell.
+    const double dims = double((e.cells[0] > 1) + (e.cells[1] > 1) + (e.cells[2] > 1));
+    const double dte = e.h / (eos.sound_speed(e.material.rho0, 0.0) * std::sqrt(std::max(1.0, dims)));
+    if (dte < dt) dt = dte, dt_who = "euler.cfl (h / (c0 sqrt D), water at rest)";
     memory += double(e.cell_count()) * euler::WaterGrid::bytes_per_cell;
   }
   if (cfg.lagrange) {

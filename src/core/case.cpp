@@ -106,6 +106,24 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         ec.water.push_back(r);
       }
     }
+    ec.interface_plic = e["interface"].as<std::string>() == "plic";
+    if (const YAML::Node gs = e["gauges"]; gs.IsDefined()) {
+      for (std::size_t i = 0; i < gs.size(); ++i) {
+        const std::string key = "euler.gauges[" + std::to_string(i) + "]";
+        WaterGauge gauge{gs[i]["name"].as<std::string>(), gs[i]["x"].as<double>(), gs[i]["y"].as<double>()};
+        if (gauge.name.empty() || gauge.name.find_first_not_of(
+                                      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+          throw InputError(file, yaml_line(gs[i]["name"]), key + ".name", "a gauge name is [A-Za-z0-9_-]+");
+        for (const auto& other : ec.gauges)
+          if (other.name == gauge.name)
+            throw InputError(file, yaml_line(gs[i]["name"]), key + ".name", "gauge '" + gauge.name + "' is defined twice");
+        if (!(gauge.x >= lo[0] && gauge.x < hi[0]))
+          throw InputError(file, yaml_line(gs[i]["x"]), key + ".x", "the gauge is outside the Euler grid along x");
+        if (!(gauge.y >= lo[1] && gauge.y < hi[1]))
+          throw InputError(file, yaml_line(gs[i]["y"]), key + ".y", "the gauge is outside the Euler grid along y");
+        ec.gauges.push_back(gauge);
+      }
+    }
     if (!ec.water.empty() && (c.gravity[0] != 0 || c.gravity[1] != 0))
       throw InputError(file, yaml_line(root["gravity"]), "gravity",
                        "the hydrostatic start of the water needs gravity along -z (or zero gravity)");

@@ -46,6 +46,12 @@ struct WaterRegion {
   double level = 0;   ///< Below: the level, m; Sphere: the radius, m
 };
 
+/// A water-depth gauge: the column of cells above (x, y) (DESIGN.md §4).
+struct WaterGauge {
+  std::string name;
+  double x = 0, y = 0;  ///< m
+};
+
 struct EulerConfig {
   Vec3 origin{};     ///< m
   Int3 cells{};      ///< per axis
@@ -55,6 +61,8 @@ struct EulerConfig {
   std::array<BoundaryKind, 6> boundaries{};  ///< x_min, x_max, y_min, y_max, z_min, z_max
   int samples = 4;
   std::vector<WaterRegion> water;
+  std::vector<WaterGauge> gauges;
+  bool interface_plic = true;  ///< remap interface reconstruction: PLIC (true) or THINC/SW (false)
 
   Index cell_count() const { return cells[0] * cells[1] * cells[2]; }
   Vec3 upper() const {

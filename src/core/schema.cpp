@@ -134,7 +134,15 @@ Spec make_schema() {
             ge(real("quadratic", "1.2", "-", "quadratic coefficient"), 0.0)}),
        map("boundaries", Presence::Defaulted, "Boundary condition per face of the grid box.", faces),
        le(ge(integer("samples", "4", "sub-cell samples per axis for the initial volume fraction"), 1), 16),
-       water}));
+       choice("interface", "plic", {"plic", "thinc"},
+              "interface reconstruction of the remap: plic (one plane per mixed cell, centred-columns normal) or "
+              "thinc (THINC/SW tanh profile per sweep; more diffusive, for comparison)"),
+       water,
+       list("gauges", Presence::Optional,
+            "Water-depth gauges: history column depth_<name>_m = h x (sum of alpha) over the column of cells "
+            "above (x, y).",
+            {string("name", "", "gauge name: [A-Za-z0-9_-]+, used in the history column name"),
+             real("x", "", "m", "x of the gauge (inside the grid)"), real("y", "", "m", "y of the gauge (inside the grid)")})}));
 
   Spec rock_material = list(
       "materials", Presence::Required, "Solid materials (linear isotropic elasticity, DESIGN.md §2.2).",

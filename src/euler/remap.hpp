@@ -25,8 +25,9 @@
 //     water in the surface cell acting on half that sliver's mass.
 //  4. Remap back to the fixed grid, dimensionally split, the sweep order alternating
 //     (x y z, then z y x). In a sweep along d, the volume through face f is δV_f = h² ū_f Δt;
-//     the water volume in it comes from a THINC reconstruction in the donor cell (Xiao et al.
-//     2005: α(X) = ½(1 + γ tanh(β (X − X0))), β = 3.5, a sharp interface over ~2 cells, bounded),
+//     the water volume in it comes from a PLIC reconstruction of the donor cell (one plane with
+//     the centred-columns normal, euler/plic.hpp; docs/euler.md) or, as an option, THINC/SW
+//     (Xiao et al. 2005, 2011: α(X) = ½(1 + γ tanh(β (X − X0))) along the sweep),
 //     clipped so that 0 ≤ α ≤ 1 after the sweep; the mass in it takes the donor's water density
 //     (van Leer-limited in full-water regions: second order in smooth flow); the energy the donor's
 //     specific energy. Face momentum M_f u_f is remapped with the mass fluxes averaged to the
@@ -36,7 +37,8 @@
 //     is the "remap dissipation" of the energy ledger.
 // References: D. J. Benson, CMAME 99 (1992); CloverLeaf (UK-MAC) documentation; F. Xiao, Y. Honma,
 // T. Kono, "A simple algebraic interface capturing scheme using hyperbolic tangent function",
-// IJNMF 48 (2005); B. van Leer, JCP 23 (1977).
+// IJNMF 48 (2005); J. E. Pilliod, E. G. Puckett, JCP 199 (2004) (centred columns); B. van Leer,
+// JCP 23 (1977).
 #pragma once
 
 #include <array>

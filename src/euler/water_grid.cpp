@@ -45,6 +45,7 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
   params_.bulk_c1 = cfg.bulk_linear;
   params_.bulk_c2 = cfg.bulk_quadratic;
   params_.mu = cfg.material.viscosity;
+  params_.interface = cfg.interface_plic ? Interface::Plic : Interface::Thinc;
   params_.dims = double((cfg.cells[0] > 1) + (cfg.cells[1] > 1) + (cfg.cells[2] > 1));
   params_.M_min = 1e-6 * cfg.material.rho0 * cfg.h * cfg.h * cfg.h;
   params_.rho_min = cfg.material.p_min > -INFINITY ? density_for_pressure(eos_, cfg.material.p_min) : 0.0;
@@ -466,6 +467,20 @@ void WaterGrid::history(HistoryRow& row) const {
       }
   }
   row.set("water_front_x_m", front, HistoryRow::Reduce::Max);
+  // Gauges: the water depth h Σ_k α over the column above (x, y); the ranks holding parts of the
+  // column add their parts.
+  if (!cfg_.gauges.empty()) {
+    const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+    const double V = cfg_.h * cfg_.h * cfg_.h;
+    for (const auto& g : cfg_.gauges) {
+      const long i = std::clamp(long(std::floor((g.x - cfg_.origin[0]) / cfg_.h)), 0L, box_.n[0] - 1);
+      const long j = std::clamp(long(std::floor((g.y - cfg_.origin[1]) / cfg_.h)), 0L, box_.n[1] - 1);
+      double depth = 0;
+      if (i >= box_.os[0] && i < box_.oe[0] && j >= box_.os[1] && j < box_.oe[1])
+        for (long k = box_.os[2]; k < box_.oe[2]; ++k) depth += std::clamp(f.W[box_.idx(i, j, k)] / V, 0.0, 1.0);
+      row.set("depth_" + g.name + "_m", depth * cfg_.h);
+    }
+  }
   const Vec3 mom = local_momentum();
   row.set("momentum_water_x_kg_m_s", mom[0]);
   row.set("momentum_water_y_kg_m_s", mom[1]);
