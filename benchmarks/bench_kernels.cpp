@@ -65,6 +65,8 @@ void time_steps(benchmark::State& state, rb::euler::WaterGrid& w, rb::Index cell
     s.t += s.dt, s.dt_prev = s.dt, ++s.step;
   }
   state.counters["cells/s"] = benchmark::Counter(double(cells) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["active/s"] =
+      benchmark::Counter(double(w.active_cells()) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_euler_step(benchmark::State& state) {
@@ -75,10 +77,12 @@ void BM_euler_step(benchmark::State& state) {
   e.material.c0 = 30;
   for (auto& b : e.boundaries) b = rb::BoundaryKind::Wall;
   e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.2, 0.024, 0.4}, 0});
+  e.active_tiles = state.range(0) != 0;
   rb::euler::WaterGrid w(PETSC_COMM_SELF, e, {0, 0, -9.81});
   time_steps(state, w, e.cell_count());
 }
-BENCHMARK(BM_euler_step)->Unit(benchmark::kMillisecond);
+// Arg: active tiles off (0) / on (1). cells/s counts every cell of the grid (the effective rate).
+BENCHMARK(BM_euler_step)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Issue #3's figure of merit: an n³ box half filled with still water (a pool), c0 = 1500 m/s,
 // after a first step; cell updates per second on one core.
@@ -89,12 +93,17 @@ void BM_euler_box_half_full(benchmark::State& state) {
   e.cells = {n, n, n};
   e.h = 0.01;
   for (auto& b : e.boundaries) b = rb::BoundaryKind::Wall;
-  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.005 * double(n)});
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.01 * double(n) * double(state.range(2)) / 100.0});
+  e.active_tiles = state.range(1) != 0;
   rb::euler::WaterGrid w(PETSC_COMM_SELF, e, {0, 0, -9.81});
   w.set_face_velocity([](const rb::Vec3& x, int d) { return d == 0 ? 0.1 * std::sin(10 * x[1]) : 0.0; });
   time_steps(state, w, e.cell_count());
 }
-BENCHMARK(BM_euler_box_half_full)->Arg(64)->Arg(96)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+// Args: n, active tiles off/on, water depth in % of the box height (50: issue #3's half-full box;
+// 10: a river-like grid that is mostly void).
+BENCHMARK(BM_euler_box_half_full)
+    ->Args({64, 0, 50})->Args({64, 1, 50})->Args({96, 0, 50})->Args({96, 1, 50})->Args({96, 0, 10})->Args({96, 1, 10})
+    ->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 

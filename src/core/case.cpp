@@ -107,6 +107,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
       }
     }
     ec.interface_plic = e["interface"].as<std::string>() == "plic";
+    ec.active_tiles = e["active_tiles"].as<bool>();
     if (const YAML::Node gs = e["gauges"]; gs.IsDefined()) {
       for (std::size_t i = 0; i < gs.size(); ++i) {
         const std::string key = "euler.gauges[" + std::to_string(i) + "]";

@@ -63,6 +63,7 @@ struct EulerConfig {
   std::vector<WaterRegion> water;
   std::vector<WaterGauge> gauges;
   bool interface_plic = true;  ///< remap interface reconstruction: PLIC (true) or THINC/SW (false)
+  bool active_tiles = true;    ///< the kernels skip tiles of void at rest (bitwise the same state)
 
   Index cell_count() const { return cells[0] * cells[1] * cells[2]; }
   Vec3 upper() const {

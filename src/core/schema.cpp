@@ -137,6 +137,10 @@ Spec make_schema() {
        choice("interface", "plic", {"plic", "thinc"},
               "interface reconstruction of the remap: plic (one plane per mixed cell, centred-columns normal) or "
               "thinc (THINC/SW tanh profile per sweep; more diffusive, for comparison)"),
+       boolean("active_tiles", "true",
+               "work only on tiles of 16 x 4 x 4 cells that hold water or touch such a tile (the rest is void at "
+               "rest: the same result, bitwise, at a cost proportional to the wet part of the grid); false: every "
+               "cell every step"),
        water,
        list("gauges", Presence::Optional,
             "Water-depth gauges: history column depth_<name>_m = h x (sum of alpha) over the column of cells "

@@ -39,9 +39,8 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
   StressResult r;
   const double h = s.h, V = h * h * h;
   const long sy = b.stride(1), sz = b.stride(2);
-  for (long k = b.os[2]; k < b.oe[2]; ++k)
-    for (long j = b.os[1]; j < b.oe[1]; ++j)
-      for (long i = b.os[0]; i < b.oe[0]; ++i) {
+  for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+    for (long i = i0; i < i1; ++i) {
         const std::size_t c = b.idx(i, j, k);
         const double W = f.W[c], m = f.m[c];
         if (!(W > 0) || !(m > 0)) {
@@ -96,6 +95,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
           if (dt < r.dt_min) r.dt_min = dt, r.dt_cell = c;
         }
       }
+  });
   return r;
 }
 
@@ -127,9 +127,8 @@ double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams&
     double* F = visc[std::size_t(d)];
     std::array<long, 3> hi = b.oe;
     if (b.oe[std::size_t(d)] == b.n[std::size_t(d)]) hi[std::size_t(d)] += 1;
-    for (long k = b.os[2]; k < hi[2]; ++k)
-      for (long j = b.os[1]; j < hi[1]; ++j)
-        for (long i = b.os[0]; i < hi[0]; ++i) {
+    for_rows(b, {b.os[0], b.os[1], b.os[2]}, {hi[0], hi[1], hi[2]}, [&](long j, long k, long i0, long i1) {
+      for (long i = i0; i < i1; ++i) {
           const std::size_t c = b.idx(i, j, k), L = c - sd;  // face between cells L and c along d
           const long id = d == 0 ? i : d == 1 ? j : k;
           if (id == 0 || id == b.n[std::size_t(d)]) {
@@ -155,6 +154,7 @@ double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams&
           F[c] = force;
           power -= force * ud[c];
         }
+    });
   }
   return power;
 }
@@ -167,9 +167,8 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
     // Faces along d: lower faces of owned cells, plus the grid's upper boundary face if owned.
     std::array<long, 3> lo = b.os, hi = b.oe;
     if (b.oe[d] == b.n[d]) hi[d] = b.n[d] + 1;
-    for (long k = lo[2]; k < hi[2]; ++k)
-      for (long j = lo[1]; j < hi[1]; ++j)
-        for (long i = lo[0]; i < hi[0]; ++i) {
+    for_rows(b, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, [&](long j, long k, long i0, long i1) {
+      for (long i = i0; i < i1; ++i) {
           const long id = d == 0 ? i : d == 1 ? j : k;
           const std::size_t c = b.idx(i, j, k);
           const bool boundary = id == 0 || id == b.n[d];
@@ -187,6 +186,7 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
           f.ub[d][c] = 0.5 * (f.u[d][c] + u_new);
           f.u[d][c] = u_new;
         }
+    });
   }
 }
 
@@ -196,9 +196,8 @@ void free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParam
   const auto full = [&](std::size_t c) { return f.W[c] >= (1.0 - s.alpha_full) * V; };
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(b.stride(d));
-    for (long k = b.os[2]; k < b.oe[2] + (d == 2 && b.oe[2] == b.n[2] ? 1 : 0); ++k)
-      for (long j = b.os[1]; j < b.oe[1] + (d == 1 && b.oe[1] == b.n[1] ? 1 : 0); ++j)
-        for (long i = b.os[0]; i < b.oe[0] + (d == 0 && b.oe[0] == b.n[0] ? 1 : 0); ++i) {
+    for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0] + (d == 0 && b.oe[0] == b.n[0] ? 1 : 0), b.oe[1] + (d == 1 && b.oe[1] == b.n[1] ? 1 : 0), b.oe[2] + (d == 2 && b.oe[2] == b.n[2] ? 1 : 0)}, [&](long j, long k, long i0, long i1) {
+      for (long i = i0; i < i1; ++i) {
           const long id = d == 0 ? i : d == 1 ? j : k;
           if (id == 0 || id == b.n[std::size_t(d)]) continue;  // boundary faces keep their condition
           const std::size_t R = b.idx(i, j, k), L = R - sd;
@@ -219,15 +218,15 @@ void free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParam
           f.ub[d][R] += 0.5 * (f.u[d][far_face] - f.u[d][R]);  // ub = ½ (u(n) + u(n+1))
           f.u[d][R] = f.u[d][far_face];
         }
+    });
   }
 }
 
 void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt) {
   const double A = s.h * s.h, V = s.h * s.h * s.h;
   const std::size_t sy = std::size_t(b.stride(1)), sz = std::size_t(b.stride(2));
-  for (long k = b.os[2]; k < b.oe[2]; ++k)
-    for (long j = b.os[1]; j < b.oe[1]; ++j)
-      for (long i = b.os[0]; i < b.oe[0]; ++i) {
+  for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+    for (long i = i0; i < i1; ++i) {
         const std::size_t c = b.idx(i, j, k);
         const double dV = dt * A *
                           (f.ub[0][c + 1] - f.ub[0][c] + f.ub[1][c + sy] - f.ub[1][c] + f.ub[2][c + sz] - f.ub[2][c]);
@@ -235,6 +234,7 @@ void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s
         f.E[c] -= f.P[c] * dV;  // work of the cell's (time-centred) stress on its faces: exact exchange
         f.W[c] += water_volume_change(f.W[c], f.m[c], V, dV, s);
       }
+  });
 }
 
 void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt, int d,
@@ -243,31 +243,31 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
   const double A = s.h * s.h, V = s.h * s.h * s.h;
   const long sd_l = b.stride(d);
   const std::size_t sd = std::size_t(sd_l);
-  const std::size_t n = b.size();
   const double eps = s.alpha_eps;
 
   // Pre-sweep cell volumes (CloverLeaf's pre_vol): the fixed volume plus the Lagrangian change of
   // the axes not yet swept, over every cell whose upper faces are in the local arrays.
-  for (long k = b.gs[2]; k < b.gs[2] + b.gm[2] - 1; ++k)
-    for (long j = b.gs[1]; j < b.gs[1] + b.gm[1] - 1; ++j)
-      for (long i = b.gs[0]; i < b.gs[0] + b.gm[0] - 1; ++i) {
+  for_rows(b, {b.gs[0], b.gs[1], b.gs[2]}, {b.gs[0] + b.gm[0] - 1, b.gs[1] + b.gm[1] - 1, b.gs[2] + b.gm[2] - 1}, [&](long j, long k, long i0, long i1) {
+    for (long i = i0; i < i1; ++i) {
         const std::size_t c = b.idx(i, j, k);
         double v = V;
         for (int e = 0; e < 3; ++e)
           if (remaining[std::size_t(e)]) v += dt * A * (f.ub[e][c + std::size_t(b.stride(e))] - f.ub[e][c]);
         pre[c] = v;
       }
+  });
 
   // Fluxes through the faces along d: face index [os_d − 1, oe_d], other axes [os − 1, oe).
-  std::memset(fm, 0, n * sizeof(double));
-  std::memset(fw, 0, n * sizeof(double));
-  std::memset(fe, 0, n * sizeof(double));
+  // Every flux read later lies in this range; outside the active tiles the fluxes are zero.
   std::array<long, 3> lo, hi;
   for (int e = 0; e < 3; ++e) lo[std::size_t(e)] = b.os[std::size_t(e)] - 1, hi[std::size_t(e)] = b.oe[std::size_t(e)];
   hi[std::size_t(d)] = b.oe[std::size_t(d)] + 1;
-  for (long k = lo[2]; k < hi[2]; ++k)
-    for (long j = lo[1]; j < hi[1]; ++j)
-      for (long i = lo[0]; i < hi[0]; ++i) {
+  for_rows(b, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, [&](long j, long k, long i0, long i1) {
+    const std::size_t r0 = b.idx(i0, j, k), len = std::size_t(i1 - i0);
+    std::fill_n(fm + r0, len, 0.0);
+    std::fill_n(fw + r0, len, 0.0);
+    std::fill_n(fe + r0, len, 0.0);
+    for (long i = i0; i < i1; ++i) {
         const long id = d == 0 ? i : d == 1 ? j : k;
         if (id < 0 || id > b.n[std::size_t(d)]) continue;
         bool other_out = false;
@@ -374,27 +374,28 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
         fm[R] = sign * dm;
         fe[R] = sign * dm * en;
       }
+  });
 
   // Cell update over [os − 1, oe) (one ghost layer below, for the face masses of the momentum remap).
-  std::memcpy(m_old, f.m, n * sizeof(double));
-  for (long k = b.os[2] - 1; k < b.oe[2]; ++k)
-    for (long j = b.os[1] - 1; j < b.oe[1]; ++j)
-      for (long i = b.os[0] - 1; i < b.oe[0]; ++i) {
+  for_rows(b, {b.os[0] - 1, b.os[1] - 1, b.os[2] - 1}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+    const std::size_t r0 = b.idx(i0, j, k);
+    std::copy_n(f.m + r0, std::size_t(i1 - i0), m_old + r0);  // the masses before the sweep (face masses)
+    for (long i = i0; i < i1; ++i) {
         if (!in_domain(b, i, j, k)) continue;
         const std::size_t c = b.idx(i, j, k);
         f.m[c] += fm[c] - fm[c + sd];
         f.W[c] += fw[c] - fw[c + sd];
         f.E[c] += fe[c] - fe[c + sd];
       }
+  });
 
   // Face momentum, each component c, owned faces (the grid boundary faces keep their condition).
   double* u_new = fw;  // fw is no longer needed
   for (int cc = 0; cc < 3; ++cc) {
     const std::size_t sc = std::size_t(b.stride(cc));
     double* u = f.u[cc];
-    for (long k = b.os[2]; k < b.oe[2]; ++k)
-      for (long j = b.os[1]; j < b.oe[1]; ++j)
-        for (long i = b.os[0]; i < b.oe[0]; ++i) {
+    for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+      for (long i = i0; i < i1; ++i) {
           const std::size_t c = b.idx(i, j, k);
           const long ic = cc == 0 ? i : cc == 1 ? j : k;
           if (ic == 0) {
@@ -429,12 +430,13 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
             u_new[c] = std::clamp(u_new[c], std::min({u[c], u_lo, u_hi}), std::max({u[c], u_lo, u_hi}));
           }
         }
-    for (long k = b.os[2]; k < b.oe[2]; ++k)
-      for (long j = b.os[1]; j < b.oe[1]; ++j)
-        for (long i = b.os[0]; i < b.oe[0]; ++i) {
+    });
+    for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+      for (long i = i0; i < i1; ++i) {
           const std::size_t c = b.idx(i, j, k);
           u[c] = u_new[c];
         }
+    });
   }
 }
 
@@ -447,61 +449,106 @@ void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverPar
   const auto has_u = [&](int cc) { return (fields & (kGhostU0 << cc)) != 0; };
   const auto has_ub = [&](int cc) { return (fields & (kGhostUb0 << cc)) != 0; };
   for (int d = 0; d < 3; ++d) {
-    const long nd = b.n[std::size_t(d)];
-    const long g_lo = b.gs[std::size_t(d)], g_hi = b.gs[std::size_t(d)] + b.gm[std::size_t(d)];
+    const auto du = std::size_t(d);
+    const long nd = b.n[du], sd = b.stride(d);
+    const long g_lo = b.gs[du], g_hi = b.gs[du] + b.gm[du];
     for (int side = 0; side < 2; ++side) {
-      if (side == 0 && b.os[std::size_t(d)] != 0) continue;
-      if (side == 1 && b.oe[std::size_t(d)] != nd) continue;
+      if (side == 0 && b.os[du] != 0) continue;
+      if (side == 1 && b.oe[du] != nd) continue;
       const bool wall = s.faces[std::size_t(2 * d + side)] == Face::Wall;
-      // Ghost layers along d on this side.
-      for (long gi = (side == 0 ? g_lo : nd); gi < (side == 0 ? 0 : g_hi); ++gi) {
+      // One ghost cell at index gi along d (the other indices those of `c`): the cell fields and
+      // tangential velocities from the cell mirrored across the face, the normal velocity (stored
+      // at the cell's lower face) reflected from the mirrored face; open faces see void.
+      const auto fill = [&](std::size_t gc, long gi) {
         const long mirror = side == 0 ? -1 - gi : 2 * nd - 1 - gi;  // cell mirrored across the face
-        for (long a = b.gs[std::size_t((d + 1) % 3)]; a < b.gs[std::size_t((d + 1) % 3)] + b.gm[std::size_t((d + 1) % 3)]; ++a)
-          for (long c2 = b.gs[std::size_t((d + 2) % 3)]; c2 < b.gs[std::size_t((d + 2) % 3)] + b.gm[std::size_t((d + 2) % 3)];
-               ++c2) {
-            std::array<long, 3> g{}, mr{};
-            g[std::size_t(d)] = gi, mr[std::size_t(d)] = mirror;
-            g[std::size_t((d + 1) % 3)] = mr[std::size_t((d + 1) % 3)] = a;
-            g[std::size_t((d + 2) % 3)] = mr[std::size_t((d + 2) % 3)] = c2;
-            const std::size_t gc = b.idx(g[0], g[1], g[2]);
-            const bool mirror_ok = mirror >= g_lo && mirror < g_hi;
-            const std::size_t mc = mirror_ok ? b.idx(mr[0], mr[1], mr[2]) : gc;
-            for (int q = 0; q < n_cell; ++q) cell[q][gc] = wall && mirror_ok ? cell[q][mc] : 0.0;
-            for (int cc = 0; cc < 3; ++cc) {
-              if (cc == d) continue;
-              if (has_u(cc)) f.u[cc][gc] = wall && mirror_ok ? f.u[cc][mc] : 0.0;
-              if (has_ub(cc)) f.ub[cc][gc] = wall && mirror_ok ? f.ub[cc][mc] : 0.0;
-            }
-            // Normal velocity: faces stored at the ghost cell's lower face. At the upper side the face
-            // at index nd is the boundary face itself (wall: 0; open: computed by accelerate).
-            if (side == 1 && gi == nd) {
-              if (wall && has_u(d)) f.u[d][gc] = 0.0;
-              if (wall && has_ub(d)) f.ub[d][gc] = 0.0;
-              continue;
-            }
-            // Face index gi (side 0: gi < 0) reflects face 2·0 − gi; side 1: face gi reflects 2 nd − gi.
-            const long fmirror = side == 0 ? -gi : 2 * nd - gi;
-            std::array<long, 3> fr = g;
-            fr[std::size_t(d)] = fmirror;
-            const bool fok = fmirror >= g_lo && fmirror < g_hi;
-            const std::size_t fc = fok ? b.idx(fr[0], fr[1], fr[2]) : gc;
-            if (has_u(d)) f.u[d][gc] = wall && fok ? -f.u[d][fc] : 0.0;
-            if (has_ub(d)) f.ub[d][gc] = wall && fok ? -f.ub[d][fc] : 0.0;
+        const bool mirror_ok = mirror >= g_lo && mirror < g_hi;
+        const std::size_t mc = mirror_ok ? std::size_t(long(gc) + (mirror - gi) * sd) : gc;
+        for (int q = 0; q < n_cell; ++q) cell[q][gc] = wall && mirror_ok ? cell[q][mc] : 0.0;
+        for (int cc = 0; cc < 3; ++cc) {
+          if (cc == d) continue;
+          if (has_u(cc)) f.u[cc][gc] = wall && mirror_ok ? f.u[cc][mc] : 0.0;
+          if (has_ub(cc)) f.ub[cc][gc] = wall && mirror_ok ? f.ub[cc][mc] : 0.0;
+        }
+        // At the upper side the face at index nd is the boundary face itself (wall: 0; open:
+        // computed by accelerate).
+        if (side == 1 && gi == nd) {
+          if (wall && has_u(d)) f.u[d][gc] = 0.0;
+          if (wall && has_ub(d)) f.ub[d][gc] = 0.0;
+          return;
+        }
+        // Face gi reflects face −gi (side 0) or 2 nd − gi (side 1).
+        const long fmirror = side == 0 ? -gi : 2 * nd - gi;
+        const bool fok = fmirror >= g_lo && fmirror < g_hi;
+        const std::size_t fc = fok ? std::size_t(long(gc) + (fmirror - gi) * sd) : gc;
+        if (has_u(d)) f.u[d][gc] = wall && fok ? -f.u[d][fc] : 0.0;
+        if (has_ub(d)) f.ub[d][gc] = wall && fok ? -f.ub[d][fc] : 0.0;
+      };
+      // The ghost layers along d on this side, over the whole box across.
+      std::array<long, 3> lo = b.gs, hi{b.gs[0] + b.gm[0], b.gs[1] + b.gm[1], b.gs[2] + b.gm[2]};
+      lo[du] = side == 0 ? g_lo : nd;
+      hi[du] = side == 0 ? 0 : g_hi;
+      // A run of `len` ghost cells along x with the same index gi along d (d = y or z): the same
+      // as `fill` cell by cell, array by array (contiguous, vectorised).
+      const auto fill_run = [&](std::size_t gc, std::size_t len, long gi) {
+        const long mirror = side == 0 ? -1 - gi : 2 * nd - 1 - gi;
+        const bool copy = wall && mirror >= g_lo && mirror < g_hi;
+        const long off = (mirror - gi) * sd;
+        const auto run = [&](double* a, long o, double sign, bool from) {
+          if (from)
+            for (std::size_t t = 0; t < len; ++t) a[gc + t] = sign * a[std::size_t(long(gc + t) + o)];
+          else
+            std::fill_n(a + gc, len, 0.0);
+        };
+        for (int q = 0; q < n_cell; ++q) run(cell[q], off, 1.0, copy);
+        for (int cc = 0; cc < 3; ++cc) {
+          if (cc == d) continue;
+          if (has_u(cc)) run(f.u[cc], off, 1.0, copy);
+          if (has_ub(cc)) run(f.ub[cc], off, 1.0, copy);
+        }
+        if (side == 1 && gi == nd) {
+          if (wall && has_u(d)) std::fill_n(f.u[d] + gc, len, 0.0);
+          if (wall && has_ub(d)) std::fill_n(f.ub[d] + gc, len, 0.0);
+          return;
+        }
+        const long fmirror = side == 0 ? -gi : 2 * nd - gi;
+        const bool fcopy = wall && fmirror >= g_lo && fmirror < g_hi;
+        if (has_u(d)) run(f.u[d], (fmirror - gi) * sd, -1.0, fcopy);
+        if (has_ub(d)) run(f.ub[d], (fmirror - gi) * sd, -1.0, fcopy);
+      };
+      const auto ghost_rows = [&](long j, long k, long i0, long i1) {
+        if (d == 0)
+          for (long i = i0; i < i1; ++i) fill(b.idx(i, j, k), i);
+        else
+          fill_run(b.idx(i0, j, k), std::size_t(i1 - i0), d == 1 ? j : k);
+      };
+      for_rows(b, lo, hi, ghost_rows);
+      if (b.tiled) {
+        // Ghost cells of inactive tiles whose mirror image (within 4 cells of the face) lies in an
+        // active tile: visit the mirror band of the active tiles and fill its mirror images.
+        std::array<long, 3> mlo = lo, mhi = hi;
+        mlo[du] = side == 0 ? 0 : std::max(nd - 4, 0L);
+        mhi[du] = side == 0 ? std::min(4L, nd) : nd;
+        for_rows(b, mlo, mhi, [&](long j, long k, long i0, long i1) {
+          for (long i = i0; i < i1; ++i) {
+            std::array<long, 3> g{i, j, k};
+            const long gi = side == 0 ? -1 - g[du] : 2 * nd - 1 - g[du];
+            if (gi < lo[du] || gi >= hi[du]) continue;
+            g[du] = gi;
+            fill(b.idx(g[0], g[1], g[2]), gi);
           }
+        });
       }
       if (side == 0 && wall && (has_u(d) || has_ub(d))) {
         // The lower boundary face itself (stored at cell 0): no normal flow.
-        for (long a = b.gs[std::size_t((d + 1) % 3)]; a < b.gs[std::size_t((d + 1) % 3)] + b.gm[std::size_t((d + 1) % 3)]; ++a)
-          for (long c2 = b.gs[std::size_t((d + 2) % 3)]; c2 < b.gs[std::size_t((d + 2) % 3)] + b.gm[std::size_t((d + 2) % 3)];
-               ++c2) {
-            std::array<long, 3> g{};
-            g[std::size_t(d)] = 0;
-            g[std::size_t((d + 1) % 3)] = a;
-            g[std::size_t((d + 2) % 3)] = c2;
-            const std::size_t gc = b.idx(g[0], g[1], g[2]);
+        std::array<long, 3> flo = lo, fhi = hi;
+        flo[du] = 0, fhi[du] = 1;
+        for_rows(b, flo, fhi, [&](long j, long k, long i0, long i1) {
+          for (long i = i0; i < i1; ++i) {
+            const std::size_t gc = b.idx(i, j, k);
             if (has_u(d)) f.u[d][gc] = 0.0;
             if (has_ub(d)) f.ub[d][gc] = 0.0;
           }
+        });
       }
     }
   }

@@ -41,12 +41,19 @@
 // JCP 23 (1977).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 
 #include "euler/eos.hpp"
 
 namespace rb::euler {
+
+/// A block of cells [lo, hi) of the ghosted local box (global cell indices): the unit of the
+/// active-tile bookkeeping (euler/water_grid.hpp).
+struct TileBox {
+  std::array<long, 3> lo{}, hi{};
+};
 
 /// Index space of one rank's ghosted local arrays (global cell indices).
 struct LocalBox {
@@ -58,7 +65,33 @@ struct LocalBox {
   }
   long stride(int d) const { return d == 0 ? 1 : d == 1 ? gm[0] : gm[0] * gm[1]; }
   std::size_t size() const { return std::size_t(gm[0] * gm[1] * gm[2]); }
+  /// Active tiles: when `tiled`, the kernels visit only the cells of these tiles (the rest of the
+  /// box holds no water and every field there is zero); otherwise the whole box.
+  bool tiled = false;
+  const TileBox* tiles = nullptr;
+  std::size_t n_tiles = 0;
 };
+
+/// Calls fn(j, k, i0, i1) for every row of cells of [lo, hi) that lies in the active tiles (the
+/// whole range when the box is not tiled); rows of different tiles are disjoint.
+template <class Fn>
+inline void for_rows(const LocalBox& b, const std::array<long, 3>& lo, const std::array<long, 3>& hi, Fn&& fn) {
+  if (!b.tiled) {
+    if (lo[0] >= hi[0]) return;
+    for (long k = lo[2]; k < hi[2]; ++k)
+      for (long j = lo[1]; j < hi[1]; ++j) fn(j, k, lo[0], hi[0]);
+    return;
+  }
+  for (std::size_t t = 0; t < b.n_tiles; ++t) {
+    const TileBox& tb = b.tiles[t];
+    const long i0 = std::max(lo[0], tb.lo[0]), i1 = std::min(hi[0], tb.hi[0]);
+    if (i0 >= i1) continue;
+    const long j0 = std::max(lo[1], tb.lo[1]), j1 = std::min(hi[1], tb.hi[1]);
+    const long k0 = std::max(lo[2], tb.lo[2]), k1 = std::min(hi[2], tb.hi[2]);
+    for (long k = k0; k < k1; ++k)
+      for (long j = j0; j < j1; ++j) fn(j, k, i0, i1);
+  }
+}
 
 enum class Face : int { Wall = 0, Open = 1 };
 

@@ -97,6 +97,26 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
   }
   const std::size_t n = box_.size();
   for (auto* v : {&p_, &c_, &fm_, &fw_, &fe_, &m_old_, &pre_}) v->assign(n, 0.0);
+  // Tiles over the ghosted box.
+  for (int a = 0; a < 3; ++a) tile_n_[std::size_t(a)] = (box_.gm[std::size_t(a)] + kTile[std::size_t(a)] - 1) / kTile[std::size_t(a)];
+  for (long tk = 0; tk < tile_n_[2]; ++tk)
+    for (long tj = 0; tj < tile_n_[1]; ++tj)
+      for (long ti = 0; ti < tile_n_[0]; ++ti) {
+        TileBox t;
+        const long tt[3] = {ti, tj, tk};
+        bool edge = false;
+        for (std::size_t a = 0; a < 3; ++a) {
+          t.lo[a] = box_.gs[a] + tt[a] * kTile[a];
+          t.hi[a] = std::min(t.lo[a] + kTile[a], box_.gs[a] + box_.gm[a]);
+          edge = edge || t.lo[a] < box_.os[a] || t.hi[a] > box_.oe[a];
+        }
+        tile_box_.push_back(t);
+        tile_edge_.push_back(edge);
+      }
+  tile_on_.assign(tile_box_.size(), 0);
+  tile_wet_.assign(tile_box_.size(), 0);
+  tile_active_.reserve(tile_box_.size());
+  box_.tiled = cfg.active_tiles;
   initial_state();
 }
 
@@ -136,9 +156,13 @@ void WaterGrid::exchange(std::initializer_list<Vec> vecs) {
   release();
   // In place (the same local vector is source and target): one vector at a time.
   unsigned fields = 0;
+  int ranks = 1;
+  MPI_Comm_size(comm_, &ranks);
   for (Vec v : vecs) {
-    RB_PETSC(DMLocalToLocalBegin(da_, v, INSERT_VALUES, v));
-    RB_PETSC(DMLocalToLocalEnd(da_, v, INSERT_VALUES, v));
+    if (ranks > 1) {  // one rank has no neighbours: every ghost is a physical one
+      RB_PETSC(DMLocalToLocalBegin(da_, v, INSERT_VALUES, v));
+      RB_PETSC(DMLocalToLocalEnd(da_, v, INSERT_VALUES, v));
+    }
     if (v == m_) fields |= kGhostM;
     if (v == W_) fields |= kGhostW;
     if (v == E_) fields |= kGhostE;
@@ -223,7 +247,69 @@ void WaterGrid::initial_state() {
       }
     }
   exchange({m_, W_, E_, P_, u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
+  update_tiles(true);
   compute_stress();
+}
+
+void WaterGrid::update_tiles(bool zero_all_inactive) {
+  const FieldPtrs f = acquire();
+  const std::size_t nt = tile_box_.size();
+  // Which tiles hold water: only active tiles and those touching the ghost layer (water from a
+  // neighbouring rank) can; every other tile is void by construction.
+  for (std::size_t t = 0; t < nt; ++t) {
+    tile_wet_[t] = 0;
+    if (!tile_on_[t] && !tile_edge_[t] && !zero_all_inactive) continue;
+    const TileBox& b = tile_box_[t];
+    bool wet = false;
+    for (long k = b.lo[2]; k < b.hi[2] && !wet; ++k)
+      for (long j = b.lo[1]; j < b.hi[1] && !wet; ++j) {
+        const std::size_t r0 = box_.idx(b.lo[0], j, k);
+        for (std::size_t c = r0; c < r0 + std::size_t(b.hi[0] - b.lo[0]); ++c)
+          if (f.m[c] != 0 || f.W[c] != 0) {
+            wet = true;
+            break;
+          }
+      }
+    tile_wet_[t] = wet;
+  }
+  // Active: wet or next to a wet tile (26 neighbours; a tile spans more cells than any stencil).
+  tile_active_.clear();
+  const long nx = tile_n_[0], ny = tile_n_[1], nz = tile_n_[2];
+  for (long tk = 0; tk < nz; ++tk)
+    for (long tj = 0; tj < ny; ++tj)
+      for (long ti = 0; ti < nx; ++ti) {
+        bool on = false;
+        for (long dk = -1; dk <= 1 && !on; ++dk)
+          for (long dj = -1; dj <= 1 && !on; ++dj)
+            for (long di = -1; di <= 1 && !on; ++di) {
+              const long a = ti + di, b = tj + dj, c = tk + dk;
+              if (a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
+              on = tile_wet_[std::size_t((c * ny + b) * nx + a)] != 0;
+            }
+        const std::size_t t = std::size_t((tk * ny + tj) * nx + ti);
+        if (!on && (tile_on_[t] || zero_all_inactive)) {
+          // Leaving the active set (or a fresh start): exact void at rest.
+          const TileBox& tb = tile_box_[t];
+          for (long k = tb.lo[2]; k < tb.hi[2]; ++k)
+            for (long j = tb.lo[1]; j < tb.hi[1]; ++j) {
+              const std::size_t r0 = box_.idx(tb.lo[0], j, k), len = std::size_t(tb.hi[0] - tb.lo[0]);
+              for (double* a : {f.m, f.W, f.E, f.P, f.u[0], f.u[1], f.u[2], f.ub[0], f.ub[1], f.ub[2], p_.data(), c_.data(),
+                                fm_.data(), fw_.data(), fe_.data(), m_old_.data(), pre_.data()})
+                std::fill_n(a + r0, len, 0.0);
+            }
+        }
+        tile_on_[t] = on;
+        if (on) tile_active_.push_back(tile_box_[t]);
+      }
+  box_.tiles = tile_active_.data();
+  box_.n_tiles = tile_active_.size();
+}
+
+std::size_t WaterGrid::active_cells() const {
+  if (!box_.tiled) return box_.size();
+  std::size_t n = 0;
+  for (const auto& t : tile_active_) n += std::size_t((t.hi[0] - t.lo[0]) * (t.hi[1] - t.lo[1]) * (t.hi[2] - t.lo[2]));
+  return n;
 }
 
 void WaterGrid::compute_stress() {
@@ -295,6 +381,7 @@ void WaterGrid::advance(const StepContext& s) {
     exchange({m_, W_, E_, u_[0], u_[1], u_[2]});
   }
   remap_dissipation_ += ke_before - local_kinetic_energy();
+  update_tiles(false);
   compute_stress();
   ++step_;
 }
@@ -318,12 +405,22 @@ static void for_owned_faces(const LocalBox& b, int d, Fn&& fn) {
       for (long i = b.os[0]; i < hi[0]; ++i) fn(i, j, k, b.idx(i, j, k));
 }
 
+// The same over the active tiles only (sums of quantities that vanish in void).
+template <class Fn>
+static void for_active_owned_faces(const LocalBox& b, int d, Fn&& fn) {
+  std::array<long, 3> hi = b.oe;
+  if (b.oe[std::size_t(d)] == b.n[std::size_t(d)]) hi[std::size_t(d)] += 1;
+  for_rows(b, b.os, hi, [&](long j, long k, long i0, long i1) {
+    for (long i = i0; i < i1; ++i) fn(i, j, k, b.idx(i, j, k));
+  });
+}
+
 Vec3 WaterGrid::local_momentum() const {
   const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
   Vec3 p{0, 0, 0};
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(box_.stride(d));
-    for_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
+    for_active_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
       p[std::size_t(d)] += 0.5 * (f.m[c - sd] + f.m[c]) * f.u[std::size_t(d)][c];
     });
   }
@@ -335,7 +432,7 @@ double WaterGrid::local_kinetic_energy() const {
   double ek = 0;
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(box_.stride(d));
-    for_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
+    for_active_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
       const double u = f.u[std::size_t(d)][c];
       ek += 0.25 * (f.m[c - sd] + f.m[c]) * u * u;
     });
@@ -347,7 +444,7 @@ double WaterGrid::local_max_speed() const {
   const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
   double u = 0;
   for (int d = 0; d < 3; ++d)
-    for_owned_faces(box_, d, [&](long, long, long, std::size_t c) { u = std::max(u, std::abs(f.u[std::size_t(d)][c])); });
+    for_active_owned_faces(box_, d, [&](long, long, long, std::size_t c) { u = std::max(u, std::abs(f.u[std::size_t(d)][c])); });
   return u;
 }
 
@@ -370,6 +467,7 @@ void WaterGrid::set_face_velocity(const std::function<double(const Vec3&, int)>&
       f.u[std::size_t(d)][c] = wall ? 0.0 : u_of_x(x, d);
     });
   exchange({u_[0], u_[1], u_[2]});
+  update_tiles(true);  // the void is at rest (the first step would stop it there anyway)
   compute_stress();
 }
 

@@ -16,6 +16,7 @@
 
 #include <mpi.h>
 
+#include <cstdint>
 #include <functional>
 #include <initializer_list>
 #include <vector>
@@ -67,6 +68,9 @@ class WaterGrid final : public Module {
   /// Set the normal velocity of every owned face of axis d to u(x_face, d) [m/s] (tests and
   /// initial conditions: uniform advection, pulses).
   void set_face_velocity(const std::function<double(const Vec3&, int)>& u_of_x);
+  /// Number of active tiles on this rank and the cells they hold (ghost layers included).
+  std::size_t active_tiles() const { return tile_active_.size(); }
+  std::size_t active_cells() const;
   /// Mass that left through open boundaries on this rank since t = 0 [kg].
   double local_outflow_mass() const { return outflow_mass_; }
 
@@ -82,6 +86,11 @@ class WaterGrid final : public Module {
   void release();
   void compute_stress();
   std::size_t owned_to_local(std::size_t owned) const;
+  /// Active tiles (docs/euler.md): after the state changed, the tiles holding water (m > 0 or
+  /// W > 0) and their 26 neighbours are active; every field of a tile that stops being active (all
+  /// inactive tiles if `zero_all_inactive`) is set to zero, so that an inactive tile is exact void
+  /// at rest and the kernels may skip it.
+  void update_tiles(bool zero_all_inactive);
 
   MPI_Comm comm_;
   EulerConfig cfg_;
@@ -96,6 +105,12 @@ class WaterGrid final : public Module {
   bool acquired_ = false;
   std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;  ///< local (ghosted) scratch and EOS output
   StressResult stress_;
+  // Active tiles: the ghosted local box cut into tiles of kTile cells (x, y, z).
+  static constexpr std::array<long, 3> kTile{16, 4, 4};
+  std::array<long, 3> tile_n_{};          ///< tiles per axis
+  std::vector<TileBox> tile_box_;          ///< every tile
+  std::vector<std::uint8_t> tile_on_, tile_wet_, tile_edge_;  ///< active; holds water; touches the ghost layer
+  std::vector<TileBox> tile_active_;       ///< the active tiles (capacity: every tile; no allocation per step)
   double remap_dissipation_ = 0;  ///< J, cumulative kinetic energy lost in the remap
   double viscous_dissipation_ = 0;  ///< J, cumulative work of the viscous forces (−Σ F·u Δt)
   double outflow_mass_ = 0, outflow_energy_ = 0;

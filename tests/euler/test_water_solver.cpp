@@ -268,3 +268,40 @@ TEST(WaterSolver, SphereCarriedDiagonallyKeepsItsShape) {
   EXPECT_GE(order, 1.0);
   EXPECT_LT(e2, 0.02);
 }
+
+TEST(WaterSolver, ActiveTilesGiveBitwiseTheSameState) {
+  // Skipping the tiles of void at rest must not change a bit of the state (the ledger sums run in
+  // another order and may differ in the last digits): a dam break in a box mostly of void.
+  auto e = grid({48, 4, 40}, 0.01, 30);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.04, 0.2}, 0});
+  auto e_dense = e;
+  e_dense.active_tiles = false;
+  rb::euler::WaterGrid tiled(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  rb::euler::WaterGrid dense(MPI_COMM_WORLD, e_dense, {0, 0, -9.81});
+  const double active0 = sum(double(tiled.active_cells())), all = sum(double(dense.active_cells()));
+  EXPECT_LT(active0, 0.6 * all);  // the tiles do skip most of the box at the start
+  double t = 0, dt_prev = 0;
+  for (long n = 0; n < 400; ++n) {
+    const double dt = 0.9 * max(-dense.stable_step().dt) * -1.0;
+    EXPECT_EQ(max(-tiled.stable_step().dt), max(-dense.stable_step().dt));
+    rb::StepContext s;
+    s.step = n, s.t = t, s.dt_prev = dt_prev, s.dt = dt;
+    tiled.advance(s);
+    dense.advance(s);
+    t += dt, dt_prev = dt;
+  }
+  EXPECT_GT(max(tiled.local_max_speed()), 0.5);  // it collapsed and ran out
+  const auto a = tiled.alpha(), b = dense.alpha();
+  ASSERT_EQ(a.size(), b.size());
+  long differ = 0;
+  for (std::size_t c = 0; c < a.size(); ++c) differ += a[c] != b[c];
+  for (int d = 0; d < 3; ++d) {
+    const auto u = tiled.face_velocity(d), v = dense.face_velocity(d);
+    for (std::size_t c = 0; c < u.size(); ++c) differ += u[c] != v[c];
+  }
+  const auto p = tiled.pressure(), q = dense.pressure();
+  for (std::size_t c = 0; c < p.size(); ++c) differ += p[c] != q[c];
+  EXPECT_EQ(sum(double(differ)), 0.0);
+  std::printf("active tiles: %.0f of %.0f cells at the start, %.0f after %d steps\n", active0, all,
+              sum(double(tiled.active_cells())), 400);
+}
