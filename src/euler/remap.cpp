@@ -190,7 +190,8 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
   }
 }
 
-void free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s) {
+double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s) {
+  double work = 0;
   const double V = s.h * s.h * s.h;
   const auto empty = [&](std::size_t c) { return !(f.W[c] > s.alpha_eps * V); };
   const auto full = [&](std::size_t c) { return f.W[c] >= (1.0 - s.alpha_full) * V; };
@@ -216,10 +217,13 @@ void free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParam
           const std::size_t far_cell = eL ? R + sd : L - sd;        // the cell beyond it
           if (empty(far_cell)) continue;
           f.ub[d][R] += 0.5 * (f.u[d][far_face] - f.u[d][R]);  // ub = ½ (u(n) + u(n+1))
+          const double M = 0.5 * (f.m[L] + f.m[R]);
+          work += 0.5 * M * (f.u[d][far_face] * f.u[d][far_face] - f.u[d][R] * f.u[d][R]);
           f.u[d][R] = f.u[d][far_face];
         }
     });
   }
+  return work;
 }
 
 void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt) {

@@ -155,8 +155,9 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
 /// 2b. Free-surface faces (after accelerate and a ghost exchange of u, ub): a face between a
 ///     mixed (surface) cell and an empty one takes the velocity of the surface cell's opposite
 ///     face (zero-gradient extrapolation, Harlow & Welch 1965); a face with no water on either
-///     side is at rest.
-void free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s);
+///     side is at rest. Returns the kinetic energy the condition gives the faces it sets,
+///     Σ ½ M_f (u_new² − u_old²) [J] (over this rank's faces; a work term of the ledger).
+double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s);
 /// 3. Lagrangian volume change and PdV over the owned cells; needs ub with valid ghosts.
 void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt);
 /// 4. One remap sweep along axis d. `remaining`: mask of the axes not yet swept in this step

@@ -347,7 +347,7 @@ void WaterGrid::advance(const StepContext& s) {
     accelerate(box_, f, params_, dt);
   }
   exchange({u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
-  free_surface_faces(box_, acquire(), params_);
+  free_surface_work_ += free_surface_faces(box_, acquire(), params_);
   exchange({u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
   lagrange_phase(box_, acquire(), params_, dt);
   exchange({m_, W_, E_});
@@ -540,6 +540,7 @@ void WaterGrid::energy(Ledger& ledger) const {
   ledger.add("remap_dissipation", Ledger::Role::Dissipated, remap_dissipation_);
   ledger.add("viscous_dissipation", Ledger::Role::Dissipated, viscous_dissipation_);
   ledger.add("Eout_water", Ledger::Role::Dissipated, outflow_energy_);
+  ledger.add("free_surface_work_water", Ledger::Role::Work, free_surface_work_);
 }
 
 void WaterGrid::history(HistoryRow& row) const {

@@ -114,6 +114,7 @@ class WaterGrid final : public Module {
   double remap_dissipation_ = 0;  ///< J, cumulative kinetic energy lost in the remap
   double viscous_dissipation_ = 0;  ///< J, cumulative work of the viscous forces (−Σ F·u Δt)
   double outflow_mass_ = 0, outflow_energy_ = 0;
+  double free_surface_work_ = 0;  ///< J, cumulative kinetic energy given by the free-surface condition
   long step_ = 0;
 };
 
