@@ -373,8 +373,16 @@ void WaterGrid::advance(const StepContext& s) {
         for (long j = lo[1]; j < hi[1]; ++j)
           for (long i = lo[0]; i < hi[0]; ++i) {
             const std::size_t c = box_.idx(i, j, k);
-            outflow_mass_ += side == 0 ? -fm_[c] : fm_[c];
-            outflow_energy_ += side == 0 ? -fe_[c] : fe_[c];
+            const double dm = side == 0 ? -fm_[c] : fm_[c];  // > 0: out of the grid
+            if (dm == 0) continue;
+            outflow_mass_ += dm;
+            // Internal energy and the potential energy the mass had in its donor cell (the one
+            // inside); its kinetic energy is part of the remap's kinetic-energy change.
+            std::array<long, 3> donor{i, j, k};
+            if (side == 1) donor[std::size_t(d)] -= 1;
+            const Vec3 x = cell_center(donor[0], donor[1], donor[2]);
+            outflow_energy_ += (side == 0 ? -fe_[c] : fe_[c]) -
+                               dm * (gravity_[0] * x[0] + gravity_[1] * x[1] + gravity_[2] * x[2]);
           }
     }
     remaining[std::size_t(d)] = false;

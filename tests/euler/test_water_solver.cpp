@@ -10,6 +10,7 @@
 
 #include "core/case.hpp"
 #include "core/history.hpp"
+#include "core/ledger.hpp"
 #include "euler/water_grid.hpp"
 
 namespace {
@@ -304,4 +305,34 @@ TEST(WaterSolver, ActiveTilesGiveBitwiseTheSameState) {
   EXPECT_EQ(sum(double(differ)), 0.0);
   std::printf("active tiles: %.0f of %.0f cells at the start, %.0f after %d steps\n", active0, all,
               sum(double(tiled.active_cells())), 400);
+}
+
+TEST(WaterSolver, EnergyLedgerClosesThroughRunUpAndOutflow) {
+  // A column collapsing in a low box with an open top: the surge climbs the far wall and leaves
+  // through the top. Stored + dissipated − work (kinetic, potential, internal; remap and viscous
+  // dissipation, the energy carried out, the free-surface condition's work) must stay at its
+  // initial value to within 1 % of the initial potential energy above the floor.
+  auto e = grid({30, 4, 20}, 0.01, 30);
+  e.boundaries[5] = rb::BoundaryKind::Open;
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.04, 0.19}, 0});
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  const auto total = [&] {
+    rb::Ledger l;
+    w.energy(l);
+    double t = 0;
+    for (const auto& term : l.terms()) t += sum(term.role == rb::Ledger::Role::Work ? -term.value : term.value);
+    return t;
+  };
+  const double m = sum(w.local_mass()), ep0 = m * 9.81 * 0.095, e0 = total();
+  Runner r{w};
+  double worst = 0;
+  while (r.t < 0.6 && !HasFatalFailure()) {
+    for (int n = 0; n < 50; ++n) r.step();
+    worst = std::max(worst, std::abs(total() - e0));
+  }
+  const double out = sum(w.local_outflow_mass());
+  std::printf("energy ledger: worst |E - E0| = %.3g J = %.3f %% of Ep0; %.2f %% of the mass left through the top\n", worst,
+              100 * worst / ep0, 100 * out / m);
+  EXPECT_GT(out, 1e-3 * m);  // the surge did leave through the top
+  EXPECT_LT(worst, 0.01 * ep0);
 }
