@@ -91,6 +91,38 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
   box_.n = {cfg.cells[0], cfg.cells[1], cfg.cells[2]};
   RB_CHECK(xm * ym * zm > 0, "every rank needs cells; grid " << cfg.cells[0] << "x" << cfg.cells[1] << "x" << cfg.cells[2]);
 
+  // Neighbours for the ghost exchange (DMDAGetNeighbors: 27 ranks, (dk, dj, di) in -1..1, x fastest).
+  {
+    const PetscMPIInt* nb = nullptr;
+    RB_PETSC(DMDAGetNeighbors(da_, &nb));
+    MPI_Comm_dup(comm_, &halo_comm_);
+    std::size_t offset = 0;
+    for (int dk = -1; dk <= 1; ++dk)
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int q = (dk + 1) * 9 + (dj + 1) * 3 + (di + 1);
+          if (q == 13 || nb[q] < 0) continue;
+          Halo h;
+          h.rank = nb[q], h.send_tag = q, h.recv_tag = 26 - q;  // the neighbour sends toward us: −(di, dj, dk)
+          const int dir[3] = {di, dj, dk};
+          h.cells = 1;
+          for (std::size_t a = 0; a < 3; ++a) {
+            const long os = box_.os[a], oe = box_.oe[a];
+            h.s_lo[a] = dir[a] < 0 ? os : dir[a] == 0 ? os : oe - width;
+            h.s_hi[a] = dir[a] < 0 ? os + width : oe;
+            h.r_lo[a] = dir[a] < 0 ? os - width : dir[a] == 0 ? os : oe;
+            h.r_hi[a] = dir[a] < 0 ? os : dir[a] == 0 ? oe : oe + width;
+            h.cells *= std::size_t(h.s_hi[a] - h.s_lo[a]);
+          }
+          h.offset = offset;
+          offset += h.cells;
+          halo_.push_back(h);
+        }
+    halo_send_.assign(offset * 10, 0.0);
+    halo_recv_.assign(offset * 10, 0.0);
+    halo_req_.resize(2 * halo_.size());
+  }
+
   for (Vec* v : {&m_, &W_, &E_, &P_, &u_[0], &u_[1], &u_[2], &ub_[0], &ub_[1], &ub_[2]}) {
     RB_PETSC(DMCreateLocalVector(da_, v));
     RB_PETSC(VecSet(*v, 0.0));
@@ -125,6 +157,7 @@ WaterGrid::~WaterGrid() {
   for (Vec* v : {&m_, &W_, &E_, &P_, &u_[0], &u_[1], &u_[2], &ub_[0], &ub_[1], &ub_[2]})
     if (*v) VecDestroy(v);
   if (da_) DMDestroy(&da_);
+  if (halo_comm_ != MPI_COMM_NULL) MPI_Comm_free(&halo_comm_);
 }
 
 FieldPtrs WaterGrid::acquire() {
@@ -153,27 +186,51 @@ void WaterGrid::release() {
 }
 
 void WaterGrid::exchange(std::initializer_list<Vec> vecs) {
-  release();
-  // In place (the same local vector is source and target): one vector at a time.
+  const FieldPtrs f = acquire();
+  double* arrays[10];
+  int nf = 0;
   unsigned fields = 0;
-  int ranks = 1;
-  MPI_Comm_size(comm_, &ranks);
   for (Vec v : vecs) {
-    if (ranks > 1) {  // one rank has no neighbours: every ghost is a physical one
-      RB_PETSC(DMLocalToLocalBegin(da_, v, INSERT_VALUES, v));
-      RB_PETSC(DMLocalToLocalEnd(da_, v, INSERT_VALUES, v));
-    }
-    if (v == m_) fields |= kGhostM;
-    if (v == W_) fields |= kGhostW;
-    if (v == E_) fields |= kGhostE;
-    if (v == P_) fields |= kGhostP;
+    if (v == m_) arrays[nf++] = f.m, fields |= kGhostM;
+    if (v == W_) arrays[nf++] = f.W, fields |= kGhostW;
+    if (v == E_) arrays[nf++] = f.E, fields |= kGhostE;
+    if (v == P_) arrays[nf++] = f.P, fields |= kGhostP;
     for (unsigned d = 0; d < 3; ++d) {
-      if (v == u_[d]) fields |= kGhostU0 << d;
-      if (v == ub_[d]) fields |= kGhostUb0 << d;
+      if (v == u_[d]) arrays[nf++] = f.u[d], fields |= kGhostU0 << d;
+      if (v == ub_[d]) arrays[nf++] = f.ub[d], fields |= kGhostUb0 << d;
+    }
+  }
+  if (!halo_.empty()) {
+    // Pack the owned slabs, one message per neighbour holding every field, then unpack the ghosts.
+    const auto rows = [&](const std::array<long, 3>& lo, const std::array<long, 3>& hi, auto&& fn) {
+      const std::size_t len = std::size_t(hi[0] - lo[0]);
+      for (long k = lo[2]; k < hi[2]; ++k)
+        for (long j = lo[1]; j < hi[1]; ++j) fn(box_.idx(lo[0], j, k), len);
+    };
+    std::size_t nreq = 0;
+    for (const Halo& h : halo_) {
+      double* buf = halo_recv_.data() + h.offset * std::size_t(nf);
+      MPI_Irecv(buf, int(h.cells * std::size_t(nf)), MPI_DOUBLE, h.rank, h.recv_tag, halo_comm_, &halo_req_[nreq++]);
+    }
+    for (const Halo& h : halo_) {
+      double* buf = halo_send_.data() + h.offset * std::size_t(nf);
+      for (int q = 0; q < nf; ++q)
+        rows(h.s_lo, h.s_hi, [&](std::size_t c, std::size_t len) { buf = std::copy_n(arrays[q] + c, len, buf); });
+      MPI_Isend(halo_send_.data() + h.offset * std::size_t(nf), int(h.cells * std::size_t(nf)), MPI_DOUBLE, h.rank,
+                h.send_tag, halo_comm_, &halo_req_[nreq++]);
+    }
+    MPI_Waitall(int(nreq), halo_req_.data(), MPI_STATUSES_IGNORE);
+    for (const Halo& h : halo_) {
+      const double* buf = halo_recv_.data() + h.offset * std::size_t(nf);
+      for (int q = 0; q < nf; ++q)
+        rows(h.r_lo, h.r_hi, [&](std::size_t c, std::size_t len) {
+          std::copy_n(buf, len, arrays[q] + c);
+          buf += len;
+        });
     }
   }
   // Only the arrays just exchanged: the physical ghosts of the others are still valid.
-  fill_physical_ghosts(box_, acquire(), params_, fields);
+  fill_physical_ghosts(box_, f, params_, fields);
 }
 
 std::size_t WaterGrid::local_cells() const {

@@ -105,6 +105,18 @@ class WaterGrid final : public Module {
   bool acquired_ = false;
   std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;  ///< local (ghosted) scratch and EOS output
   StressResult stress_;
+  // Ghost exchange with the neighbouring ranks (DMDA box stencil: up to 26 neighbours): the
+  // owned slab next to each neighbour (ghost width 3) is sent, its ghost slab received; every
+  // field of one exchange() travels in one message per neighbour.
+  struct Halo {
+    int rank = -1, send_tag = 0, recv_tag = 0;
+    std::array<long, 3> s_lo{}, s_hi{}, r_lo{}, r_hi{};  ///< sent owned cells, received ghost cells
+    std::size_t cells = 0, offset = 0;                   ///< cells per field; offset in the buffers (cells)
+  };
+  MPI_Comm halo_comm_ = MPI_COMM_NULL;
+  std::vector<Halo> halo_;
+  std::vector<double> halo_send_, halo_recv_;  ///< room for every field of an exchange
+  std::vector<MPI_Request> halo_req_;
   // Active tiles: the ghosted local box cut into tiles of kTile cells (x, y, z).
   static constexpr std::array<long, 3> kTile{16, 4, 4};
   std::array<long, 3> tile_n_{};          ///< tiles per axis

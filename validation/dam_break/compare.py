@@ -106,6 +106,27 @@ for name in sorted(os.listdir(results)):
             lines += [f"Residual height at the back wall, RMS(eta) over the measured points up to tau = "
                       f"{max(te for te, _ in ex['height'] if te <= tau[-1]):.2f}: "
                       f"{math.sqrt(sum(x * x for x in e) / len(e)):.3f} (mean {sum(e) / len(e):+.3f}, {len(e)} points)", ""]
+# Grid convergence of the front (Koshizuka & Oka setting, c0 = 30 m/s): h = 10.07, 5 and 2.5 mm.
+conv = [("dam_break_wc_h10mm", 10.07), ("dam_break_wc", 5.0), ("dam_break_wc_h2p5mm", 2.5)]
+series = {}
+for name, h in conv:
+    hist = os.path.join(results, name, "history.csv")
+    if os.path.exists(hist):
+        with open(hist) as f:
+            rows = list(csv.DictReader(f))
+        L = EXPERIMENTS["ko"]["L"]
+        series[name] = ([float(r["t_s"]) * math.sqrt(2 * g / L) for r in rows],
+                        [float(r["water_front_x_m"]) / L for r in rows])
+if len(series) == 3:
+    lines += ["## Grid convergence of the front (c0 = 30 m/s, h = 10.07 / 5 / 2.5 mm)", "",
+              "| T | Z (10 mm) | Z (5 mm) | Z (2.5 mm) | observed order log2(|Z10 − Z5| / |Z5 − Z2.5|) |",
+              "|---|---|---|---|---|"]
+    for Tq in (1.0, 1.5, 2.0, 2.5):
+        z = [interp(*series[n], Tq) for n, _ in conv]
+        d1, d2 = abs(z[0] - z[1]), abs(z[1] - z[2])
+        order = f"{math.log2(d1 / d2):.2f}" if d1 > 0 and d2 > 0 else "-"
+        lines.append(f"| {Tq:.1f} | {z[0]:.3f} | {z[1]:.3f} | {z[2]:.3f} | {order} |")
+    lines.append("")
 for k, (fig, ax) in figs.items():
     ex = EXPERIMENTS[k]
     ax.set_xlabel(f"T = t sqrt(2g/{'a' if k == 'mm' else 'L'})")
