@@ -131,8 +131,8 @@ double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams&
       for (long i = i0; i < i1; ++i) {
           const std::size_t c = b.idx(i, j, k), L = c - sd;  // face between cells L and c along d
           const long id = d == 0 ? i : d == 1 ? j : k;
-          if (id == 0 || id == b.n[std::size_t(d)]) {
-            F[c] = 0.0;  // boundary faces keep their condition
+          if (id == 0 || id == b.n[std::size_t(d)] || !(0.5 * (f.m[L] + f.m[c]) > s.M_min)) {
+            F[c] = 0.0;  // boundary faces keep their condition; accelerate leaves (nearly) empty faces alone
             continue;
           }
           // Normal stress τ_dd = 2 μ ∂u_d/∂x_d at the two cell centres.
