@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Dam-break validation (DESIGN.md §3.1): run the dam-break cases and compare the surge front with
 # Koshizuka & Oka (1996). Usage:
-#   validation/dam_break/run.sh [CASE.yaml ...]     (default: the weakly compressible 5 mm case
-#                                                   and the physical-c0 1 cm case)
+#   validation/dam_break/run.sh [CASE.yaml ...]     (default: Koshizuka & Oka at h = 10, 5, 2.5 mm
+#                                                   with c0 = 30 m/s, at 10 mm with c0 = 1500 m/s,
+#                                                   and Martin & Moyce at h = a/29)
 # Results: validation/dam_break/results/<case>/history.csv (copied from the run folder),
 #          validation/dam_break/front.png and front_errors.md (written by compare.py).
 # Runs under MPI with RB_NP=N. Each run is skipped when its history already reaches end_time
@@ -13,7 +14,9 @@ top="$(cd "$here/../.." && pwd)"
 rb="${RB_BUILD_DIR:-$top/build}/src/app/riverblock"
 runs="${RB_RUN_DIR:-$top/results/validation}"
 cases=("$@")
-[ ${#cases[@]} -gt 0 ] || cases=("$top/cases/dam_break_wc.yaml" "$top/cases/dam_break_c1500_h10mm.yaml")
+[ ${#cases[@]} -gt 0 ] || cases=("$top/cases/dam_break_wc_h10mm.yaml" "$top/cases/dam_break_wc.yaml"
+                                 "$top/cases/dam_break_wc_h2p5mm.yaml" "$top/cases/dam_break_c1500_h10mm.yaml"
+                                 "$top/cases/dam_break_martin_moyce_wc.yaml")
 np="${RB_NP:-1}"
 for c in "${cases[@]}"; do
   name="$(basename "$c" .yaml)"
