@@ -25,8 +25,9 @@
 //     water in the surface cell acting on half that sliver's mass.
 //  4. Remap back to the fixed grid, dimensionally split, the sweep order alternating
 //     (x y z, then z y x). In a sweep along d, the volume through face f is δV_f = h² ū_f Δt;
-//     the water volume in it comes from a THINC reconstruction in the donor cell (Xiao et al.
-//     2005: α(X) = ½(1 + γ tanh(β (X − X0))), β = 3.5, a sharp interface over ~2 cells, bounded),
+//     the water volume in it comes from a PLIC reconstruction of the donor cell (one plane with
+//     the centred-columns normal, euler/plic.hpp; docs/euler.md) or, as an option, THINC/SW
+//     (Xiao et al. 2005, 2011: α(X) = ½(1 + γ tanh(β (X − X0))) along the sweep),
 //     clipped so that 0 ≤ α ≤ 1 after the sweep; the mass in it takes the donor's water density
 //     (van Leer-limited in full-water regions: second order in smooth flow); the energy the donor's
 //     specific energy. Face momentum M_f u_f is remapped with the mass fluxes averaged to the
@@ -36,15 +37,23 @@
 //     is the "remap dissipation" of the energy ledger.
 // References: D. J. Benson, CMAME 99 (1992); CloverLeaf (UK-MAC) documentation; F. Xiao, Y. Honma,
 // T. Kono, "A simple algebraic interface capturing scheme using hyperbolic tangent function",
-// IJNMF 48 (2005); B. van Leer, JCP 23 (1977).
+// IJNMF 48 (2005); J. E. Pilliod, E. G. Puckett, JCP 199 (2004) (centred columns); B. van Leer,
+// JCP 23 (1977).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 
 #include "euler/eos.hpp"
 
 namespace rb::euler {
+
+/// A block of cells [lo, hi) of the ghosted local box (global cell indices): the unit of the
+/// active-tile bookkeeping (euler/water_grid.hpp).
+struct TileBox {
+  std::array<long, 3> lo{}, hi{};
+};
 
 /// Index space of one rank's ghosted local arrays (global cell indices).
 struct LocalBox {
@@ -56,9 +65,41 @@ struct LocalBox {
   }
   long stride(int d) const { return d == 0 ? 1 : d == 1 ? gm[0] : gm[0] * gm[1]; }
   std::size_t size() const { return std::size_t(gm[0] * gm[1] * gm[2]); }
+  /// Active tiles: when `tiled`, the kernels visit only the cells of these tiles (the rest of the
+  /// box holds no water and every field there is zero); otherwise the whole box.
+  bool tiled = false;
+  const TileBox* tiles = nullptr;
+  std::size_t n_tiles = 0;
 };
 
+/// Calls fn(j, k, i0, i1) for every row of cells of [lo, hi) that lies in the active tiles (the
+/// whole range when the box is not tiled); rows of different tiles are disjoint.
+template <class Fn>
+inline void for_rows(const LocalBox& b, const std::array<long, 3>& lo, const std::array<long, 3>& hi, Fn&& fn) {
+  if (!b.tiled) {
+    if (lo[0] >= hi[0]) return;
+    for (long k = lo[2]; k < hi[2]; ++k)
+      for (long j = lo[1]; j < hi[1]; ++j) fn(j, k, lo[0], hi[0]);
+    return;
+  }
+  for (std::size_t t = 0; t < b.n_tiles; ++t) {
+    const TileBox& tb = b.tiles[t];
+    const long i0 = std::max(lo[0], tb.lo[0]), i1 = std::min(hi[0], tb.hi[0]);
+    if (i0 >= i1) continue;
+    const long j0 = std::max(lo[1], tb.lo[1]), j1 = std::min(hi[1], tb.hi[1]);
+    const long k0 = std::max(lo[2], tb.lo[2]), k1 = std::min(hi[2], tb.hi[2]);
+    for (long k = k0; k < k1; ++k)
+      for (long j = j0; j < j1; ++j) fn(j, k, i0, i1);
+  }
+}
+
 enum class Face : int { Wall = 0, Open = 1 };
+
+/// Interface reconstruction of the remap: PLIC (Youngs' normal, one plane per mixed cell) or
+/// THINC/SW (a tanh profile along each sweep).
+enum class Interface : int { Plic = 0, Thinc = 1 };
+/// Normal estimate of the PLIC reconstruction.
+enum class Normal : int { Youngs = 0, CentredColumns = 1 };
 
 /// Pointers into the ghosted local arrays of one rank.
 struct FieldPtrs {
@@ -75,7 +116,9 @@ struct SolverParams {
   double rho_free = 0;                 ///< kg/m³, density at p = 0: water in a cell with void (a free
                                        ///< surface against air at 0 gauge) cannot hold tension
   std::array<Face, 6> faces{};         ///< x_min, x_max, y_min, y_max, z_min, z_max
-  double thinc_beta = 3.5;
+  Interface interface = Interface::Plic;
+  Normal normal = Normal::CentredColumns;
+  double thinc_beta = 3.5;             ///< THINC steepness (Interface::Thinc only)
   double dims = 3;                     ///< D, the number of axes with more than one cell
   double mu = 0;                       ///< Pa s, dynamic viscosity (Newtonian)
   double alpha_eps = 1e-9;             ///< α below this: empty for the interface reconstruction
@@ -112,8 +155,9 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
 /// 2b. Free-surface faces (after accelerate and a ghost exchange of u, ub): a face between a
 ///     mixed (surface) cell and an empty one takes the velocity of the surface cell's opposite
 ///     face (zero-gradient extrapolation, Harlow & Welch 1965); a face with no water on either
-///     side is at rest.
-void free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s);
+///     side is at rest. Returns the kinetic energy the condition gives the faces it sets,
+///     Σ ½ M_f (u_new² − u_old²) [J] (over this rank's faces; a work term of the ledger).
+double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s);
 /// 3. Lagrangian volume change and PdV over the owned cells; needs ub with valid ghosts.
 void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt);
 /// 4. One remap sweep along axis d. `remaining`: mask of the axes not yet swept in this step

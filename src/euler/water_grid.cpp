@@ -45,6 +45,7 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
   params_.bulk_c1 = cfg.bulk_linear;
   params_.bulk_c2 = cfg.bulk_quadratic;
   params_.mu = cfg.material.viscosity;
+  params_.interface = cfg.interface_plic ? Interface::Plic : Interface::Thinc;
   params_.dims = double((cfg.cells[0] > 1) + (cfg.cells[1] > 1) + (cfg.cells[2] > 1));
   params_.M_min = 1e-6 * cfg.material.rho0 * cfg.h * cfg.h * cfg.h;
   params_.rho_min = cfg.material.p_min > -INFINITY ? density_for_pressure(eos_, cfg.material.p_min) : 0.0;
@@ -90,12 +91,64 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
   box_.n = {cfg.cells[0], cfg.cells[1], cfg.cells[2]};
   RB_CHECK(xm * ym * zm > 0, "every rank needs cells; grid " << cfg.cells[0] << "x" << cfg.cells[1] << "x" << cfg.cells[2]);
 
+  // Neighbours for the ghost exchange (DMDAGetNeighbors: 27 ranks, (dk, dj, di) in -1..1, x fastest).
+  {
+    const PetscMPIInt* nb = nullptr;
+    RB_PETSC(DMDAGetNeighbors(da_, &nb));
+    MPI_Comm_dup(comm_, &halo_comm_);
+    std::size_t offset = 0;
+    for (int dk = -1; dk <= 1; ++dk)
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int q = (dk + 1) * 9 + (dj + 1) * 3 + (di + 1);
+          if (q == 13 || nb[q] < 0) continue;
+          Halo h;
+          h.rank = nb[q], h.send_tag = q, h.recv_tag = 26 - q;  // the neighbour sends toward us: −(di, dj, dk)
+          const int dir[3] = {di, dj, dk};
+          h.cells = 1;
+          for (std::size_t a = 0; a < 3; ++a) {
+            const long os = box_.os[a], oe = box_.oe[a];
+            h.s_lo[a] = dir[a] < 0 ? os : dir[a] == 0 ? os : oe - width;
+            h.s_hi[a] = dir[a] < 0 ? os + width : oe;
+            h.r_lo[a] = dir[a] < 0 ? os - width : dir[a] == 0 ? os : oe;
+            h.r_hi[a] = dir[a] < 0 ? os : dir[a] == 0 ? oe : oe + width;
+            h.cells *= std::size_t(h.s_hi[a] - h.s_lo[a]);
+          }
+          h.offset = offset;
+          offset += h.cells;
+          halo_.push_back(h);
+        }
+    halo_send_.assign(offset * 10, 0.0);
+    halo_recv_.assign(offset * 10, 0.0);
+    halo_req_.resize(2 * halo_.size());
+  }
+
   for (Vec* v : {&m_, &W_, &E_, &P_, &u_[0], &u_[1], &u_[2], &ub_[0], &ub_[1], &ub_[2]}) {
     RB_PETSC(DMCreateLocalVector(da_, v));
     RB_PETSC(VecSet(*v, 0.0));
   }
   const std::size_t n = box_.size();
   for (auto* v : {&p_, &c_, &fm_, &fw_, &fe_, &m_old_, &pre_}) v->assign(n, 0.0);
+  // Tiles over the ghosted box.
+  for (int a = 0; a < 3; ++a) tile_n_[std::size_t(a)] = (box_.gm[std::size_t(a)] + kTile[std::size_t(a)] - 1) / kTile[std::size_t(a)];
+  for (long tk = 0; tk < tile_n_[2]; ++tk)
+    for (long tj = 0; tj < tile_n_[1]; ++tj)
+      for (long ti = 0; ti < tile_n_[0]; ++ti) {
+        TileBox t;
+        const long tt[3] = {ti, tj, tk};
+        bool edge = false;
+        for (std::size_t a = 0; a < 3; ++a) {
+          t.lo[a] = box_.gs[a] + tt[a] * kTile[a];
+          t.hi[a] = std::min(t.lo[a] + kTile[a], box_.gs[a] + box_.gm[a]);
+          edge = edge || t.lo[a] < box_.os[a] || t.hi[a] > box_.oe[a];
+        }
+        tile_box_.push_back(t);
+        tile_edge_.push_back(edge);
+      }
+  tile_on_.assign(tile_box_.size(), 0);
+  tile_wet_.assign(tile_box_.size(), 0);
+  tile_active_.reserve(tile_box_.size());
+  box_.tiled = cfg.active_tiles;
   initial_state();
 }
 
@@ -104,6 +157,7 @@ WaterGrid::~WaterGrid() {
   for (Vec* v : {&m_, &W_, &E_, &P_, &u_[0], &u_[1], &u_[2], &ub_[0], &ub_[1], &ub_[2]})
     if (*v) VecDestroy(v);
   if (da_) DMDestroy(&da_);
+  if (halo_comm_ != MPI_COMM_NULL) MPI_Comm_free(&halo_comm_);
 }
 
 FieldPtrs WaterGrid::acquire() {
@@ -132,23 +186,51 @@ void WaterGrid::release() {
 }
 
 void WaterGrid::exchange(std::initializer_list<Vec> vecs) {
-  release();
-  // In place (the same local vector is source and target): one vector at a time.
+  const FieldPtrs f = acquire();
+  double* arrays[10];
+  int nf = 0;
   unsigned fields = 0;
   for (Vec v : vecs) {
-    RB_PETSC(DMLocalToLocalBegin(da_, v, INSERT_VALUES, v));
-    RB_PETSC(DMLocalToLocalEnd(da_, v, INSERT_VALUES, v));
-    if (v == m_) fields |= kGhostM;
-    if (v == W_) fields |= kGhostW;
-    if (v == E_) fields |= kGhostE;
-    if (v == P_) fields |= kGhostP;
+    if (v == m_) arrays[nf++] = f.m, fields |= kGhostM;
+    if (v == W_) arrays[nf++] = f.W, fields |= kGhostW;
+    if (v == E_) arrays[nf++] = f.E, fields |= kGhostE;
+    if (v == P_) arrays[nf++] = f.P, fields |= kGhostP;
     for (unsigned d = 0; d < 3; ++d) {
-      if (v == u_[d]) fields |= kGhostU0 << d;
-      if (v == ub_[d]) fields |= kGhostUb0 << d;
+      if (v == u_[d]) arrays[nf++] = f.u[d], fields |= kGhostU0 << d;
+      if (v == ub_[d]) arrays[nf++] = f.ub[d], fields |= kGhostUb0 << d;
+    }
+  }
+  if (!halo_.empty()) {
+    // Pack the owned slabs, one message per neighbour holding every field, then unpack the ghosts.
+    const auto rows = [&](const std::array<long, 3>& lo, const std::array<long, 3>& hi, auto&& fn) {
+      const std::size_t len = std::size_t(hi[0] - lo[0]);
+      for (long k = lo[2]; k < hi[2]; ++k)
+        for (long j = lo[1]; j < hi[1]; ++j) fn(box_.idx(lo[0], j, k), len);
+    };
+    std::size_t nreq = 0;
+    for (const Halo& h : halo_) {
+      double* buf = halo_recv_.data() + h.offset * std::size_t(nf);
+      MPI_Irecv(buf, int(h.cells * std::size_t(nf)), MPI_DOUBLE, h.rank, h.recv_tag, halo_comm_, &halo_req_[nreq++]);
+    }
+    for (const Halo& h : halo_) {
+      double* buf = halo_send_.data() + h.offset * std::size_t(nf);
+      for (int q = 0; q < nf; ++q)
+        rows(h.s_lo, h.s_hi, [&](std::size_t c, std::size_t len) { buf = std::copy_n(arrays[q] + c, len, buf); });
+      MPI_Isend(halo_send_.data() + h.offset * std::size_t(nf), int(h.cells * std::size_t(nf)), MPI_DOUBLE, h.rank,
+                h.send_tag, halo_comm_, &halo_req_[nreq++]);
+    }
+    MPI_Waitall(int(nreq), halo_req_.data(), MPI_STATUSES_IGNORE);
+    for (const Halo& h : halo_) {
+      const double* buf = halo_recv_.data() + h.offset * std::size_t(nf);
+      for (int q = 0; q < nf; ++q)
+        rows(h.r_lo, h.r_hi, [&](std::size_t c, std::size_t len) {
+          std::copy_n(buf, len, arrays[q] + c);
+          buf += len;
+        });
     }
   }
   // Only the arrays just exchanged: the physical ghosts of the others are still valid.
-  fill_physical_ghosts(box_, acquire(), params_, fields);
+  fill_physical_ghosts(box_, f, params_, fields);
 }
 
 std::size_t WaterGrid::local_cells() const {
@@ -222,7 +304,69 @@ void WaterGrid::initial_state() {
       }
     }
   exchange({m_, W_, E_, P_, u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
+  update_tiles(true);
   compute_stress();
+}
+
+void WaterGrid::update_tiles(bool zero_all_inactive) {
+  const FieldPtrs f = acquire();
+  const std::size_t nt = tile_box_.size();
+  // Which tiles hold water: only active tiles and those touching the ghost layer (water from a
+  // neighbouring rank) can; every other tile is void by construction.
+  for (std::size_t t = 0; t < nt; ++t) {
+    tile_wet_[t] = 0;
+    if (!tile_on_[t] && !tile_edge_[t] && !zero_all_inactive) continue;
+    const TileBox& b = tile_box_[t];
+    bool wet = false;
+    for (long k = b.lo[2]; k < b.hi[2] && !wet; ++k)
+      for (long j = b.lo[1]; j < b.hi[1] && !wet; ++j) {
+        const std::size_t r0 = box_.idx(b.lo[0], j, k);
+        for (std::size_t c = r0; c < r0 + std::size_t(b.hi[0] - b.lo[0]); ++c)
+          if (f.m[c] != 0 || f.W[c] != 0) {
+            wet = true;
+            break;
+          }
+      }
+    tile_wet_[t] = wet;
+  }
+  // Active: wet or next to a wet tile (26 neighbours; a tile spans more cells than any stencil).
+  tile_active_.clear();
+  const long nx = tile_n_[0], ny = tile_n_[1], nz = tile_n_[2];
+  for (long tk = 0; tk < nz; ++tk)
+    for (long tj = 0; tj < ny; ++tj)
+      for (long ti = 0; ti < nx; ++ti) {
+        bool on = false;
+        for (long dk = -1; dk <= 1 && !on; ++dk)
+          for (long dj = -1; dj <= 1 && !on; ++dj)
+            for (long di = -1; di <= 1 && !on; ++di) {
+              const long a = ti + di, b = tj + dj, c = tk + dk;
+              if (a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
+              on = tile_wet_[std::size_t((c * ny + b) * nx + a)] != 0;
+            }
+        const std::size_t t = std::size_t((tk * ny + tj) * nx + ti);
+        if (!on && (tile_on_[t] || zero_all_inactive)) {
+          // Leaving the active set (or a fresh start): exact void at rest.
+          const TileBox& tb = tile_box_[t];
+          for (long k = tb.lo[2]; k < tb.hi[2]; ++k)
+            for (long j = tb.lo[1]; j < tb.hi[1]; ++j) {
+              const std::size_t r0 = box_.idx(tb.lo[0], j, k), len = std::size_t(tb.hi[0] - tb.lo[0]);
+              for (double* a : {f.m, f.W, f.E, f.P, f.u[0], f.u[1], f.u[2], f.ub[0], f.ub[1], f.ub[2], p_.data(), c_.data(),
+                                fm_.data(), fw_.data(), fe_.data(), m_old_.data(), pre_.data()})
+                std::fill_n(a + r0, len, 0.0);
+            }
+        }
+        tile_on_[t] = on;
+        if (on) tile_active_.push_back(tile_box_[t]);
+      }
+  box_.tiles = tile_active_.data();
+  box_.n_tiles = tile_active_.size();
+}
+
+std::size_t WaterGrid::active_cells() const {
+  if (!box_.tiled) return box_.size();
+  std::size_t n = 0;
+  for (const auto& t : tile_active_) n += std::size_t((t.hi[0] - t.lo[0]) * (t.hi[1] - t.lo[1]) * (t.hi[2] - t.lo[2]));
+  return n;
 }
 
 void WaterGrid::compute_stress() {
@@ -260,7 +404,7 @@ void WaterGrid::advance(const StepContext& s) {
     accelerate(box_, f, params_, dt);
   }
   exchange({u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
-  free_surface_faces(box_, acquire(), params_);
+  free_surface_work_ += free_surface_faces(box_, acquire(), params_);
   exchange({u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
   lagrange_phase(box_, acquire(), params_, dt);
   exchange({m_, W_, E_});
@@ -286,14 +430,23 @@ void WaterGrid::advance(const StepContext& s) {
         for (long j = lo[1]; j < hi[1]; ++j)
           for (long i = lo[0]; i < hi[0]; ++i) {
             const std::size_t c = box_.idx(i, j, k);
-            outflow_mass_ += side == 0 ? -fm_[c] : fm_[c];
-            outflow_energy_ += side == 0 ? -fe_[c] : fe_[c];
+            const double dm = side == 0 ? -fm_[c] : fm_[c];  // > 0: out of the grid
+            if (dm == 0) continue;
+            outflow_mass_ += dm;
+            // Internal energy and the potential energy the mass had in its donor cell (the one
+            // inside); its kinetic energy is part of the remap's kinetic-energy change.
+            std::array<long, 3> donor{i, j, k};
+            if (side == 1) donor[std::size_t(d)] -= 1;
+            const Vec3 x = cell_center(donor[0], donor[1], donor[2]);
+            outflow_energy_ += (side == 0 ? -fe_[c] : fe_[c]) -
+                               dm * (gravity_[0] * x[0] + gravity_[1] * x[1] + gravity_[2] * x[2]);
           }
     }
     remaining[std::size_t(d)] = false;
     exchange({m_, W_, E_, u_[0], u_[1], u_[2]});
   }
   remap_dissipation_ += ke_before - local_kinetic_energy();
+  update_tiles(false);
   compute_stress();
   ++step_;
 }
@@ -317,12 +470,22 @@ static void for_owned_faces(const LocalBox& b, int d, Fn&& fn) {
       for (long i = b.os[0]; i < hi[0]; ++i) fn(i, j, k, b.idx(i, j, k));
 }
 
+// The same over the active tiles only (sums of quantities that vanish in void).
+template <class Fn>
+static void for_active_owned_faces(const LocalBox& b, int d, Fn&& fn) {
+  std::array<long, 3> hi = b.oe;
+  if (b.oe[std::size_t(d)] == b.n[std::size_t(d)]) hi[std::size_t(d)] += 1;
+  for_rows(b, b.os, hi, [&](long j, long k, long i0, long i1) {
+    for (long i = i0; i < i1; ++i) fn(i, j, k, b.idx(i, j, k));
+  });
+}
+
 Vec3 WaterGrid::local_momentum() const {
   const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
   Vec3 p{0, 0, 0};
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(box_.stride(d));
-    for_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
+    for_active_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
       p[std::size_t(d)] += 0.5 * (f.m[c - sd] + f.m[c]) * f.u[std::size_t(d)][c];
     });
   }
@@ -334,7 +497,7 @@ double WaterGrid::local_kinetic_energy() const {
   double ek = 0;
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(box_.stride(d));
-    for_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
+    for_active_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
       const double u = f.u[std::size_t(d)][c];
       ek += 0.25 * (f.m[c - sd] + f.m[c]) * u * u;
     });
@@ -346,7 +509,7 @@ double WaterGrid::local_max_speed() const {
   const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
   double u = 0;
   for (int d = 0; d < 3; ++d)
-    for_owned_faces(box_, d, [&](long, long, long, std::size_t c) { u = std::max(u, std::abs(f.u[std::size_t(d)][c])); });
+    for_active_owned_faces(box_, d, [&](long, long, long, std::size_t c) { u = std::max(u, std::abs(f.u[std::size_t(d)][c])); });
   return u;
 }
 
@@ -369,6 +532,7 @@ void WaterGrid::set_face_velocity(const std::function<double(const Vec3&, int)>&
       f.u[std::size_t(d)][c] = wall ? 0.0 : u_of_x(x, d);
     });
   exchange({u_[0], u_[1], u_[2]});
+  update_tiles(true);  // the void is at rest (the first step would stop it there anyway)
   compute_stress();
 }
 
@@ -441,6 +605,7 @@ void WaterGrid::energy(Ledger& ledger) const {
   ledger.add("remap_dissipation", Ledger::Role::Dissipated, remap_dissipation_);
   ledger.add("viscous_dissipation", Ledger::Role::Dissipated, viscous_dissipation_);
   ledger.add("Eout_water", Ledger::Role::Dissipated, outflow_energy_);
+  ledger.add("free_surface_work_water", Ledger::Role::Work, free_surface_work_);
 }
 
 void WaterGrid::history(HistoryRow& row) const {
@@ -466,6 +631,20 @@ void WaterGrid::history(HistoryRow& row) const {
       }
   }
   row.set("water_front_x_m", front, HistoryRow::Reduce::Max);
+  // Gauges: the water depth h Σ_k α over the column above (x, y); the ranks holding parts of the
+  // column add their parts.
+  if (!cfg_.gauges.empty()) {
+    const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+    const double V = cfg_.h * cfg_.h * cfg_.h;
+    for (const auto& g : cfg_.gauges) {
+      const long i = std::clamp(long(std::floor((g.x - cfg_.origin[0]) / cfg_.h)), 0L, box_.n[0] - 1);
+      const long j = std::clamp(long(std::floor((g.y - cfg_.origin[1]) / cfg_.h)), 0L, box_.n[1] - 1);
+      double depth = 0;
+      if (i >= box_.os[0] && i < box_.oe[0] && j >= box_.os[1] && j < box_.oe[1])
+        for (long k = box_.os[2]; k < box_.oe[2]; ++k) depth += std::clamp(f.W[box_.idx(i, j, k)] / V, 0.0, 1.0);
+      row.set("depth_" + g.name + "_m", depth * cfg_.h);
+    }
+  }
   const Vec3 mom = local_momentum();
   row.set("momentum_water_x_kg_m_s", mom[0]);
   row.set("momentum_water_y_kg_m_s", mom[1]);

@@ -16,6 +16,7 @@
 
 #include <mpi.h>
 
+#include <cstdint>
 #include <functional>
 #include <initializer_list>
 #include <vector>
@@ -71,6 +72,9 @@ class WaterGrid final : public Module {
   /// Set the normal velocity of every owned face of axis d to u(x_face, d) [m/s] (tests and
   /// initial conditions: uniform advection, pulses).
   void set_face_velocity(const std::function<double(const Vec3&, int)>& u_of_x);
+  /// Number of active tiles on this rank and the cells they hold (ghost layers included).
+  std::size_t active_tiles() const { return tile_active_.size(); }
+  std::size_t active_cells() const;
   /// Mass that left through open boundaries on this rank since t = 0 [kg].
   double local_outflow_mass() const { return outflow_mass_; }
 
@@ -86,6 +90,11 @@ class WaterGrid final : public Module {
   void release();
   void compute_stress();
   std::size_t owned_to_local(std::size_t owned) const;
+  /// Active tiles (docs/euler.md): after the state changed, the tiles holding water (m > 0 or
+  /// W > 0) and their 26 neighbours are active; every field of a tile that stops being active (all
+  /// inactive tiles if `zero_all_inactive`) is set to zero, so that an inactive tile is exact void
+  /// at rest and the kernels may skip it.
+  void update_tiles(bool zero_all_inactive);
 
   MPI_Comm comm_;
   EulerConfig cfg_;
@@ -100,9 +109,28 @@ class WaterGrid final : public Module {
   bool acquired_ = false;
   std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;  ///< local (ghosted) scratch and EOS output
   StressResult stress_;
+  // Ghost exchange with the neighbouring ranks (DMDA box stencil: up to 26 neighbours): the
+  // owned slab next to each neighbour (ghost width 3) is sent, its ghost slab received; every
+  // field of one exchange() travels in one message per neighbour.
+  struct Halo {
+    int rank = -1, send_tag = 0, recv_tag = 0;
+    std::array<long, 3> s_lo{}, s_hi{}, r_lo{}, r_hi{};  ///< sent owned cells, received ghost cells
+    std::size_t cells = 0, offset = 0;                   ///< cells per field; offset in the buffers (cells)
+  };
+  MPI_Comm halo_comm_ = MPI_COMM_NULL;
+  std::vector<Halo> halo_;
+  std::vector<double> halo_send_, halo_recv_;  ///< room for every field of an exchange
+  std::vector<MPI_Request> halo_req_;
+  // Active tiles: the ghosted local box cut into tiles of kTile cells (x, y, z).
+  static constexpr std::array<long, 3> kTile{16, 4, 4};
+  std::array<long, 3> tile_n_{};          ///< tiles per axis
+  std::vector<TileBox> tile_box_;          ///< every tile
+  std::vector<std::uint8_t> tile_on_, tile_wet_, tile_edge_;  ///< active; holds water; touches the ghost layer
+  std::vector<TileBox> tile_active_;       ///< the active tiles (capacity: every tile; no allocation per step)
   double remap_dissipation_ = 0;  ///< J, cumulative kinetic energy lost in the remap
   double viscous_dissipation_ = 0;  ///< J, cumulative work of the viscous forces (−Σ F·u Δt)
   double outflow_mass_ = 0, outflow_energy_ = 0;
+  double free_surface_work_ = 0;  ///< J, cumulative kinetic energy given by the free-surface condition
   long step_ = 0;
 };
 

@@ -4,8 +4,9 @@
 // owned cells and faces, each as one global array in grid index order (core/state_io.hpp "box":
 // cells [nz][ny][nx], faces of axis d with one more entry along d), so that a checkpoint can be
 // read by another rank count; the remap's sweep-order counter; the cumulative ledger terms
-// (remap and viscous dissipation, outflow mass and energy) per rank. Everything else — the stress
-// P, pressure, sound speed and the stable-step bound — is a function of these and is recomputed
+// (remap and viscous dissipation, outflow mass and energy, free-surface work) per rank. Everything
+// else — the active tiles, the stress P, pressure, sound speed and the stable-step bound — is a
+// function of these and is recomputed
 // after loading exactly as at the end of a step (ghost exchange, then the EOS/stress phase), so
 // the continuation is bitwise on the same rank count.
 #include <fmt/format.h>
@@ -68,6 +69,7 @@ void WaterGrid::save_state(StateWriter& w) const {
   w.per_rank("viscous_dissipation_J", viscous_dissipation_);
   w.per_rank("outflow_mass_kg", outflow_mass_);
   w.per_rank("outflow_energy_J", outflow_energy_);
+  w.per_rank("free_surface_work_J", free_surface_work_);
 }
 
 void WaterGrid::load_state(StateReader& r) {
@@ -94,8 +96,11 @@ void WaterGrid::load_state(StateReader& r) {
   viscous_dissipation_ = r.per_rank_share("viscous_dissipation_J");
   outflow_mass_ = r.per_rank_share("outflow_mass_kg");
   outflow_energy_ = r.per_rank_share("outflow_energy_J");
-  // As at the end of a step: ghosts of every field, then the stress of the state.
+  free_surface_work_ = r.per_rank_share("free_surface_work_J");
+  // As at the end of a step: ghosts of every field, the active tiles of the state (inactive ones
+  // are exact void at rest, as in the uninterrupted run), then the stress of the state.
   exchange({m_, W_, E_, P_, u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});
+  update_tiles(true);
   compute_stress();
 }
 

@@ -10,6 +10,7 @@
 
 #include "core/case.hpp"
 #include "core/history.hpp"
+#include "core/ledger.hpp"
 #include "euler/water_grid.hpp"
 
 namespace {
@@ -232,6 +233,106 @@ TEST(WaterSolver, DamBreakIsTheSameOnEveryRankCount) {
     return -1.0;
   };
   const double f1 = front(serial), fp = max(front(parallel));
-  EXPECT_GT(f1, 0.12);  // it ran out
+  EXPECT_GT(f1, 0.105);  // it ran out (the column stood on x < 0.1)
   EXPECT_NEAR(fp, f1, 1e-12);
+}
+
+// A sphere of water carried along the grid diagonal by a uniform velocity, no gravity, no
+// pressure (c0 small, the sphere unloaded): the exact solution is the same sphere shifted by
+// u t. L1 error of α relative to the sphere's volume at R/h = 4 and 8, and its order; an
+// axis-aligned block would pass trivially, a sphere tests the interface reconstruction in
+// every orientation. Measured (docs/euler.md): 0.038 and 0.0099 (order 1.9); 0.0029 at R/h = 16.
+double sphere_advection_error(long n) {
+  const double R = 0.08, L = 0.4, h = L / double(n), u = 1.0, t_end = 0.1;
+  auto e = grid({n, n, n}, h, 10);
+  e.samples = 8;
+  e.material.viscosity = 0;
+  e.water.push_back({rb::WaterRegion::Type::Sphere, {0.15, 0.15, 0.15}, {0, 0, 0}, R});
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, 0});
+  w.set_face_velocity([&](const rb::Vec3&, int) { return u; });
+  Runner r{w};
+  r.until(t_end);
+  EXPECT_LT(r.t, t_end + 0.1 * h);  // the shift is (nearly) a whole number of cells
+  auto e2 = e;
+  e2.water[0].min = {0.15 + u * r.t, 0.15 + u * r.t, 0.15 + u * r.t};
+  rb::euler::WaterGrid exact(MPI_COMM_WORLD, e2, {0, 0, 0});
+  const auto a = w.alpha(), b = exact.alpha();
+  double l1 = 0;
+  for (std::size_t c = 0; c < a.size(); ++c) l1 += std::abs(a[c] - b[c]);
+  return sum(l1) * h * h * h / (4.0 / 3.0 * M_PI * R * R * R);
+}
+
+TEST(WaterSolver, SphereCarriedDiagonallyKeepsItsShape) {
+  const double e1 = sphere_advection_error(20), e2 = sphere_advection_error(40);
+  const double order = std::log2(e1 / e2);
+  std::printf("sphere advection: L1/V = %.4f (R/h = 4), %.4f (R/h = 8), order %.2f\n", e1, e2, order);
+  EXPECT_GE(order, 1.0);
+  EXPECT_LT(e2, 0.02);
+}
+
+TEST(WaterSolver, ActiveTilesGiveBitwiseTheSameState) {
+  // Skipping the tiles of void at rest must not change a bit of the state (the ledger sums run in
+  // another order and may differ in the last digits): a dam break in a box mostly of void.
+  auto e = grid({48, 4, 40}, 0.01, 30);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.04, 0.2}, 0});
+  auto e_dense = e;
+  e_dense.active_tiles = false;
+  rb::euler::WaterGrid tiled(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  rb::euler::WaterGrid dense(MPI_COMM_WORLD, e_dense, {0, 0, -9.81});
+  const double active0 = sum(double(tiled.active_cells())), all = sum(double(dense.active_cells()));
+  EXPECT_LT(active0, 0.6 * all);  // the tiles do skip most of the box at the start
+  double t = 0, dt_prev = 0;
+  for (long n = 0; n < 400; ++n) {
+    const double dt = 0.9 * max(-dense.stable_step().dt) * -1.0;
+    EXPECT_EQ(max(-tiled.stable_step().dt), max(-dense.stable_step().dt));
+    rb::StepContext s;
+    s.step = n, s.t = t, s.dt_prev = dt_prev, s.dt = dt;
+    tiled.advance(s);
+    dense.advance(s);
+    t += dt, dt_prev = dt;
+  }
+  EXPECT_GT(max(tiled.local_max_speed()), 0.5);  // it collapsed and ran out
+  const auto a = tiled.alpha(), b = dense.alpha();
+  ASSERT_EQ(a.size(), b.size());
+  long differ = 0;
+  for (std::size_t c = 0; c < a.size(); ++c) differ += a[c] != b[c];
+  for (int d = 0; d < 3; ++d) {
+    const auto u = tiled.face_velocity(d), v = dense.face_velocity(d);
+    for (std::size_t c = 0; c < u.size(); ++c) differ += u[c] != v[c];
+  }
+  const auto p = tiled.pressure(), q = dense.pressure();
+  for (std::size_t c = 0; c < p.size(); ++c) differ += p[c] != q[c];
+  EXPECT_EQ(sum(double(differ)), 0.0);
+  std::printf("active tiles: %.0f of %.0f cells at the start, %.0f after %d steps\n", active0, all,
+              sum(double(tiled.active_cells())), 400);
+}
+
+TEST(WaterSolver, EnergyLedgerClosesThroughRunUpAndOutflow) {
+  // A column collapsing in a low box with an open top: the surge climbs the far wall and leaves
+  // through the top. Stored + dissipated − work (kinetic, potential, internal; remap and viscous
+  // dissipation, the energy carried out, the free-surface condition's work) must stay at its
+  // initial value to within 1 % of the initial potential energy above the floor.
+  auto e = grid({30, 4, 20}, 0.01, 30);
+  e.boundaries[5] = rb::BoundaryKind::Open;
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.04, 0.19}, 0});
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  const auto total = [&] {
+    rb::Ledger l;
+    w.energy(l);
+    double t = 0;
+    for (const auto& term : l.terms()) t += sum(term.role == rb::Ledger::Role::Work ? -term.value : term.value);
+    return t;
+  };
+  const double m = sum(w.local_mass()), ep0 = m * 9.81 * 0.095, e0 = total();
+  Runner r{w};
+  double worst = 0;
+  while (r.t < 0.6 && !HasFatalFailure()) {
+    for (int n = 0; n < 50; ++n) r.step();
+    worst = std::max(worst, std::abs(total() - e0));
+  }
+  const double out = sum(w.local_outflow_mass());
+  std::printf("energy ledger: worst |E - E0| = %.3g J = %.3f %% of Ep0; %.2f %% of the mass left through the top\n", worst,
+              100 * worst / ep0, 100 * out / m);
+  EXPECT_GT(out, 1e-3 * m);  // the surge did leave through the top
+  EXPECT_LT(worst, 0.01 * ep0);
 }
