@@ -15,6 +15,18 @@ option(RB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RB_BUILD_BENCHMARKS "Build the benchmark target (Google Benchmark)" ON)
 option(RB_WERROR "Treat warnings in riverblock's own code as errors" OFF)
 
+# ---- sanitizers (docs/robustness.md; scripts/sanitize.sh builds ./build-asan) --------------
+# RB_SANITIZE=address: AddressSanitizer + UndefinedBehaviorSanitizer on every target of ours,
+# the first UB report fatal. Empty (the default): off. Libraries from Debian stay uninstrumented.
+set(RB_SANITIZE "" CACHE STRING "Sanitizers: empty (off) or 'address' (ASan + UBSan)")
+set_property(CACHE RB_SANITIZE PROPERTY STRINGS "" address)
+if(RB_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(NOT RB_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "RB_SANITIZE='${RB_SANITIZE}': expected empty (off) or 'address'")
+endif()
+
 # ---- dependencies (all Debian 12 packages; see scripts/setup.sh) -------------
 find_package(MPI REQUIRED COMPONENTS C CXX)
 find_package(PkgConfig REQUIRED)
