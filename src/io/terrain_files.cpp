@@ -106,6 +106,7 @@ lagrange::TerrainMesh read_stl(const std::string& path, const std::string& key) 
 
 lagrange::TerrainMesh read_obj(const std::string& path, const std::string& key) {
   need_readable(path, key);
+  lagrange::check_obj_file(path, key);  // face indices in range: VTK 9.1 crashes otherwise
   vtkNew<vtkOBJReader> r;
   // vtkOBJReader duplicates a vertex for each distinct normal/texture index: weld coincident
   // points again so that neighbouring triangles share their edges.

@@ -380,7 +380,8 @@ std::vector<Token> tokenize(const std::string& s) {
       ++i;
     } else {
       const std::size_t j0 = i;
-      while (i < s.size() && !std::strchr(" \t\r\n,", s[i])) ++i;
+      while (i < s.size() && s[i] != '\0' && !std::strchr(" \t\r\n,", s[i])) ++i;
+      if (i == j0) ++i;  // a NUL byte (the caller refuses those): never loop on it
       out.push_back({std::string_view(s).substr(j0, i - j0), line});
     }
   }
@@ -408,6 +409,9 @@ std::string read_whole(const std::string& path, const std::string& key) {
 
 TerrainMesh read_esri_ascii(const std::string& path, const std::string& key) {
   const std::string text = read_whole(path, key);
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(path, int(1 + std::count(text.begin(), text.begin() + long(nul), '\n')), key,
+                     "NUL byte: not a text file (an ESRI ASCII grid is plain text)");
   const auto tok = tokenize(text);
   if (tok.empty()) throw InputError(path, 0, key, "empty file");
   // Header: "name value" pairs while the token starts with a letter.
@@ -515,6 +519,21 @@ TerrainMesh read_esri_ascii(const std::string& path, const std::string& key) {
 
 // ---- STL pre-check ------------------------------------------------------------------------
 
+namespace {
+// VTK's own guess (vtksys::SystemTools::DetectFileType, used by vtkSTLReader 9.1): binary when at
+// least 5 % of the first 256 bytes are outside 0x20–0x7F, tab, CR, LF. The pre-check must agree
+// with it, or VTK reads a file in the other format (garbage, or a huge allocation).
+bool vtk_guesses_binary(const std::string& head) {
+  const std::size_t n = std::min<std::size_t>(head.size(), 256);
+  std::size_t odd = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(head[i]);
+    if (!((c >= 0x20 && c <= 0x7F) || c == '\t' || c == '\r' || c == '\n')) ++odd;
+  }
+  return n > 0 && double(odd) >= 0.05 * double(n);
+}
+}  // namespace
+
 StlFormat check_stl_file(const std::string& path, const std::string& key) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, 0, key, "no such file (or not a regular file)");
@@ -530,13 +549,21 @@ StlFormat check_stl_file(const std::string& path, const std::string& key) {
     const std::uint64_t n = std::uint64_t(b[0]) | std::uint64_t(b[1]) << 8 | std::uint64_t(b[2]) << 16 | std::uint64_t(b[3]) << 24;
     if (size == 84 + 50 * n) {
       if (n == 0) throw InputError(path, 0, key, "binary STL with no triangles");
+      if (!vtk_guesses_binary(head))
+        throw InputError(path, 0, key,
+                         "binary STL whose first 256 bytes are text: VTK's reader would take it for an ASCII STL");
       return StlFormat::Binary;
     }
   }
   const auto first = head.find_first_not_of(" \t\r\n");
   const bool solid = first != std::string::npos && head.compare(first, 5, "solid") == 0;
-  if (solid && (head.find("facet") != std::string::npos || head.find("endsolid") != std::string::npos))
+  if (solid && (head.find("facet") != std::string::npos || head.find("endsolid") != std::string::npos)) {
+    if (vtk_guesses_binary(head))
+      throw InputError(path, 0, key,
+                       "non-ASCII bytes in the first 256 bytes of an ASCII STL (VTK's reader would take it for a binary "
+                       "STL); use plain ASCII in the solid name");
     return StlFormat::Ascii;
+  }
   if (size < 84)
     throw InputError(path, 0, key,
                      "not an ASCII STL ('solid' … 'facet') and too short for a binary STL (" + std::to_string(size) +
@@ -546,6 +573,64 @@ StlFormat check_stl_file(const std::string& path, const std::string& key) {
   throw InputError(path, 0, key,
                    "not an ASCII STL ('solid' … 'facet'), and as a binary STL its size " + std::to_string(size) +
                        " bytes != 84 + 50 × " + std::to_string(n) + " (the triangle count in its header)");
+}
+
+// ---- OBJ pre-check -------------------------------------------------------------------------
+
+void check_obj_file(const std::string& path, const std::string& key) {
+  const std::string text = read_whole(path, key);
+  if (text.empty()) throw InputError(path, 0, key, "empty file");
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(path, int(1 + std::count(text.begin(), text.begin() + long(nul), '\n')), key,
+                     "NUL byte: not a text file (an OBJ file is plain text)");
+  // Pass 1: how many vertices, texture coordinates and normals the file defines.
+  long nv = 0, nt = 0, nn = 0;
+  std::istringstream a(text);
+  std::string line;
+  while (std::getline(a, line)) {
+    if (line.rfind("v ", 0) == 0 || line.rfind("v\t", 0) == 0) ++nv;
+    else if (line.rfind("vt", 0) == 0 && line.size() > 2 && std::isspace(static_cast<unsigned char>(line[2]))) ++nt;
+    else if (line.rfind("vn", 0) == 0 && line.size() > 2 && std::isspace(static_cast<unsigned char>(line[2]))) ++nn;
+  }
+  // Pass 2: every face index in range (relative indices against what is defined so far).
+  long sv = 0, st = 0, sn = 0;
+  int ln = 0;
+  std::istringstream b(text);
+  while (std::getline(b, line)) {
+    ++ln;
+    if (line.rfind("v ", 0) == 0 || line.rfind("v\t", 0) == 0) ++sv;
+    else if (line.rfind("vt", 0) == 0 && line.size() > 2 && std::isspace(static_cast<unsigned char>(line[2]))) ++st;
+    else if (line.rfind("vn", 0) == 0 && line.size() > 2 && std::isspace(static_cast<unsigned char>(line[2]))) ++sn;
+    if (!(line.size() > 1 && line[0] == 'f' && std::isspace(static_cast<unsigned char>(line[1])))) continue;
+    std::istringstream w(line.substr(2));
+    std::string corner;
+    int corners = 0;
+    while (w >> corner) {
+      ++corners;
+      std::size_t pos = 0;
+      for (int part = 0; part < 3 && pos <= corner.size(); ++part) {
+        const std::size_t slash = corner.find('/', pos);
+        const std::string idx = corner.substr(pos, slash == std::string::npos ? std::string::npos : slash - pos);
+        pos = slash == std::string::npos ? corner.size() + 1 : slash + 1;
+        if (idx.empty()) {
+          if (part == 0) throw InputError(path, ln, key, "face corner '" + corner + "' has no vertex index");
+          continue;
+        }
+        long v = 0;
+        const auto r = std::from_chars(idx.data(), idx.data() + idx.size(), v);
+        if (r.ec != std::errc() || r.ptr != idx.data() + idx.size() || v == 0)
+          throw InputError(path, ln, key, "face corner '" + corner + "': '" + idx + "' is not a nonzero integer index");
+        const long total = part == 0 ? nv : part == 1 ? nt : nn, sofar = part == 0 ? sv : part == 1 ? st : sn;
+        const bool ok = v > 0 ? v <= total : -v <= sofar;
+        if (!ok)
+          throw InputError(path, ln, key,
+                           "face corner '" + corner + "' refers to " + (part == 0 ? "vertex" : part == 1 ? "texture coordinate" : "normal") +
+                               " " + idx + ", but the file defines " + std::to_string(part == 0 ? nv : part == 1 ? nt : nn) +
+                               (part == 0 ? " vertices" : part == 1 ? " texture coordinates (vt)" : " normals (vn)"));
+      }
+    }
+    if (corners < 3) throw InputError(path, ln, key, "a face needs at least 3 corners");
+  }
 }
 
 // ---- validation ---------------------------------------------------------------------------

@@ -132,6 +132,11 @@ enum class StlFormat { Ascii, Binary };
 /// Binary when the size matches; ASCII when it begins with "solid" and has "facet" (or
 /// "endsolid") in its first kilobyte; otherwise an InputError saying why.
 StlFormat check_stl_file(const std::string& path, const std::string& key = "terrain.file");
+/// Pre-check of an OBJ file before VTK's reader sees it: every index of a face ("f v/vt/vn …",
+/// positive or relative) refers to a vertex, texture coordinate and normal the file defines, and
+/// no NUL byte. (VTK 9.1's vtkOBJReader dereferences a null pointer on a face whose normal or
+/// texture index has no "vn"/"vt" line.) Throws rb::InputError naming the line.
+void check_obj_file(const std::string& path, const std::string& key);
 
 /// The checks every file terrain passes after reading: at least one triangle, finite
 /// coordinates, point ids in range, no zero-area triangle. Throws InputError(path, 0, key, …).

@@ -171,3 +171,28 @@ TEST(TerrainFiles, BrokenAsciiStlReportsVtkReason) {
     EXPECT_EQ(msg.find('\n'), std::string::npos);
   }
 }
+
+TEST(TerrainFiles, FuzzFindingsAreRefusedWithAnInputError) {
+  // The reproducers libFuzzer found (fuzz/findings, docs/robustness.md): a NUL byte that hung the
+  // ESRI tokenizer, ASCII STL files VTK would read as binary (garbage, an 18.8 GB allocation), OBJ
+  // faces whose normal/texture index has no vn/vt line (a segfault inside vtkOBJReader). Each must
+  // now be a one-line rb::InputError naming the file.
+  const std::string d = std::string(RB_SOURCE_DIR) + "/fuzz/findings/";
+  const std::pair<const char*, std::function<void(const std::string&)>> cases[] = {
+      {"esri_ascii-nul-byte-hang.asc", [](const std::string& p) { lagrange::read_esri_ascii(p); }},
+      {"esri_ascii-nul-after-grid-hang.asc", [](const std::string& p) { lagrange::read_esri_ascii(p); }},
+      {"fuzz_esri_ascii-timeout-8b45ce3a510725aa58fad83264c1aea981eb6b0e",
+       [](const std::string& p) { lagrange::read_esri_ascii(p); }},
+      {"stl-ascii-utf8-name-read-as-binary.stl", [](const std::string& p) { io::read_stl(p); }},
+      {"stl-ascii-read-as-binary-by-vtk.stl", [](const std::string& p) { io::read_stl(p); }},
+      {"obj-normal-index-without-vn-segv.obj", [](const std::string& p) { io::read_obj(p); }},
+      {"obj-texture-index-without-vt-segv.obj", [](const std::string& p) { io::read_obj(p); }},
+  };
+  for (const auto& [name, read] : cases) {
+    const std::string path = d + name;
+    ASSERT_TRUE(std::filesystem::exists(path)) << path;
+    const std::string msg = message_of([&] { read(path); });
+    EXPECT_EQ(msg.rfind(path + ":", 0), 0u) << name << ": " << msg;
+    std::cout << msg << "\n";
+  }
+}
