@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fmt/format.h>
 #include <limits>
 #include <numbers>
@@ -282,7 +283,13 @@ bool Contact::face_uv(std::size_t b, int f, const double p[3], double& u, double
     u += (a22 * b1 - a12 * b2) / det;
     v += (a11 * b2 - a12 * b1) / det;
   }
-  constexpr double tol = 1e-3;
+  // A vertex up to 1 % of the face size outside the face keeps its point (bilinear extrapolation).
+  // At 1e-3 the corners that neighbouring blocks of a packed lattice share with the face's edges
+  // dropped in and out of contact at finite depth as the blocks rocked: the force jumped between
+  // steps and the frictionless sliding 1000-block cube gained energy exponentially (rotational
+  // energy ×10 per 0.2 s after 0.6 s); at 1e-2 (and 5e-2) it slides at g sin θ to 1e-4 with a
+  // balance error of 3e-7 (docs/contact.md).
+  constexpr double tol = 1e-2;
   return u >= -tol && u <= 1 + tol && v >= -tol && v <= 1 + tol;
 }
 

@@ -604,9 +604,21 @@ void check_obj_file(const std::string& path, const std::string& key) {
     if (!(line.size() > 1 && line[0] == 'f' && std::isspace(static_cast<unsigned char>(line[1])))) continue;
     std::istringstream w(line.substr(2));
     std::string corner;
-    int corners = 0;
+    int corners = 0, form = -1;
     while (w >> corner) {
       ++corners;
+      // The corner's form: v, v/vt, v//vn or v/vt/vn, the same for every corner of a face (VTK 9.1
+      // dereferences a null normal or texture array when a face mixes them).
+      const std::size_t s1 = corner.find('/'), s2 = s1 == std::string::npos ? s1 : corner.find('/', s1 + 1);
+      const bool has_t = s1 != std::string::npos && (s2 == std::string::npos ? s1 + 1 < corner.size() : s2 > s1 + 1);
+      const bool has_n = s2 != std::string::npos;
+      if ((s1 != std::string::npos && !has_t && !has_n) || (has_n && s2 + 1 >= corner.size()) ||
+          (has_n && corner.find('/', s2 + 1) != std::string::npos))
+        throw InputError(path, ln, key, "face corner '" + corner + "' is not of the form v, v/vt, v//vn or v/vt/vn");
+      const int this_form = (has_t ? 1 : 0) + (has_n ? 2 : 0);
+      if (form >= 0 && this_form != form)
+        throw InputError(path, ln, key, "face corner '" + corner + "' mixes forms (v, v/vt, v//vn, v/vt/vn) within one face");
+      form = this_form;
       std::size_t pos = 0;
       for (int part = 0; part < 3 && pos <= corner.size(); ++part) {
         const std::size_t slash = corner.find('/', pos);

@@ -352,6 +352,55 @@ TEST(Contact, ColumnOfTenCubesOnATiltedBaseStandsStill) {
   EXPECT_LT(settle, 0.03);  // the start-up sway (measured 1.5 cm at the top, docs/contact.md)
 }
 
+TEST(Contact, PackedCubeOfBlocksSlidesWithoutGainingEnergy) {
+  // A 12.5 m cube of 5 x 5 x 5 separate 2.5 m blocks (no cohesion) sliding frictionless down a 45°
+  // plane: every block corner lies on a neighbour's face edge. Truth: the whole packed cube slides
+  // at g sin θ and nothing inside it starts to spin or vibrate. With a face tolerance of 1e-3 the
+  // shared corners dropped in and out of contact at finite depth and energy grew (the 1000-block
+  // cube of the dry-avalanche case blew up after ≈ 1.5 s: docs/contact.md).
+  // As in the river case: a real 45° slope (two triangles) and the cube rotated onto it, so that
+  // the lattice corners sit on the face edges only to round-off.
+  const double EC = 10e9, theta = std::numbers::pi / 4;
+  const Vec3 n{std::sin(theta), 0, std::cos(theta)};  // the slope's normal; it falls towards +x
+  BlockMesh mesh;
+  if (rank() == 0) {
+    SourceRockConfig sr;
+    sr.material = 0, sr.size = {12.5, 12.5, 12.5}, sr.k = 4, sr.m = 1;
+    sr.center = {6.25 * n[0], 0, 6.25 * n[2]};
+    sr.rotation_deg = {0, 45, 0};
+    mesh.add_source_rock(sr);
+  }
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, std::move(mesh), std::vector{rock(EC)}, gravity({0, 0, -kG}));
+  ContactOptions o;
+  o.friction_block_block = o.friction_block_terrain = 0.0;
+  o.restitution_block_block = o.restitution_block_terrain = 0.5;
+  PlaneParams pp;
+  pp.normal = n, pp.half_size = {60, 60};
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock(EC)}, make_plane(pp), o);
+  MemoryOutputs out;
+  const CaseConfig cfg = config("packed", 2.0);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c);
+  const RunSummary sum = d.run();
+  if (rank() != 0) return;
+  const SolidsSummary sm = s->summary();
+  Vec3 x{0, 0, 0};
+  for (std::int32_t b = 0; b < 125; ++b) {
+    const Vec3 xb = block_position(*s, b);
+    for (int a = 0; a < 3; ++a) x[std::size_t(a)] += xb[std::size_t(a)] / 125.0;
+  }
+  const Vec3 x0{6.25 * n[0], 0, 6.25 * n[2]};
+  const double travel = std::hypot(x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]);
+  const double expected = 0.5 * kG * std::sin(theta) * sum.t * sum.t;
+  std::printf("[packed] %ld steps; travel %.4f m (g sin θ: %.4f); rotational %.3g J of %.3g J; ledger error %.2e\n",
+              sum.steps, travel, expected, sm.rotational, sm.kinetic, sum.energy_error_rel);
+  EXPECT_NEAR(travel, expected, 1e-3 * expected);
+  // Measured: 0.36 J of 4.7e8 J and a balance error of 7e-9; with the old 1e-3 face tolerance
+  // 197 J and 8e-6 at 2 s, growing (both limits fail then).
+  EXPECT_LT(sm.rotational, 1e-8 * sm.kinetic);
+  EXPECT_LT(std::abs(sum.energy_error_rel), 1e-6);
+}
+
 // ---- conservation -------------------------------------------------------------------------------------
 
 TEST(Contact, MomentumIsConservedToRoundOffInABlockBlockCollision) {

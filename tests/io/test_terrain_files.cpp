@@ -187,6 +187,8 @@ TEST(TerrainFiles, FuzzFindingsAreRefusedWithAnInputError) {
       {"stl-ascii-read-as-binary-by-vtk.stl", [](const std::string& p) { io::read_stl(p); }},
       {"obj-normal-index-without-vn-segv.obj", [](const std::string& p) { io::read_obj(p); }},
       {"obj-texture-index-without-vt-segv.obj", [](const std::string& p) { io::read_obj(p); }},
+      {"obj-malformed-corner-segv.obj", [](const std::string& p) { io::read_obj(p); }},
+      {"obj-mixed-corner-forms.obj", [](const std::string& p) { io::read_obj(p); }},
   };
   for (const auto& [name, read] : cases) {
     const std::string path = d + name;
