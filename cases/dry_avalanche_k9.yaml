@@ -8,8 +8,9 @@
 # normal (sin 45°, 0, cos 45°): (-107.23, 75, 124.91) m; rotated 45° about y so its base lies on
 # the slope. Check of the reconstruction (DESIGN.md §3.2): at mu = 0.2 a block slides at
 # g (sin 45° - 0.2 cos 45°) = 5.55 m/s² and covers the 150 m in about 7.4 s.
-# KNOWN PROBLEM in this version (docs/contact.md, "Dry avalanche"): the packed cube slides
-# correctly for about 1 s, then its contacts turn unstable and the pile flies apart.
+# Session 2 fixed the instability of the packed cube (docs/contact.md, "Dry avalanche");
+# run time and results there, with the two defects that remain (energy balance after break-up,
+# blocks passing through the terrain after reaching the river).
 case:
   name: dry_avalanche_k9
   description: "1000 separate 2.5 m blocks (k = 9, no cohesion) on the 45 degree source slope of the valley, no water, 30 s"
