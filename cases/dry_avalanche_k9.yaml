@@ -10,7 +10,7 @@
 # g (sin 45° - 0.2 cos 45°) = 5.55 m/s² and covers the 150 m in about 7.4 s.
 # Session 2 fixed the instability of the packed cube (docs/contact.md, "Dry avalanche");
 # run time and results there, with the two defects that remain (energy balance after break-up,
-# blocks passing through the terrain after reaching the river).
+# blocks leaving the valley through its open ends).
 case:
   name: dry_avalanche_k9
   description: "1000 separate 2.5 m blocks (k = 9, no cohesion) on the 45 degree source slope of the valley, no water, 30 s"
