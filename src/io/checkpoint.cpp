@@ -257,24 +257,7 @@ class CheckpointFiles::Writer final : public StateWriter {
                      const hsize_t* count, const void* data, std::uint64_t local_hash) {
     std::uint64_t hash = 0;
     MPI_Allreduce(&local_hash, &hash, 1, MPI_UINT64_T, MPI_SUM, comm_);  // wraps mod 2^64
-    h5::Handle fspace(H5Screate_simple(rank, gdims, nullptr), H5Sclose, "H5Screate_simple");
-    h5::Handle lcpl(h5::link_create_props(), H5Pclose, "H5Pcreate");
-    h5::Handle ds(H5Dcreate2(file_, path.c_str(), type, fspace, lcpl, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
-                  "create " + path + " in " + temp_);
-    hsize_t n_local = 1, n_global = 1;
-    for (int d = 0; d < rank; ++d) n_local *= count[d], n_global *= gdims[d];
-    if (n_global > 0) {
-      h5::Handle mspace(H5Screate_simple(rank, count, nullptr), H5Sclose, "H5Screate_simple");
-      if (n_local > 0) {
-        h5::check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr), "select " + path);
-      } else {
-        H5Sselect_none(fspace);
-        H5Sselect_none(mspace);
-      }
-      h5::Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose, "H5Pcreate");
-      h5::check(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), "H5Pset_dxpl_mpio");
-      h5::check(H5Dwrite(ds, type, mspace, fspace, dxpl, n_local > 0 ? data : nullptr), "write " + path);
-    }
+    const h5::Handle ds = h5::write_collective(file_, path, type, rank, gdims, start, count, data, " in " + temp_);
     write_u64_attribute(ds, "checksum", hash);
     ++datasets_;
   }

@@ -120,24 +120,8 @@ namespace {
 // Collective write of a [n_global][ncomp] double dataset from this rank's rows [offset, offset+n_local).
 void write_rows(hid_t file, const std::string& path, hsize_t n_global, hsize_t offset, hsize_t n_local, int ncomp,
                 const void* data, hid_t type = H5T_NATIVE_DOUBLE) {
-  const int rank = ncomp > 1 ? 2 : 1;
-  const hsize_t gdims[2] = {n_global, hsize_t(ncomp)};
-  h5::Handle fspace(H5Screate_simple(rank, gdims, nullptr), H5Sclose, "H5Screate_simple");
-  h5::Handle lcpl(h5::link_create_props(), H5Pclose, "H5Pcreate");
-  h5::Handle ds(H5Dcreate2(file, path.c_str(), type, fspace, lcpl, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
-                "create " + path);
-  const hsize_t start[2] = {offset, 0}, count[2] = {n_local, hsize_t(ncomp)};
-  const hsize_t mdims[2] = {n_local, hsize_t(ncomp)};
-  h5::Handle mspace(H5Screate_simple(rank, mdims, nullptr), H5Sclose, "H5Screate_simple");
-  if (n_local > 0) {
-    h5::check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr), "select " + path);
-  } else {
-    H5Sselect_none(fspace);
-    H5Sselect_none(mspace);
-  }
-  h5::Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose, "H5Pcreate");
-  h5::check(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), "H5Pset_dxpl_mpio");
-  h5::check(H5Dwrite(ds, type, mspace, fspace, dxpl, data), "write " + path);
+  const hsize_t gdims[2] = {n_global, hsize_t(ncomp)}, start[2] = {offset, 0}, count[2] = {n_local, hsize_t(ncomp)};
+  h5::write_collective(file, path, type, ncomp > 1 ? 2 : 1, gdims, start, count, data);
 }
 
 std::vector<double> interleave(const FieldArray& a) {

@@ -40,4 +40,27 @@ hid_t link_create_props() {
   return p;
 }
 
+Handle write_collective(hid_t file, const std::string& path, hid_t type, int rank, const hsize_t* gdims,
+                        const hsize_t* start, const hsize_t* count, const void* data, const std::string& where) {
+  Handle fspace(H5Screate_simple(rank, gdims, nullptr), H5Sclose, "H5Screate_simple");
+  Handle lcpl(link_create_props(), H5Pclose, "H5Pcreate");
+  Handle ds(H5Dcreate2(file, path.c_str(), type, fspace, lcpl, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
+            "create " + path + where);
+  hsize_t n_local = 1, n_global = 1;
+  for (int d = 0; d < rank; ++d) n_local *= count[d], n_global *= gdims[d];
+  if (n_global > 0) {
+    Handle mspace(H5Screate_simple(rank, count, nullptr), H5Sclose, "H5Screate_simple");
+    if (n_local > 0) {
+      check(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, count, nullptr), "select " + path + where);
+    } else {
+      H5Sselect_none(fspace);
+      H5Sselect_none(mspace);
+    }
+    Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose, "H5Pcreate");
+    check(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), "H5Pset_dxpl_mpio");
+    check(H5Dwrite(ds, type, mspace, fspace, dxpl, n_local > 0 ? data : nullptr), "write " + path + where);
+  }
+  return ds;
+}
+
 }  // namespace rb::io::h5

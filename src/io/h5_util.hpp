@@ -30,5 +30,10 @@ void write_string_attribute(hid_t obj, const std::string& name, const std::strin
 void write_double_attribute(hid_t obj, const std::string& name, double value);
 /// Create intermediate groups of `path` ("/a/b/c" creates /a and /a/b).
 hid_t link_create_props();
+/// Create the dataset `path` (global dimensions gdims[0..rank)) in `file` and write this rank's
+/// hyperslab [start, start + count) of it collectively (MPI-IO); a rank with no part selects
+/// none. Collective. `where` ends the error messages (e.g. " in FILE"). Returns the dataset.
+Handle write_collective(hid_t file, const std::string& path, hid_t type, int rank, const hsize_t* gdims,
+                        const hsize_t* start, const hsize_t* count, const void* data, const std::string& where = "");
 
 }  // namespace rb::io::h5
