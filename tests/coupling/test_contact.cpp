@@ -33,6 +33,7 @@
 #include "coupling/contact.hpp"
 #include "lagrange/solids.hpp"
 #include "lagrange/terrain.hpp"
+#include "../support/test_helpers.hpp"
 
 namespace fs = std::filesystem;
 using namespace rb;
@@ -64,32 +65,9 @@ CaseConfig config(const std::string& name, double end_time) {
   return c;
 }
 
-class NullSink final : public FieldSink {
- public:
-  void image(const ImagePiece&) override {}
-  void mesh(const MeshPiece&) override {}
-};
-class MemoryOutputs final : public RunOutputs {
- public:
-  std::vector<HistoryRow> rows;
-  void history_row(const HistoryRow& r) override { rows.push_back(r); }
-  FieldSink& begin_frame(int, double, long) override { return sink_; }
-  void end_frame() override {}
-  FieldSink& begin_fault_frame(double, long) override { return sink_; }
-  void end_fault_frame() override {}
-  void flush() override {}
-  std::string last_good_state() const override { return ""; }
-
- private:
-  NullSink sink_;
-};
-
-double column(const HistoryRow& r, const std::string& name) {
-  for (const auto& c : r.columns())
-    if (c.name == name) return c.value;
-  ADD_FAILURE() << "no history column " << name;
-  return NAN;
-}
+using rb::test::column;
+using rb::test::MemoryOutputs;
+using rb::test::NullSink;
 
 // Runs after the other modules' advance: x(n+1), v(n+½) at t(n+1) = s.t + s.dt.
 class Watch final : public Module {

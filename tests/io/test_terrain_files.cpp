@@ -20,6 +20,7 @@
 #include "io/field_output.hpp"
 #include "io/terrain_files.hpp"
 #include "lagrange/terrain.hpp"
+#include "../support/test_helpers.hpp"
 
 using namespace rb;
 
@@ -27,14 +28,7 @@ namespace {
 
 const std::string data_dir = std::string(RB_TEST_DATA_DIR) + "/terrain/";
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const rb::InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using rb::test::message_of;
 
 // Unit cube [0,1]³ as 12 triangles, counter-clockwise seen from outside; header starts "solid"
 // on purpose (binary files exported by some CAD tools do).

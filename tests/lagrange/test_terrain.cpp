@@ -13,6 +13,7 @@
 
 #include "core/error.hpp"
 #include "lagrange/terrain.hpp"
+#include "../support/test_helpers.hpp"
 
 using namespace rb::lagrange;
 
@@ -50,14 +51,7 @@ struct Edges {
   }
 };
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const rb::InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using rb::test::message_of;
 
 }  // namespace
 
