@@ -460,39 +460,14 @@ void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverPar
       if (side == 0 && b.os[du] != 0) continue;
       if (side == 1 && b.oe[du] != nd) continue;
       const bool wall = s.faces[std::size_t(2 * d + side)] == Face::Wall;
-      // One ghost cell at index gi along d (the other indices those of `c`): the cell fields and
-      // tangential velocities from the cell mirrored across the face, the normal velocity (stored
-      // at the cell's lower face) reflected from the mirrored face; open faces see void.
-      const auto fill = [&](std::size_t gc, long gi) {
-        const long mirror = side == 0 ? -1 - gi : 2 * nd - 1 - gi;  // cell mirrored across the face
-        const bool mirror_ok = mirror >= g_lo && mirror < g_hi;
-        const std::size_t mc = mirror_ok ? std::size_t(long(gc) + (mirror - gi) * sd) : gc;
-        for (int q = 0; q < n_cell; ++q) cell[q][gc] = wall && mirror_ok ? cell[q][mc] : 0.0;
-        for (int cc = 0; cc < 3; ++cc) {
-          if (cc == d) continue;
-          if (has_u(cc)) f.u[cc][gc] = wall && mirror_ok ? f.u[cc][mc] : 0.0;
-          if (has_ub(cc)) f.ub[cc][gc] = wall && mirror_ok ? f.ub[cc][mc] : 0.0;
-        }
-        // At the upper side the face at index nd is the boundary face itself (wall: 0; open:
-        // computed by accelerate).
-        if (side == 1 && gi == nd) {
-          if (wall && has_u(d)) f.u[d][gc] = 0.0;
-          if (wall && has_ub(d)) f.ub[d][gc] = 0.0;
-          return;
-        }
-        // Face gi reflects face −gi (side 0) or 2 nd − gi (side 1).
-        const long fmirror = side == 0 ? -gi : 2 * nd - gi;
-        const bool fok = fmirror >= g_lo && fmirror < g_hi;
-        const std::size_t fc = fok ? std::size_t(long(gc) + (fmirror - gi) * sd) : gc;
-        if (has_u(d)) f.u[d][gc] = wall && fok ? -f.u[d][fc] : 0.0;
-        if (has_ub(d)) f.ub[d][gc] = wall && fok ? -f.ub[d][fc] : 0.0;
-      };
       // The ghost layers along d on this side, over the whole box across.
       std::array<long, 3> lo = b.gs, hi{b.gs[0] + b.gm[0], b.gs[1] + b.gm[1], b.gs[2] + b.gm[2]};
       lo[du] = side == 0 ? g_lo : nd;
       hi[du] = side == 0 ? 0 : g_hi;
-      // A run of `len` ghost cells along x with the same index gi along d (d = y or z): the same
-      // as `fill` cell by cell, array by array (contiguous, vectorised).
+      // A run of `len` ghost cells along x with the same index gi along d (any run when d = y or z,
+      // single cells when d = x): the cell fields and tangential velocities from the cells mirrored
+      // across the face, the normal velocity (stored at a cell's lower face) reflected from the
+      // mirrored face, the boundary face itself 0 at a wall; open faces see void. Array by array.
       const auto fill_run = [&](std::size_t gc, std::size_t len, long gi) {
         const long mirror = side == 0 ? -1 - gi : 2 * nd - 1 - gi;
         const bool copy = wall && mirror >= g_lo && mirror < g_hi;
@@ -521,7 +496,7 @@ void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverPar
       };
       const auto ghost_rows = [&](long j, long k, long i0, long i1) {
         if (d == 0)
-          for (long i = i0; i < i1; ++i) fill(b.idx(i, j, k), i);
+          for (long i = i0; i < i1; ++i) fill_run(b.idx(i, j, k), 1, i);
         else
           fill_run(b.idx(i0, j, k), std::size_t(i1 - i0), d == 1 ? j : k);
       };
@@ -538,7 +513,7 @@ void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverPar
             const long gi = side == 0 ? -1 - g[du] : 2 * nd - 1 - g[du];
             if (gi < lo[du] || gi >= hi[du]) continue;
             g[du] = gi;
-            fill(b.idx(g[0], g[1], g[2]), gi);
+            fill_run(b.idx(g[0], g[1], g[2]), 1, gi);
           }
         });
       }
