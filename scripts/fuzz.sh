@@ -20,17 +20,9 @@ cxx="${RB_FUZZ_CXX:-clang++-14}"
 
 # ---- packages: clang and its sanitizer / libFuzzer runtime (as scripts/setup.sh does) ---------
 packages=(clang-14 libclang-rt-14-dev cmake ninja-build libyaml-cpp-dev libfmt-dev libvtk9-dev)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "riverblock fuzz: installing ${#missing[@]} Debian package(s): ${missing[*]}"
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+# shellcheck source=install-packages.sh
+. "$here/scripts/install-packages.sh"
+rb_install_packages fuzz "${packages[@]}"
 
 # ---- build ------------------------------------------------------------------------------------
 t0=$(date +%s)
