@@ -83,6 +83,26 @@ ContactOptions contact_options(const ContactConfig* c) {
   return o;
 }
 
+void Contact::Points::push(std::int64_t ka, std::int64_t kb, std::uint8_t kd, std::uint8_t n_a,
+                           const std::int64_t* nodes_a, const double* weights_a, std::uint8_t n_b,
+                           const std::int64_t* nodes_b, const double* weights_b, double n_x, double n_y, double n_z,
+                           double d, double p_x, double p_y, double p_z, double kp, double mu_, double m,
+                           std::int32_t manifold_id, std::int32_t block_a) {
+  key_a.push_back(ka), key_b.push_back(kb);
+  kind.push_back(kd), na.push_back(n_a), nb.push_back(n_b);
+  for (int q = 0; q < 4; ++q) {
+    node_a.push_back(q < n_a ? nodes_a[q] : 0), w_a.push_back(q < n_a ? weights_a[q] : 0.0);
+    node_b.push_back(q < n_b ? nodes_b[q] : 0), w_b.push_back(q < n_b ? weights_b[q] : 0.0);
+  }
+  nx.push_back(n_x), ny.push_back(n_y), nz.push_back(n_z), depth.push_back(d);
+  px.push_back(p_x), py.push_back(p_y), pz.push_back(p_z);
+  k.push_back(kp), mu.push_back(mu_), m_eff.push_back(m);
+  manifold.push_back(manifold_id), block.push_back(block_a);
+  sx.push_back(0), sy.push_back(0), sz.push_back(0);
+  matched.push_back(0);
+  ddot.push_back(0), fd.push_back(0), ddot_prev.push_back(0), fd_prev.push_back(0), has_prev.push_back(0);
+}
+
 void Contact::Points::clear() {
   for (auto* v : {&key_a, &key_b, &node_a, &node_b}) v->clear();
   for (auto* v : {&kind, &na, &nb, &matched, &has_prev}) v->clear();
@@ -423,21 +443,10 @@ void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64
     depth = nx * (xs[0] - x.x[n]) + ny * (xs[1] - x.y[n]) + nz * (xs[2] - x.z[n]);
     if (!(depth > 0)) return;
   }
-  P.key_a.push_back(node);
-  P.key_b.push_back(std::int64_t(rb) * 4 + kind);
-  P.kind.push_back(kind), P.na.push_back(1), P.nb.push_back(4);
-  P.node_a.insert(P.node_a.end(), {node, 0, 0, 0});
-  P.w_a.insert(P.w_a.end(), {1.0, 0.0, 0.0, 0.0});
-  P.node_b.insert(P.node_b.end(), nodes, nodes + 4);
-  P.w_b.insert(P.w_b.end(), w, w + 4);
-  P.nx.push_back(nx), P.ny.push_back(ny), P.nz.push_back(nz), P.depth.push_back(depth);
   const auto n = std::size_t(node);
-  P.px.push_back(x.x[n]), P.py.push_back(x.y[n]), P.pz.push_back(x.z[n]);
-  P.k.push_back(k), P.mu.push_back(mu), P.m_eff.push_back(m_eff);
-  P.manifold.push_back(manifold), P.block.push_back(vb);
-  P.sx.push_back(0), P.sy.push_back(0), P.sz.push_back(0);
-  P.matched.push_back(0);
-    P.ddot.push_back(0), P.fd.push_back(0), P.ddot_prev.push_back(0), P.fd_prev.push_back(0), P.has_prev.push_back(0);
+  const double one = 1.0;
+  P.push(node, std::int64_t(rb) * 4 + kind, kind, 1, &node, &one, 4, nodes, w, nx, ny, nz, depth, x.x[n], x.y[n],
+         x.z[n], k, mu, m_eff, manifold, vb);
 }
 
 void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
@@ -544,20 +553,9 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   double w_a[2], w_b[2];
   edge_nodes(a, best_ea, s, n_a, w_a);
   edge_nodes(b, best_eb, t, n_b, w_b);
-  P.key_a.push_back(std::int64_t(12 * a + std::size_t(best_ea)));
-  P.key_b.push_back(std::int64_t(12 * b + std::size_t(best_eb)) * 4 + kEdgeEdge);
-  P.kind.push_back(kEdgeEdge), P.na.push_back(2), P.nb.push_back(2);
-  P.node_a.insert(P.node_a.end(), {n_a[0], n_a[1], 0, 0});
-  P.w_a.insert(P.w_a.end(), {w_a[0], w_a[1], 0.0, 0.0});
-  P.node_b.insert(P.node_b.end(), {n_b[0], n_b[1], 0, 0});
-  P.w_b.insert(P.w_b.end(), {w_b[0], w_b[1], 0.0, 0.0});
-  P.nx.push_back(best_n.x), P.ny.push_back(best_n.y), P.nz.push_back(best_n.z), P.depth.push_back(d);
-  P.px.push_back(qa.x), P.py.push_back(qa.y), P.pz.push_back(qa.z);
-  P.k.push_back(k), P.mu.push_back(mu), P.m_eff.push_back(m_eff);
-  P.manifold.push_back(manifold), P.block.push_back(A);
-  P.sx.push_back(0), P.sy.push_back(0), P.sz.push_back(0);
-  P.matched.push_back(0);
-  P.ddot.push_back(0), P.fd.push_back(0), P.ddot_prev.push_back(0), P.fd_prev.push_back(0), P.has_prev.push_back(0);
+  P.push(std::int64_t(12 * a + std::size_t(best_ea)), std::int64_t(12 * b + std::size_t(best_eb)) * 4 + kEdgeEdge,
+         kEdgeEdge, 2, n_a, w_a, 2, n_b, w_b, best_n.x, best_n.y, best_n.z, d, qa.x, qa.y, qa.z, k, mu, m_eff,
+         manifold, A);
 }
 
 void Contact::block_terrain(std::int32_t B, std::int32_t T) {
@@ -612,20 +610,9 @@ void Contact::block_terrain(std::int32_t B, std::int32_t T) {
     if (dup || free_slot < 0) continue;
     if (slot[0] < 0 && slot[1] < 0) touched_nodes_.push_back(node);
     slot[free_slot] = std::int32_t(P.size());
-    P.key_a.push_back(node);
-    P.key_b.push_back(std::int64_t(terrain_.surface_id[t]) * 4 + kVertexTerrain);
-    P.kind.push_back(kVertexTerrain), P.na.push_back(1), P.nb.push_back(0);
-    P.node_a.insert(P.node_a.end(), {node, 0, 0, 0});
-    P.w_a.insert(P.w_a.end(), {1.0, 0.0, 0.0, 0.0});
-    P.node_b.insert(P.node_b.end(), {0, 0, 0, 0});
-    P.w_b.insert(P.w_b.end(), {0.0, 0.0, 0.0, 0.0});
-    P.nx.push_back(n.x), P.ny.push_back(n.y), P.nz.push_back(n.z), P.depth.push_back(-dist);
-    P.px.push_back(p.x), P.py.push_back(p.y), P.pz.push_back(p.z);
-    P.k.push_back(k), P.mu.push_back(mu), P.m_eff.push_back(m_eff);
-    P.manifold.push_back(manifold), P.block.push_back(B);
-    P.sx.push_back(0), P.sy.push_back(0), P.sz.push_back(0);
-    P.matched.push_back(0);
-    P.ddot.push_back(0), P.fd.push_back(0), P.ddot_prev.push_back(0), P.fd_prev.push_back(0), P.has_prev.push_back(0);
+    const double one = 1.0;
+    P.push(node, std::int64_t(terrain_.surface_id[t]) * 4 + kVertexTerrain, kVertexTerrain, 1, &node, &one, 0, nullptr,
+           nullptr, n.x, n.y, n.z, -dist, p.x, p.y, p.z, k, mu, m_eff, manifold, B);
   }
   if (!tfeature_[t]) return;
   // Block edges against the triangle's feature edges.
@@ -662,20 +649,9 @@ void Contact::block_terrain(std::int32_t B, std::int32_t T) {
       std::int64_t nodes[2];
       double w[2];
       edge_nodes(b, e, s, nodes, w);
-      P.key_a.push_back(std::int64_t(12 * b + std::size_t(e)));
-      P.key_b.push_back(std::int64_t(3 * t + std::size_t(kk)) * 4 + kEdgeTerrain);
-      P.kind.push_back(kEdgeTerrain), P.na.push_back(2), P.nb.push_back(0);
-      P.node_a.insert(P.node_a.end(), {nodes[0], nodes[1], 0, 0});
-      P.w_a.insert(P.w_a.end(), {w[0], w[1], 0.0, 0.0});
-      P.node_b.insert(P.node_b.end(), {0, 0, 0, 0});
-      P.w_b.insert(P.w_b.end(), {0.0, 0.0, 0.0, 0.0});
-      P.nx.push_back(m.x), P.ny.push_back(m.y), P.nz.push_back(m.z), P.depth.push_back(d);
-      P.px.push_back(pb.x), P.py.push_back(pb.y), P.pz.push_back(pb.z);
-      P.k.push_back(k), P.mu.push_back(mu), P.m_eff.push_back(m_eff);
-      P.manifold.push_back(manifold), P.block.push_back(B);
-      P.sx.push_back(0), P.sy.push_back(0), P.sz.push_back(0);
-      P.matched.push_back(0);
-    P.ddot.push_back(0), P.fd.push_back(0), P.ddot_prev.push_back(0), P.fd_prev.push_back(0), P.has_prev.push_back(0);
+      P.push(std::int64_t(12 * b + std::size_t(e)), std::int64_t(3 * t + std::size_t(kk)) * 4 + kEdgeTerrain,
+             kEdgeTerrain, 2, nodes, w, 0, nullptr, nullptr, m.x, m.y, m.z, d, pb.x, pb.y, pb.z, k, mu, m_eff,
+             manifold, B);
     }
   }
 }

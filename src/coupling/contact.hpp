@@ -174,6 +174,13 @@ class Contact final : public Module {
     std::vector<std::uint8_t> matched;
     void clear();
     std::size_t size() const { return kind.size(); }
+    /// Append a new point without history (tangential spring, rates and the previous step's
+    /// values zero, unmatched): na / nb nodes and weights of sides A / B (the rest of the 4 slots 0),
+    /// normal (nx, ny, nz), depth [m], the point p [m], its stiffness, friction and mass.
+    void push(std::int64_t ka, std::int64_t kb, std::uint8_t kd, std::uint8_t n_a, const std::int64_t* nodes_a,
+              const double* weights_a, std::uint8_t n_b, const std::int64_t* nodes_b, const double* weights_b,
+              double n_x, double n_y, double n_z, double d, double p_x, double p_y, double p_z, double kp,
+              double mu_, double m, std::int32_t manifold_id, std::int32_t block_a);
   };
 
   void update_geometry();
