@@ -110,29 +110,21 @@ BlockMesh blocks(const std::vector<Body>& bodies) {
   return mesh;
 }
 
-// Centre-of-mass velocity of block b from v(n+½) [m/s].
-Vec3 block_velocity(const Solids& s, std::int32_t b) {
+// Mass-weighted mean over the nodes of block b of a nodal vector field.
+Vec3 block_mean(const Solids& s, std::int32_t b, const ConstVec3Spans& f) {
   Vec3 p{0, 0, 0};
   double M = 0;
   for (std::size_t n = 0; n < std::size_t(s.n_nodes()); ++n) {
     if (s.node_block()[n] != b) continue;
     const double m = s.nodal_mass()[n];
     M += m;
-    p[0] += m * s.velocities().x[n], p[1] += m * s.velocities().y[n], p[2] += m * s.velocities().z[n];
+    p[0] += m * f.x[n], p[1] += m * f.y[n], p[2] += m * f.z[n];
   }
   return {p[0] / M, p[1] / M, p[2] / M};
 }
-Vec3 block_position(const Solids& s, std::int32_t b) {
-  Vec3 p{0, 0, 0};
-  double M = 0;
-  for (std::size_t n = 0; n < std::size_t(s.n_nodes()); ++n) {
-    if (s.node_block()[n] != b) continue;
-    const double m = s.nodal_mass()[n];
-    M += m;
-    p[0] += m * s.positions().x[n], p[1] += m * s.positions().y[n], p[2] += m * s.positions().z[n];
-  }
-  return {p[0] / M, p[1] / M, p[2] / M};
-}
+// Centre-of-mass velocity of block b from v(n+½) [m/s], and its centre of mass [m].
+Vec3 block_velocity(const Solids& s, std::int32_t b) { return block_mean(s, b, s.velocities()); }
+Vec3 block_position(const Solids& s, std::int32_t b) { return block_mean(s, b, s.positions()); }
 
 void set_velocity(Solids& s, Vec3 v, Vec3 omega = {0, 0, 0}, Vec3 about = {0, 0, 0}, std::int32_t only = -1) {
   for (std::size_t n = 0; n < std::size_t(s.n_nodes()); ++n) {
