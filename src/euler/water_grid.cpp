@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -460,17 +461,8 @@ double WaterGrid::local_mass() const {
   return m;
 }
 
-// Owned faces of axis d: lower faces of owned cells and the grid's upper boundary face if owned.
-template <class Fn>
-static void for_owned_faces(const LocalBox& b, int d, Fn&& fn) {
-  std::array<long, 3> hi = b.oe;
-  if (b.oe[std::size_t(d)] == b.n[std::size_t(d)]) hi[std::size_t(d)] += 1;
-  for (long k = b.os[2]; k < hi[2]; ++k)
-    for (long j = b.os[1]; j < hi[1]; ++j)
-      for (long i = b.os[0]; i < hi[0]; ++i) fn(i, j, k, b.idx(i, j, k));
-}
-
-// The same over the active tiles only (sums of quantities that vanish in void).
+// Owned faces of axis d in the active tiles (sums of quantities that vanish in void): lower faces
+// of owned cells and the grid's upper boundary face if owned.
 template <class Fn>
 static void for_active_owned_faces(const LocalBox& b, int d, Fn&& fn) {
   std::array<long, 3> hi = b.oe;
@@ -478,6 +470,14 @@ static void for_active_owned_faces(const LocalBox& b, int d, Fn&& fn) {
   for_rows(b, b.os, hi, [&](long j, long k, long i0, long i1) {
     for (long i = i0; i < i1; ++i) fn(i, j, k, b.idx(i, j, k));
   });
+}
+
+// Every owned face of axis d, in grid order (x fastest), active or not (inputs and outputs).
+template <class Fn>
+static void for_owned_faces(const LocalBox& b, int d, Fn&& fn) {
+  LocalBox dense = b;
+  dense.tiled = false;
+  for_active_owned_faces(dense, d, std::forward<Fn>(fn));
 }
 
 Vec3 WaterGrid::local_momentum() const {
