@@ -13,10 +13,12 @@
 
 #include <CLI/CLI.hpp>
 #include <cctype>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +32,7 @@
 #include "core/stop_signal.hpp"
 #include "core/version.hpp"
 #include "coupling/contact.hpp"
+#include "coupling/terrain_solid.hpp"
 #include "euler/water_grid.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
@@ -100,7 +103,23 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
 
   rb::io::FileOutputs outputs(comm, cfg);
   rb::Driver driver(comm, cfg, outputs);
-  if (cfg.euler) driver.add(std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity));
+  // The fixed terrain: contact surface of the blocks and static solid (cut cells) of the water.
+  std::optional<rb::lagrange::TerrainMesh> terrain;
+  if (!cfg.terrain.empty() && (cfg.euler || cfg.contact)) terrain = rb::build_terrain(cfg);
+  if (cfg.euler) {
+    std::unique_ptr<rb::coupling::TerrainSolid> solid;
+    if (terrain) {
+      const auto t0 = std::chrono::steady_clock::now();
+      solid = std::make_unique<rb::coupling::TerrainSolid>(*terrain, cfg.euler->h);
+      auto water = std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity, solid.get());
+      spdlog::info("euler: terrain cut cells sampled in {:.2f} s; open volume {:.6g} m3 of the grid's {:.6g} m3",
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), water->open_volume(),
+                   double(cfg.euler->cell_count()) * cfg.euler->h * cfg.euler->h * cfg.euler->h);
+      driver.add(water);
+    } else {
+      driver.add(std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity));
+    }
+  }
   if (cfg.lagrange) {
     auto solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg));
     driver.add(solids);
@@ -109,13 +128,13 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
       std::vector<rb::lagrange::StVenantKirchhoff> laws;
       for (const auto& m : cfg.lagrange->materials)
         laws.push_back(rb::lagrange::StVenantKirchhoff::from_young_poisson(m.E, m.nu, m.rho));
-      rb::lagrange::TerrainMesh terrain = rb::build_terrain(cfg);
+      if (!terrain) terrain = rb::build_terrain(cfg);
       spdlog::info("terrain: {} surface(s), {} triangles; contact: penalty factor {}, friction {} (blocks) / {} "
                    "(terrain), restitution {} / {}",
-                   cfg.terrain.size(), terrain.triangles(), cfg.contact->penalty_factor,
+                   cfg.terrain.size(), terrain->triangles(), cfg.contact->penalty_factor,
                    cfg.contact->friction_block_block, cfg.contact->friction_block_terrain,
                    cfg.contact->restitution_block_block, cfg.contact->restitution_block_terrain);
-      driver.add(std::make_shared<rb::coupling::Contact>(comm, solids, std::move(laws), std::move(terrain),
+      driver.add(std::make_shared<rb::coupling::Contact>(comm, solids, std::move(laws), *terrain,
                                                          rb::coupling::contact_options(&*cfg.contact)));
     }
   }

@@ -20,6 +20,21 @@ inline double log_cosh(double x) {
 // Van Leer's harmonic slope of the two one-sided differences (0 at an extremum).
 inline double van_leer(double d1, double d2) { return d1 * d2 > 0 ? 2.0 * d1 * d2 / (d1 + d2) : 0.0; }
 
+// Open volume fraction of cell c and effective aperture of face (d, c): 1 without a static solid.
+inline double theta_of(const FieldPtrs& f, std::size_t c) { return f.theta ? f.theta[c] : 1.0; }
+inline double ap_of(const FieldPtrs& f, int d, std::size_t c) {
+  const double* a = f.ap[std::size_t(d)];
+  return a ? a[c] : 1.0;
+}
+
+// The share of a cut cell's solid volume that counts as water in its stress weight and in the
+// weight of its faces (remap.hpp, accelerate), as a function of the fill W / (θ V) of its open
+// part: all of it once the open part is at least kSolidShareFill full (a submerged cut cell, or a surface
+// cell whose solid lies below the water line), linearly less below, none for a film — whose
+// pressure must not act over the solid's share of the cell.
+constexpr double kSolidShareFill = 0.05;
+inline double solid_share(double fill) { return std::min(1.0, fill / kSolidShareFill); }
+
 inline bool in_domain(const LocalBox& b, long i, long j, long k) {
   return i >= 0 && i < b.n[0] && j >= 0 && j < b.n[1] && k >= 0 && k < b.n[2];
 }
@@ -31,6 +46,45 @@ inline double water_volume_change(double W, double m, double V, double dV, const
   const double rho_min = V - W > s.alpha_full * V ? s.rho_free : s.rho_min;
   const double W_max = rho_min > 0 ? m / rho_min : INFINITY;
   return std::max(0.0, std::min(dV, W_max - W));   // water expands to p_min, then void opens
+}
+
+// Stable step of a cell of a grid with a static solid: the same Gershgorin bound as above, with
+// the couplings written out. In the symmetric form of the acoustic system (variables √M_f u_f and
+// √(V_s/K) p_c) cell c and face f couple by κ_cf = ã_f h² √(K / (V_s,c M_f)), where V_s = W / (α_w +
+// α_s) is the volume over which the cell's stress weight spreads its water's stiffness (V_c for a
+// full cut cell, V for a full uncut one; a cell with void has none: it closes its void first); ω_max² ≤ max_c Σ_f κ_cf · max_f Σ_c κ_cf (‖B‖² ≤ ‖B‖₁‖B‖∞).
+// Without cuts it is 2 c √D / h again; a cut cell with small faces and little water beside it
+// can be stiffer (measured: a still river bank at the uncut bound grew unstable, at half of it not).
+// Δt = 1 / ((ω/2) √(1 + 2q/(ρc²)) + u_max/h) [s].
+double cut_cell_step(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::size_t c, double K,
+                     double q_factor, double umax) {
+  const double h = s.h, A = h * h, V = h * A;
+  const auto v_stiff = [&](std::size_t n) {
+    const double Vo = f.theta[n] * V, W = f.W[n];
+    // A cell with void has no acoustic stiffness: compression closes its void first.
+    if (!(W > 0) || !(Vo > 0) || W < (1.0 - s.alpha_full) * Vo) return 0.0;
+    const double aw = W / V, as = std::min(1.0 - aw, (V - Vo) * solid_share(W / Vo) / V);
+    return W / (aw + as);
+  };
+  const double vc = v_stiff(c);
+  if (!(vc > 0)) return INFINITY;
+  double row = 0, face_max = 0;
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t sd = std::size_t(b.stride(d));
+    for (int side = 0; side < 2; ++side) {
+      const std::size_t fc = side ? c + sd : c, n = side ? c + sd : c - sd;
+      const double a = f.ap[std::size_t(d)][fc];
+      const double M = 0.5 * (f.m[c] + f.m[n]);
+      if (a == 0 || !(M > s.M_min)) continue;
+      const double kc = a * A * std::sqrt(K / (vc * M));
+      const double vn = v_stiff(n);
+      const double kn = vn > 0 ? a * A * std::sqrt(K / (vn * M)) : 0.0;
+      row += kc;
+      face_max = std::max(face_max, kc + kn);
+    }
+  }
+  const double omega = std::sqrt(row * face_max);
+  return omega > 0 ? 1.0 / (0.5 * omega * std::sqrt(q_factor) + umax / h) : INFINITY;
 }
 
 template <class M>
@@ -52,13 +106,29 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
           c_out[c] = 0;
           continue;
         }
-        const double div = (f.u[0][c + 1] - f.u[0][c] + f.u[1][c + std::size_t(sy)] - f.u[1][c] +
-                            f.u[2][c + std::size_t(sz)] - f.u[2][c]) /
-                           h;
+        double div;  // ∇·u of the cell's open volume [1/s]
+        double Vc = V;
+        if (!f.theta)
+          div = (f.u[0][c + 1] - f.u[0][c] + f.u[1][c + std::size_t(sy)] - f.u[1][c] + f.u[2][c + std::size_t(sz)] -
+                 f.u[2][c]) /
+                h;
+        else {
+          Vc = f.theta[c] * V;
+          div = h * h *
+                (ap_of(f, 0, c + 1) * f.u[0][c + 1] - ap_of(f, 0, c) * f.u[0][c] +
+                 ap_of(f, 1, c + std::size_t(sy)) * f.u[1][c + std::size_t(sy)] - ap_of(f, 1, c) * f.u[1][c] +
+                 ap_of(f, 2, c + std::size_t(sz)) * f.u[2][c + std::size_t(sz)] - ap_of(f, 2, c) * f.u[2][c]) /
+                Vc;
+        }
         // Predictor (dt_predict > 0): the state half a step ahead with the velocities of t(n).
-        const double dVh = 0.5 * dt_predict * V * div;
-        const double Wh = W + water_volume_change(W, m, V, dVh, s);
-        const double alpha = std::min(1.0, Wh / (V + dVh));
+        const double dVh = 0.5 * dt_predict * Vc * div;
+        const double Wh = W + water_volume_change(W, m, Vc, dVh, s);
+        // Fullness of the open volume, and the stress weight α: the fraction of the cell that is
+        // water or solid (a static solid counts as water here, as in the weight of accelerate(), so
+        // that the cut cells of a still pool carry the same stress as their uncut neighbours).
+        const double fill = std::min(1.0, Wh / (Vc + dVh));
+        const double alpha = f.theta ? Wh / (V + dVh) : fill;
+        const double alpha_s = f.theta ? std::min(1.0 - alpha, (V - Vc) * solid_share(fill) / (V + dVh)) : 0.0;
         const double rho = m / Wh, e = (f.E[c] - f.P[c] * dVh) / m;
         if (!eos.in_domain(rho, e)) {
           if (r.n_bad++ == 0) r.first_bad = c;
@@ -72,8 +142,8 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         const double q = div < 0 ? rho * (s.bulk_c2 * h * h * div * div - s.bulk_c1 * h * a * div) : 0.0;
         // Volume-fraction weighted (the void carries no stress); water at a free surface (a cell with
         // void) holds no tension.
-        const double p_eff = alpha < 1.0 - s.alpha_full ? std::max(pt.p, 0.0) : pt.p;
-        f.P[c] = alpha * (p_eff + q);
+        const double p_eff = fill < 1.0 - s.alpha_full ? std::max(pt.p, 0.0) : pt.p;
+        f.P[c] = f.theta ? alpha * (p_eff + q) + alpha_s * p_eff : alpha * (p_eff + q);
         p_out[c] = pt.p;
         c_out[c] = a;
         if (alpha > s.alpha_eps) {
@@ -84,6 +154,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
           // each cell to its 2D faces, so ω_max ≤ 2 c √D / h and Δt ≤ h / (c √D) (D: axes with more
           // than one cell; 1/√3 of h/c in 3-D, as for Yee's scheme), plus the transport speed.
           double dt = h / (std::sqrt(s.dims * (pt.c2 + 2.0 * q / rho)) + umax);
+          if (f.theta) dt = std::min(dt, cut_cell_step(b, f, s, c, rho * pt.c2, 1.0 + 2.0 * q / (rho * pt.c2), umax));
           if (s.mu > 0) {
             // Explicit viscosity damps the highest acoustic mode (ω = 2 a √D / h) with the ratio
             // ζ = 2 √D ν / (h a): a damped explicit oscillator is stable to (2/ω)(√(1+ζ²) − ζ)
@@ -182,7 +253,28 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
             continue;
           }
           const double fv = visc[std::size_t(d)] ? visc[std::size_t(d)][c] : 0.0;
-          const double u_new = f.u[d][c] + dt * (A * (f.P[c - sd] - f.P[c]) + fv + M * s.g[std::size_t(d)]) / M;
+          if (!f.theta) {
+            const double u_new = f.u[d][c] + dt * (A * (f.P[c - sd] - f.P[c]) + fv + M * s.g[std::size_t(d)]) / M;
+            f.ub[d][c] = 0.5 * (f.u[d][c] + u_new);
+            f.u[d][c] = u_new;
+            continue;
+          }
+          const double a = f.ap[std::size_t(d)][c];
+          if (a == 0) {
+            f.u[d][c] = f.ub[d][c] = 0.0;  // closed by the solid: a wall
+            continue;
+          }
+          // Weight: the solid in the two cells counts as water of their density (see the header).
+          const std::size_t L = c - sd;
+          const double V = s.h * A;
+          const auto solid_mass = [&](std::size_t q) {
+            if (!(f.W[q] > 0)) return 0.0;
+            const double Vo = f.theta[q] * V;
+            return (V - Vo) * solid_share(f.W[q] / Vo) * f.m[q] / f.W[q];
+          };
+          const double Mg = a * 0.5 * ((f.m[L] + solid_mass(L)) + (f.m[c] + solid_mass(c)));
+          const double u_new =
+              f.u[d][c] + dt * (a * A * (f.P[c - sd] - f.P[c]) + fv + Mg * s.g[std::size_t(d)]) / M;
           f.ub[d][c] = 0.5 * (f.u[d][c] + u_new);
           f.u[d][c] = u_new;
         }
@@ -194,7 +286,7 @@ double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverPar
   double work = 0;
   const double V = s.h * s.h * s.h;
   const auto empty = [&](std::size_t c) { return !(f.W[c] > s.alpha_eps * V); };
-  const auto full = [&](std::size_t c) { return f.W[c] >= (1.0 - s.alpha_full) * V; };
+  const auto full = [&](std::size_t c) { return f.W[c] >= (1.0 - s.alpha_full) * V * theta_of(f, c); };
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(b.stride(d));
     for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0] + (d == 0 && b.oe[0] == b.n[0] ? 1 : 0), b.oe[1] + (d == 1 && b.oe[1] == b.n[1] ? 1 : 0), b.oe[2] + (d == 2 && b.oe[2] == b.n[2] ? 1 : 0)}, [&](long j, long k, long i0, long i1) {
@@ -202,6 +294,7 @@ double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverPar
           const long id = d == 0 ? i : d == 1 ? j : k;
           if (id == 0 || id == b.n[std::size_t(d)]) continue;  // boundary faces keep their condition
           const std::size_t R = b.idx(i, j, k), L = R - sd;
+          if (f.theta && f.ap[std::size_t(d)][R] == 0) continue;  // closed by the solid
           const bool eL = empty(L), eR = empty(R);
           if (eL && eR) {
             f.u[d][R] = f.ub[d][R] = 0.0;  // no water on either side
@@ -232,11 +325,16 @@ void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s
   for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
     for (long i = i0; i < i1; ++i) {
         const std::size_t c = b.idx(i, j, k);
-        const double dV = dt * A *
+        const double dV =
+            f.theta ? dt * A *
+                          (ap_of(f, 0, c + 1) * f.ub[0][c + 1] - ap_of(f, 0, c) * f.ub[0][c] +
+                           ap_of(f, 1, c + sy) * f.ub[1][c + sy] - ap_of(f, 1, c) * f.ub[1][c] +
+                           ap_of(f, 2, c + sz) * f.ub[2][c + sz] - ap_of(f, 2, c) * f.ub[2][c])
+                    : dt * A *
                           (f.ub[0][c + 1] - f.ub[0][c] + f.ub[1][c + sy] - f.ub[1][c] + f.ub[2][c + sz] - f.ub[2][c]);
         if (dV == 0) continue;
         f.E[c] -= f.P[c] * dV;  // work of the cell's (time-centred) stress on its faces: exact exchange
-        f.W[c] += water_volume_change(f.W[c], f.m[c], V, dV, s);
+        f.W[c] += water_volume_change(f.W[c], f.m[c], V * theta_of(f, c), dV, s);
       }
   });
 }
@@ -254,9 +352,13 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
   for_rows(b, {b.gs[0], b.gs[1], b.gs[2]}, {b.gs[0] + b.gm[0] - 1, b.gs[1] + b.gm[1] - 1, b.gs[2] + b.gm[2] - 1}, [&](long j, long k, long i0, long i1) {
     for (long i = i0; i < i1; ++i) {
         const std::size_t c = b.idx(i, j, k);
-        double v = V;
+        double v = V * theta_of(f, c);
         for (int e = 0; e < 3; ++e)
-          if (remaining[std::size_t(e)]) v += dt * A * (f.ub[e][c + std::size_t(b.stride(e))] - f.ub[e][c]);
+          if (remaining[std::size_t(e)]) {
+            const std::size_t up_face = c + std::size_t(b.stride(e));
+            v += f.theta ? dt * A * (ap_of(f, e, up_face) * f.ub[e][up_face] - ap_of(f, e, c) * f.ub[e][c])
+                         : dt * A * (f.ub[e][up_face] - f.ub[e][c]);
+          }
         pre[c] = v;
       }
   });
@@ -284,7 +386,7 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
         const bool boundary = id == 0 || id == b.n[std::size_t(d)];
         if (boundary && s.faces[std::size_t(2 * d + (id == 0 ? 0 : 1))] == Face::Wall) continue;
         const std::size_t R = b.idx(i, j, k), L = R - sd;
-        const double dv = dt * A * f.ub[d][R];
+        const double dv = f.theta ? dt * A * f.ap[std::size_t(d)][R] * f.ub[d][R] : dt * A * f.ub[d][R];
         if (dv == 0) continue;
         const bool pos = dv > 0;
         const std::size_t donor = pos ? L : R, down = pos ? R : L, up = pos ? L - sd : R + sd;
@@ -301,13 +403,16 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
           // across the difference) holding the donor's α; the water in the swept slab.
           double g[3] = {0.0, 0.0, 0.0};
           const long st[3] = {b.stride(0), b.stride(1), b.stride(2)};
+          // The water volume seen by the normal estimates: a static solid counts as water, so that
+          // water lying on it is reconstructed against it, not against a void.
+          const auto Wn = [&](std::size_t q) { return f.theta ? f.W[q] + (1.0 - f.theta[q]) * V : f.W[q]; };
           for (int e = 0; e < 3; ++e) {
             const int e1 = (e + 1) % 3, e2 = (e + 2) % 3;
             double acc = 0;
             // Differences along e, summed in mirror-symmetric pairs across e1 and e2 (a mirrored
             // state then gives exactly the mirrored normal).
             const auto diff = [&](long off) {
-              return f.W[std::size_t(long(donor) + off + st[e])] - f.W[std::size_t(long(donor) + off - st[e])];
+              return Wn(std::size_t(long(donor) + off + st[e])) - Wn(std::size_t(long(donor) + off - st[e]));
             };
             const auto row = [&](long o1) {
               return (diff(o1 - st[e2]) + diff(o1 + st[e2])) + 2.0 * diff(o1);
@@ -333,7 +438,7 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
                 const long sz3 = st[z];
                 const auto H = [&](long off) {
                   const long c0 = long(donor) + off;
-                  return f.W[std::size_t(c0)] + (f.W[std::size_t(c0 - sz3)] + f.W[std::size_t(c0 + sz3)]);
+                  return Wn(std::size_t(c0)) + (Wn(std::size_t(c0 - sz3)) + Wn(std::size_t(c0 + sz3)));
                 };
                 std::array<double, 3> cc{};
                 for (int e = 0; e < 3; ++e)
@@ -435,10 +540,11 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
           }
         }
     });
+    const double* apc = f.ap[std::size_t(cc)];
     for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
       for (long i = i0; i < i1; ++i) {
           const std::size_t c = b.idx(i, j, k);
-          u[c] = u_new[c];
+          u[c] = apc && apc[c] == 0 ? 0.0 : u_new[c];  // a face closed by the solid stays at rest
         }
     });
   }

@@ -106,6 +106,12 @@ struct FieldPtrs {
   double *m, *W, *E, *P;  ///< cell: mass [kg], water volume [m³], internal energy [J], stress pressure [Pa]
   std::array<double*, 3> u;   ///< face velocity at t(n) → t(n+1) [m/s]
   std::array<double*, 3> ub;  ///< time-centred face velocity ½(u(n) + u(n+1)) [m/s]
+  // Static solid (cut cells, euler/static_solid.hpp; all null when the grid has none): the open
+  // volume fraction θ_c = 1 − φs of every cell of the ghosted box, and the effective aperture of
+  // every face (stored like u), ã_f = min(a_f, θ_L, θ_R) with a_f the open fraction of its area.
+  // The open volume of a cell is V_c = θ_c V; the water in it W ≤ V_c.
+  const double* theta = nullptr;
+  std::array<const double*, 3> ap{nullptr, nullptr, nullptr};
 };
 
 struct SolverParams {
@@ -150,6 +156,14 @@ StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eo
 double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::array<double*, 3> visc);
 /// 2. Accelerate the owned faces (and the grid's upper boundary faces this rank owns); needs P
 ///    and m with valid ghosts. Adds the viscous forces if `visc` is given. Writes u (new) and ub.
+///    With a static solid: the pressure force is ã h² (P_L − P_R) and the gravity force
+///    ã M*_f g with M*_f = ½ Σ_(L,R) (m_c + σ_c (1 − θ_c) V ρ_c), the solid of the two cells counted
+///    as water of their density (share σ = min(1, fill/0.05) of the fill W/(θV): none for a film).
+///    It is M_f where nothing is cut and makes the discrete hydrostatic state of cut columns the
+///    same as of uncut ones, to round-off (well balanced); the rest of the weight is carried by
+///    the solid. The stress P_c = (W/V)(p + q) + σ (1 − θ) p counts the solid the same way.
+///    A closed face (ã = 0) is a wall. (The remap moves mass through the face in proportion to
+///    ã as well, so the potential energy follows the reduced weight: the support does no work.)
 void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt,
                 std::array<const double*, 3> visc = {nullptr, nullptr, nullptr});
 /// 2b. Free-surface faces (after accelerate and a ghost exchange of u, ub): a face between a

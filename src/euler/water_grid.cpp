@@ -38,7 +38,7 @@ Face face_kind(BoundaryKind k) { return k == BoundaryKind::Wall ? Face::Wall : F
 
 }  // namespace
 
-WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
+WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity, const StaticSolid* solid)
     : comm_(comm), cfg_(cfg), gravity_(gravity) {
   eos_ = MieGruneisen{cfg.material.rho0, cfg.material.c0, cfg.material.s, cfg.material.gamma0, cfg.material.p_min};
   params_.h = cfg.h;
@@ -150,7 +150,8 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity)
   tile_wet_.assign(tile_box_.size(), 0);
   tile_active_.reserve(tile_box_.size());
   box_.tiled = cfg.active_tiles;
-  initial_state();
+  if (solid) sample_solid(*solid);
+  initial_state(solid);
 }
 
 WaterGrid::~WaterGrid() {
@@ -170,6 +171,10 @@ FieldPtrs WaterGrid::acquire() {
   };
   ptr_.m = get(m_), ptr_.W = get(W_), ptr_.E = get(E_), ptr_.P = get(P_);
   for (int d = 0; d < 3; ++d) ptr_.u[std::size_t(d)] = get(u_[std::size_t(d)]), ptr_.ub[std::size_t(d)] = get(ub_[std::size_t(d)]);
+  if (!theta_.empty()) {
+    ptr_.theta = theta_.data();
+    for (std::size_t d = 0; d < 3; ++d) ptr_.ap[d] = ap_[d].data();
+  }
   acquired_ = true;
   return ptr_;
 }
@@ -243,7 +248,9 @@ Vec3 WaterGrid::cell_center(long i, long j, long k) const {
           cfg_.origin[2] + cfg_.h * (double(k) + 0.5)};
 }
 
-double WaterGrid::sample_alpha(long i, long j, long k) const {
+double WaterGrid::sample_alpha(long i, long j, long k, const StaticSolid* solid, StaticSolid::Box cell) const {
+  if (cell == StaticSolid::Box::Solid) return 0.0;
+  const bool cut = solid && cell == StaticSolid::Box::Cut;
   const double grid_top = cfg_.upper()[2];
   const int ns = cfg_.samples;
   int inside = 0;
@@ -255,29 +262,162 @@ double WaterGrid::sample_alpha(long i, long j, long k) const {
                      cfg_.origin[2] + cfg_.h * (double(k) + (sk + 0.5) / ns)};
         for (const auto& r : cfg_.water)
           if (!std::isnan(top_if_inside(r, x, grid_top))) {
-            ++inside;
+            if (!cut || !solid->inside(x)) ++inside;
             break;
           }
       }
   return double(inside) / double(ns * ns * ns);
 }
 
+// Static solid: θ of every cell and ã of every face of the ghosted box, by sampling. A ghost cell
+// outside the domain takes the geometry of its mirror image inside (walls mirror the fields too;
+// beyond an open face the water is void, so its geometry does not matter). Tiles wholly free or
+// wholly solid are settled by one query; cells and faces of the others one by one, and only the
+// cut ones are sampled (ns³ points per cell, ns² per face, at the centres of a regular split).
+void WaterGrid::sample_solid(const StaticSolid& solid) {
+  const std::size_t n = box_.size();
+  theta_.assign(n, 1.0);
+  for (auto& a : ap_) a.assign(n, 1.0);
+  const double h = cfg_.h, tiny = 1e-9 * h;
+  const int ns = cfg_.samples;
+  const auto mirror_cell = [&](long i, int a) {
+    const long nd = box_.n[std::size_t(a)];
+    return i < 0 ? -1 - i : i >= nd ? 2 * nd - 1 - i : i;
+  };
+  const auto mirror_face = [&](long i, int a) {
+    const long nd = box_.n[std::size_t(a)];
+    return i < 0 ? -i : i > nd ? 2 * nd - i : i;
+  };
+  const auto corner = [&](long i, long j, long k) {
+    return Vec3{cfg_.origin[0] + h * double(i), cfg_.origin[1] + h * double(j), cfg_.origin[2] + h * double(k)};
+  };
+  // Open fraction of the box [lo, lo + h e] spanned along the axes in `span` (3 for a cell, 2 for a face).
+  const auto open_part = [&](const Vec3& lo, int normal_axis) {
+    const Vec3 hi{lo[0] + (normal_axis == 0 ? 0.0 : h), lo[1] + (normal_axis == 1 ? 0.0 : h),
+                  lo[2] + (normal_axis == 2 ? 0.0 : h)};
+    const Vec3 blo{lo[0] - tiny, lo[1] - tiny, lo[2] - tiny}, bhi{hi[0] + tiny, hi[1] + tiny, hi[2] + tiny};
+    const StaticSolid::Box kind = solid.classify(blo, bhi);
+    if (kind == StaticSolid::Box::Free) return 1.0;
+    if (kind == StaticSolid::Box::Solid) return 0.0;
+    int open = 0, total = 0;
+    const int n2 = normal_axis == 2 ? 1 : ns, n1 = normal_axis == 1 ? 1 : ns, n0 = normal_axis == 0 ? 1 : ns;
+    for (int sk = 0; sk < n2; ++sk)
+      for (int sj = 0; sj < n1; ++sj)
+        for (int si = 0; si < n0; ++si) {
+          const Vec3 x{lo[0] + (normal_axis == 0 ? 0.0 : h * (si + 0.5) / ns),
+                       lo[1] + (normal_axis == 1 ? 0.0 : h * (sj + 0.5) / ns),
+                       lo[2] + (normal_axis == 2 ? 0.0 : h * (sk + 0.5) / ns)};
+          ++total;
+          if (!solid.inside(x)) ++open;
+        }
+    return double(open) / double(total);
+  };
+  for (const TileBox& t : tile_box_) {
+    bool in_domain = true;
+    for (std::size_t a = 0; a < 3; ++a) in_domain = in_domain && t.lo[a] >= 0 && t.hi[a] <= box_.n[a];
+    if (in_domain) {
+      const Vec3 lo = corner(t.lo[0], t.lo[1], t.lo[2]), hi = corner(t.hi[0], t.hi[1], t.hi[2]);
+      const StaticSolid::Box kind =
+          solid.classify({lo[0] - tiny, lo[1] - tiny, lo[2] - tiny}, {hi[0] + tiny, hi[1] + tiny, hi[2] + tiny});
+      if (kind != StaticSolid::Box::Cut) {
+        const double v = kind == StaticSolid::Box::Free ? 1.0 : 0.0;
+        for (long k = t.lo[2]; k < t.hi[2]; ++k)
+          for (long j = t.lo[1]; j < t.hi[1]; ++j)
+            for (long i = t.lo[0]; i < t.hi[0]; ++i) {
+              const std::size_t c = box_.idx(i, j, k);
+              theta_[c] = v;
+              for (auto& a : ap_) a[c] = v;
+            }
+        continue;
+      }
+    }
+    for (long k = t.lo[2]; k < t.hi[2]; ++k)
+      for (long j = t.lo[1]; j < t.hi[1]; ++j)
+        for (long i = t.lo[0]; i < t.hi[0]; ++i) {
+          const std::size_t c = box_.idx(i, j, k);
+          theta_[c] = open_part(corner(mirror_cell(i, 0), mirror_cell(j, 1), mirror_cell(k, 2)), -1);
+          // The lower face of the cell along each axis.
+          ap_[0][c] = open_part(corner(mirror_face(i, 0), mirror_cell(j, 1), mirror_cell(k, 2)), 0);
+          ap_[1][c] = open_part(corner(mirror_cell(i, 0), mirror_face(j, 1), mirror_cell(k, 2)), 1);
+          ap_[2][c] = open_part(corner(mirror_cell(i, 0), mirror_cell(j, 1), mirror_face(k, 2)), 2);
+        }
+  }
+  // Effective apertures ã = min(a, θ_L, θ_R): a face is never more open than the cells it joins, so
+  // that a small cut cell neither limits the stable step nor makes the weight term exceed M_f g.
+  // The faces on the lower planes of the ghosted box need θ of the cell beyond it: sampled here,
+  // so that every rank holds the same ã for a face whatever its decomposition.
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t sd = std::size_t(box_.stride(d));
+    for (long k = box_.gs[2]; k < box_.gs[2] + box_.gm[2]; ++k)
+      for (long j = box_.gs[1]; j < box_.gs[1] + box_.gm[1]; ++j)
+        for (long i = box_.gs[0]; i < box_.gs[0] + box_.gm[0]; ++i) {
+          const std::size_t c = box_.idx(i, j, k);
+          std::array<long, 3> lower{i, j, k};
+          lower[std::size_t(d)] -= 1;
+          const double th_lower =
+              lower[std::size_t(d)] >= box_.gs[std::size_t(d)]
+                  ? theta_[c - sd]
+                  : open_part(corner(mirror_cell(lower[0], 0), mirror_cell(lower[1], 1), mirror_cell(lower[2], 2)), -1);
+          ap_[std::size_t(d)][c] = std::min({ap_[std::size_t(d)][c], theta_[c], th_lower});
+        }
+  }
+  double open = 0;
+  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) open += theta_[box_.idx(i, j, k)];
+  double total = 0;
+  MPI_Allreduce(&open, &total, 1, MPI_DOUBLE, MPI_SUM, comm_);
+  solid_open_volume_ = total * h * h * h;
+}
+
 // Initial water: α by sub-cell sampling; the discrete hydrostatic state of each column, from its
 // top down, so that every vertical face is in exact balance (well balanced, free surface included):
 //   P_k − P_{k+1} = ½ g h (α_k ρ_k + α_{k+1} ρ_{k+1}),   P = α p(ρ),   p(ρ) from the EOS.
 // This is p = ρ̄ g d with ρ̄ the mean density above (it differs from ρ0 g d by O(p/K) ~ 1e-6).
-void WaterGrid::initial_state() {
+// With a static solid α is the fraction of the cell's open volume (W / (θ V)), which balances the
+// cut faces' weight ã M* g (remap.hpp, accelerate); a face closed by the solid starts a new column.
+void WaterGrid::initial_state(const StaticSolid* solid) {
   FieldPtrs f = acquire();
   const double V = cfg_.h * cfg_.h * cfg_.h, gz = -gravity_[2], h = cfg_.h;
   const long nz = cfg_.cells[2];
   std::vector<double> alpha(static_cast<std::size_t>(nz)), rho(static_cast<std::size_t>(nz)),
-      P(static_cast<std::size_t>(nz));
+      P(static_cast<std::size_t>(nz)), alpha_whole(static_cast<std::size_t>(nz));
   for (long j = box_.os[1]; j < box_.oe[1]; ++j)
     for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
-      for (long k = 0; k < nz; ++k) alpha[std::size_t(k)] = sample_alpha(i, j, k);
+      // Fractions of the cells' open volumes; θ and ã of the column (mirrored ghosts outside the
+      // box hold the same geometry, so cells outside the owned range may be read).
+      for (long k = 0; k < nz; ++k) {
+        double th = 1.0;
+        StaticSolid::Box kind = StaticSolid::Box::Free;
+        if (solid) {
+          const long kk = std::clamp(k, box_.gs[2], box_.gs[2] + box_.gm[2] - 1);
+          th = k == kk ? theta_[box_.idx(i, j, k)] : 1.0;
+          if (k != kk) kind = StaticSolid::Box::Cut;  // outside this rank's arrays: sample exactly
+          else kind = th == 0 ? StaticSolid::Box::Solid : th == 1 ? StaticSolid::Box::Free : StaticSolid::Box::Cut;
+          if (k != kk) {
+            // θ of a cell beyond the ghost layers: count its open samples.
+            int open = 0, ns = cfg_.samples;
+            for (int sk = 0; sk < ns; ++sk)
+              for (int sj = 0; sj < ns; ++sj)
+                for (int si = 0; si < ns; ++si)
+                  open += !solid->inside({cfg_.origin[0] + h * (double(i) + (si + 0.5) / ns),
+                                          cfg_.origin[1] + h * (double(j) + (sj + 0.5) / ns),
+                                          cfg_.origin[2] + h * (double(k) + (sk + 0.5) / ns)});
+            th = double(open) / double(ns * ns * ns);
+          }
+        }
+        const double a = sample_alpha(i, j, k, solid, kind);
+        alpha_whole[std::size_t(k)] = a;
+        // The stress weight of remap.cpp: water and solid (counted as water) of a wet cell.
+        alpha[std::size_t(k)] = a > 0 ? std::min(1.0, a + (1.0 - th) * std::min(1.0, a / th / 0.05)) : 0.0;
+      }
       double P_above = 0, m_above_per_area = 0;  // ½ g h α ρ of the cell above, as a pressure
       for (long k = nz - 1; k >= 0; --k) {
         const double a = alpha[std::size_t(k)];
+        // The face above this cell closed by the solid: the column above does not rest on it.
+        if (solid && k + 1 < nz && k + 1 >= box_.gs[2] && k + 1 < box_.gs[2] + box_.gm[2] &&
+            ap_[2][box_.idx(i, j, k + 1)] == 0)
+          P_above = 0, m_above_per_area = 0;
         if (a <= 0) {
           P[std::size_t(k)] = 0, rho[std::size_t(k)] = cfg_.material.rho0;
           P_above = 0, m_above_per_area = 0;
@@ -297,7 +437,7 @@ void WaterGrid::initial_state() {
       }
       for (long k = box_.os[2]; k < box_.oe[2]; ++k) {
         const std::size_t c = box_.idx(i, j, k);
-        const double a = alpha[std::size_t(k)];
+        const double a = alpha_whole[std::size_t(k)];
         f.W[c] = a * V;
         f.m[c] = a * V * rho[std::size_t(k)];
         f.E[c] = 0;
@@ -546,6 +686,22 @@ std::vector<double> WaterGrid::alpha() const {
   return a;
 }
 
+std::vector<double> WaterGrid::open_fraction() const {
+  std::vector<double> t;
+  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+      for (long i = box_.os[0]; i < box_.oe[0]; ++i) t.push_back(theta_.empty() ? 1.0 : theta_[box_.idx(i, j, k)]);
+  return t;
+}
+
+std::vector<double> WaterGrid::face_aperture(int d) const {
+  std::vector<double> a;
+  for_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
+    a.push_back(theta_.empty() ? 1.0 : ap_[std::size_t(d)][c]);
+  });
+  return a;
+}
+
 std::vector<double> WaterGrid::rho() const {
   const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
   std::vector<double> r;
@@ -577,6 +733,8 @@ std::optional<HealthFault> WaterGrid::check_health() const {
         const char* what = nullptr;
         double value = 0;
         if (!std::isfinite(a) || a < -tol || a > 1 + tol) what = "volume fraction alpha outside [0, 1]", value = a;
+        else if (!theta_.empty() && a > theta_[c] + tol)
+          what = "water inside the terrain (volume fraction alpha above the open fraction 1 - phi_s)", value = a - theta_[c];
         else if (!std::isfinite(f.m[c])) what = "NaN/Inf in water mass", value = f.m[c];
         else if (f.m[c] < -tol * V * cfg_.material.rho0) what = "negative water mass (density)", value = f.m[c];
         else if (!std::isfinite(p_[c])) what = "NaN/Inf in pressure or state outside the EOS", value = f.W[c] > 0 ? f.m[c] / f.W[c] : 0;
@@ -670,6 +828,8 @@ void WaterGrid::write_fields(FieldSink& sink) const {
   piece.origin = cfg_.origin;
   piece.h = cfg_.h;
   piece.cell_data = {{"alpha", {a}}, {"density_kg_m3", {r}}, {"pressure_Pa", {p}}, {"velocity_m_s", {u[0], u[1], u[2]}}};
+  const std::vector<double> theta = has_solid() ? open_fraction() : std::vector<double>{};
+  if (has_solid()) piece.cell_data.push_back({"open_fraction", {theta}});
   sink.image(piece);
 }
 

@@ -24,6 +24,7 @@
 #include "core/case.hpp"
 #include "core/module.hpp"
 #include "euler/remap.hpp"
+#include "euler/static_solid.hpp"
 
 typedef struct _p_DM* DM;   // PETSc handles, without PETSc's headers
 typedef struct _p_Vec* Vec;
@@ -32,7 +33,11 @@ namespace rb::euler {
 
 class WaterGrid final : public Module {
  public:
-  WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity);
+  /// `solid`: a fixed solid (the terrain) the water cannot enter, or null. It is read only here:
+  /// the open volume fraction θ of every cell and the apertures of its faces are sampled with
+  /// cfg.samples points per axis (euler/static_solid.hpp, docs/euler.md "Static solid"), and the
+  /// initial water fills only the open part.
+  WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity, const StaticSolid* solid = nullptr);
   ~WaterGrid() override;
   WaterGrid(const WaterGrid&) = delete;
   WaterGrid& operator=(const WaterGrid&) = delete;
@@ -62,6 +67,14 @@ class WaterGrid final : public Module {
   double local_kinetic_energy() const;
   /// Owned-cell values, x fastest (copies; for tests and checks).
   std::vector<double> alpha() const;
+  /// Open volume fraction θ = 1 − φs of the owned cells, x fastest (all 1 without a solid).
+  std::vector<double> open_fraction() const;
+  /// Effective aperture ã of the owned faces of axis d, in the order of face_velocity(d).
+  std::vector<double> face_aperture(int d) const;
+  /// True if the grid has a static solid (cut cells).
+  bool has_solid() const { return !theta_.empty(); }
+  /// Open volume of the whole grid, Σ θ V over every cell of every rank [m³].
+  double open_volume() const { return solid_open_volume_; }
   std::vector<double> rho() const;
   std::vector<double> pressure() const;
   /// Normal velocity of the owned faces of axis d [m/s], in the order of the owned faces
@@ -79,12 +92,13 @@ class WaterGrid final : public Module {
   double local_outflow_mass() const { return outflow_mass_; }
 
   /// Bytes of field storage per cell (for the memory estimate of `riverblock check`).
-  static constexpr double bytes_per_cell = 20 * sizeof(double);
+  static constexpr double bytes_per_cell = 20 * sizeof(double);  // + 4 with a static solid
 
  private:
   Vec3 cell_center(long i, long j, long k) const;
-  double sample_alpha(long i, long j, long k) const;
-  void initial_state();
+  double sample_alpha(long i, long j, long k, const StaticSolid* solid, StaticSolid::Box cell) const;
+  void sample_solid(const StaticSolid& solid);
+  void initial_state(const StaticSolid* solid);
   void exchange(std::initializer_list<Vec> vecs);
   FieldPtrs acquire();
   void release();
@@ -131,6 +145,10 @@ class WaterGrid final : public Module {
   double viscous_dissipation_ = 0;  ///< J, cumulative work of the viscous forces (−Σ F·u Δt)
   double outflow_mass_ = 0, outflow_energy_ = 0;
   double free_surface_work_ = 0;  ///< J, cumulative kinetic energy given by the free-surface condition
+  double solid_open_volume_ = 0;  ///< m³, open volume Σ θ V of the whole grid (all ranks)
+  // Static solid (empty without one): θ per cell and ã per face of the ghosted box (remap.hpp).
+  std::vector<double> theta_;
+  std::array<std::vector<double>, 3> ap_;
   long step_ = 0;
 };
 
