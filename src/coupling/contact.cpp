@@ -714,7 +714,9 @@ void Contact::compute_forces(const StepContext& st) {
   for (const auto n : touched_nodes_) node_terrain_[2 * std::size_t(n)] = -1, node_terrain_[2 * std::size_t(n) + 1] = -1;
   touched_nodes_.clear();
   stats_.pair_evaluations = 0;
-  for (std::size_t p = 0; p < bb_pairs_.size(); ++p) block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
+  for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
+    if (excluded_.empty() || !excluded_block_pair(bb_pairs_[p].first, bb_pairs_[p].second))
+      block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
   const std::size_t n_bb = cur_.size();
   for (const auto& [b, t] : bt_pairs_) block_terrain(b, t);
   find_history();
@@ -852,6 +854,30 @@ void Contact::compute_forces(const StepContext& st) {
   stats_.edge_points = edges;
   stats_.pairs_block_block = bb_pairs_.size(), stats_.pairs_block_terrain = bt_pairs_.size();
   stats_.area_block_terrain_m2 = area;
+}
+
+// ---- block pairs joined by cohesive interfaces ---------------------------------------------------------
+
+namespace {
+std::int64_t pair_key(std::int32_t a, std::int32_t b) {
+  return (std::int64_t(std::min(a, b)) << 31) + std::int64_t(std::max(a, b));
+}
+}  // namespace
+
+void Contact::exclude_block_pair(std::int32_t a, std::int32_t b) {
+  const std::int64_t k = pair_key(a, b);
+  const auto it = std::lower_bound(excluded_.begin(), excluded_.end(), k);
+  if (it == excluded_.end() || *it != k) excluded_.insert(it, k);
+}
+
+void Contact::include_block_pair(std::int32_t a, std::int32_t b) {
+  const std::int64_t k = pair_key(a, b);
+  const auto it = std::lower_bound(excluded_.begin(), excluded_.end(), k);
+  if (it != excluded_.end() && *it == k) excluded_.erase(it);
+}
+
+bool Contact::excluded_block_pair(std::int32_t a, std::int32_t b) const {
+  return std::binary_search(excluded_.begin(), excluded_.end(), pair_key(a, b));
 }
 
 std::optional<HealthFault> Contact::check_health() const {

@@ -157,6 +157,13 @@ class Contact final : public Module {
   /// Verlet lists (for tests).
   const std::vector<std::pair<std::int32_t, std::int32_t>>& block_pairs() const { return bb_pairs_; }
 
+  /// Block pairs still joined by a cohesive interface (lagrange/cohesive.hpp): contact skips them,
+  /// so that their faces are never pushed twice, until include_block_pair() hands them back when
+  /// the interface has failed (coupling/cohesive_contact.hpp wires the two). Order-free (a, b).
+  void exclude_block_pair(std::int32_t a, std::int32_t b);
+  void include_block_pair(std::int32_t a, std::int32_t b);
+  bool excluded_block_pair(std::int32_t a, std::int32_t b) const;
+
  private:
   // One contact point: node sets and weights of both sides (side B empty on the terrain).
   struct Points {
@@ -235,6 +242,8 @@ class Contact final : public Module {
   std::vector<std::int64_t> loaded_nodes_;
   std::vector<double> node_kmem_, node_cmem_;  // per node: remembered contact stiffness, damping
   std::vector<std::int64_t> mem_nodes_;
+
+  std::vector<std::int64_t> excluded_;  // sorted keys min(a, b) · 2^31 + max(a, b) of bonded pairs
 
   // energies
   double e_pen_ = 0, d_fric_ = 0, d_damp_ = 0;
