@@ -85,6 +85,12 @@ struct SourceRockConfig {
   int material = -1;  ///< index into LagrangeConfig::materials
   Vec3 size{}, center{}, rotation_deg{};
   long k = 0, m = 1;
+  // Cohesive interfaces of its structural planes (DESIGN.md §2.3, docs/cohesive.md).
+  bool cohesion = true;               ///< false: the blocks are separate (contact only)
+  double cohesive_stiffness = 0;      ///< Pa/m, K; 0: E / 2.5 m of the body's material
+  double tensile_strength = 0.8e6;    ///< Pa, tn0
+  double shear_strength = 0.8e6;      ///< Pa, ts0 (of the resultant shear traction)
+  double damage_displacement = 1e-6;  ///< m, δ_d: further effective separation to failure
 };
 
 struct LagrangeConfig {

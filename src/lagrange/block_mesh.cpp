@@ -28,6 +28,7 @@ void BlockMesh::add_source_rock(const SourceRockConfig& cfg) {
   const auto R = rotation(cfg.rotation_deg);
   if (block_first_elem.empty()) block_first_elem.push_back(0);
   const std::int32_t first_block = std::int32_t(blocks());
+  const std::int64_t first_node = std::int64_t(nodes());
   for (long bk = 0; bk < nb; ++bk)
     for (long bj = 0; bj < nb; ++bj)
       for (long bi = 0; bi < nb; ++bi) {
@@ -61,6 +62,52 @@ void BlockMesh::add_source_rock(const SourceRockConfig& cfg) {
         block_first_elem.push_back(std::int64_t(elements()));
       }
   interface_faces += 3 * cfg.k * nb * nb * m * m;
+  const std::int32_t set = source_rocks++;
+  if (!cfg.cohesion) return;
+  // Interface faces: for each axis a, block (.., b_a, ..) (side A, its face at lattice index m)
+  // against block (.., b_a + 1, ..) (side B, index 0); m² element faces per block pair. The two
+  // in-plane lattice directions (u, v) are ordered so that u × v is +a: (y, z), (z, x), (x, y).
+  const std::int64_t per_block = (m + 1) * (m + 1) * (m + 1);
+  for (int a = 0; a < 3; ++a) {
+    const int u = (a + 1) % 3, v = (a + 2) % 3;
+    for (long bk = 0; bk < nb; ++bk)
+      for (long bj = 0; bj < nb; ++bj)
+        for (long bi = 0; bi < nb; ++bi) {
+          long bl[3] = {bi, bj, bk};
+          if (bl[a] + 1 >= nb) continue;
+          const std::int32_t A = first_block + std::int32_t((bl[2] * nb + bl[1]) * nb + bl[0]);
+          bl[a] += 1;
+          const std::int32_t B = first_block + std::int32_t((bl[2] * nb + bl[1]) * nb + bl[0]);
+          const std::int64_t nA = first_node + std::int64_t(A - first_block) * per_block;
+          const std::int64_t nB = first_node + std::int64_t(B - first_block) * per_block;
+          for (long q = 0; q < m; ++q)
+            for (long p = 0; p < m; ++p) {
+              std::array<std::int64_t, 4> fa{}, fb{};
+              const long du[4] = {0, 1, 1, 0}, dv[4] = {0, 0, 1, 1};
+              for (int c = 0; c < 4; ++c) {
+                long la[3], lb[3];
+                la[a] = m, lb[a] = 0;
+                la[u] = lb[u] = p + du[c];
+                la[v] = lb[v] = q + dv[c];
+                fa[std::size_t(c)] = nA + std::int64_t((la[2] * (m + 1) + la[1]) * (m + 1) + la[0]);
+                fb[std::size_t(c)] = nB + std::int64_t((lb[2] * (m + 1) + lb[1]) * (m + 1) + lb[0]);
+              }
+              add_interface_face(fa, fb, A, B, set);
+            }
+        }
+  }
+}
+
+void BlockMesh::add_interface_face(const std::array<std::int64_t, 4>& a, const std::array<std::int64_t, 4>& b,
+                                   std::int32_t block_a, std::int32_t block_b, std::int32_t set) {
+  RB_CHECK(block_a >= 0 && block_a < block_b && std::size_t(block_b) < blocks(),
+           "interface face: blocks " << block_a << ", " << block_b << " must satisfy 0 <= A < B < " << blocks());
+  for (std::size_t c = 0; c < 4; ++c) {
+    RB_CHECK(a[c] >= 0 && b[c] >= 0 && std::size_t(std::max(a[c], b[c])) < nodes(),
+             "interface face: node ids " << a[c] << ", " << b[c] << " outside [0, " << nodes() << ")");
+    iface_node_a.push_back(a[c]), iface_node_b.push_back(b[c]);
+  }
+  iface_block_a.push_back(block_a), iface_block_b.push_back(block_b), iface_set.push_back(set);
 }
 
 void BlockMesh::add_brick(const Vec3& lo, const Vec3& hi, const std::array<long, 3>& cells, std::int32_t material) {

@@ -9,7 +9,10 @@
 // Source-rock generator: a box of edge lengths (Lx, Ly, Lz), centred at c and rotated about the
 // global x, then y, then z axis, cut by k equally spaced, fully persistent planes per axis into
 // (k+1)³ blocks. Two blocks that touch across a plane share one interface made of m² element
-// face pairs; the body has 3 k (k+1)² block faces on its planes.
+// face pairs; the body has 3 k (k+1)² block faces on its planes. Unless the body's `cohesion` is
+// off, each of those element face pairs is also listed as a cohesive interface face (below): its 4
+// node ids on side A (the block of lower index) and the 4 coincident ones on side B, in the same
+// cyclic order, so that (a2 − a0) × (a3 − a1) points from A to B (lagrange/cohesive.hpp joins them).
 //
 // add_brick appends one block: an axis-aligned box meshed by nx × ny × nz hexahedra (bars,
 // plates, tank walls, tests).
@@ -34,13 +37,25 @@ struct BlockMesh {
   std::vector<std::int32_t> elem_material;
   std::vector<std::int64_t> block_first_elem;  ///< size blocks+1
   std::int64_t interface_faces = 0;            ///< element face pairs on structural planes
+  // Cohesive interface faces (struct of arrays, one entry per element face pair; 4 nodes each).
+  std::vector<std::int64_t> iface_node_a, iface_node_b;  ///< 4 per face: side A, and B coincident
+  std::vector<std::int32_t> iface_block_a, iface_block_b;
+  std::vector<std::int32_t> iface_set;  ///< which set of planes (law) the face belongs to
+  std::int32_t source_rocks = 0;        ///< add_source_rock calls so far (the set of their faces)
 
   std::size_t nodes() const { return X.size(); }
   std::size_t elements() const { return elem_block.size(); }
   std::size_t blocks() const { return block_first_elem.empty() ? 0 : block_first_elem.size() - 1; }
+  std::size_t iface_faces() const { return iface_block_a.size(); }
 
-  /// Append the blocks of one source-rock body.
+  /// Append the blocks of one source-rock body, and (cfg.cohesion) the interface faces of its
+  /// planes with iface_set = the body's index among the source rocks added so far.
   void add_source_rock(const SourceRockConfig& cfg);
+  /// Append one interface face between blocks block_a < block_b: nodes a[i] and b[i] coincide,
+  /// a counter-clockwise seen from B. Throws rb::Error on node ids outside the mesh or unless
+  /// 0 <= block_a < block_b < blocks().
+  void add_interface_face(const std::array<std::int64_t, 4>& a, const std::array<std::int64_t, 4>& b,
+                          std::int32_t block_a, std::int32_t block_b, std::int32_t set);
   /// Append one block: the box [lo, hi] [m] meshed by cells[0] × cells[1] × cells[2] hexahedra
   /// of material `material`. Node (i, j, k) of the block's lattice is node id first + i +
   /// (nx+1) (j + (ny+1) k), with first = nodes() before the call. Throws rb::Error unless

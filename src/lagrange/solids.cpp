@@ -436,7 +436,14 @@ void Solids::write_fields(FieldSink& sink) const {
                  {"material_id", {material_id_}},
                  {"cauchy_stress_Pa", {out_sxx_, out_syy_, out_szz_, out_sxy_, out_syz_, out_szx_}},
                  {"von_mises_Pa", {out_vm_}}};
+  for (const auto& a : extra_cells_) p.cell_data.push_back(a);
   sink.mesh(p);
+}
+
+void Solids::add_cell_field(std::string name, std::span<const double> values) {
+  RB_CHECK(values.size() == mesh_.elements(), "cell field '" << name << "': " << values.size() << " values for "
+                                                             << mesh_.elements() << " elements");
+  extra_cells_.push_back({std::move(name), {values}});
 }
 
 SolidsOptions solids_options(const CaseConfig& cfg) {

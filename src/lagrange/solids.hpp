@@ -44,6 +44,7 @@
 #include <vector>
 
 #include "core/case.hpp"
+#include "core/field_sink.hpp"
 #include "core/module.hpp"
 #include "lagrange/block_mesh.hpp"
 #include "lagrange/hex8.hpp"
@@ -155,6 +156,11 @@ class Solids final : public Module {
   /// Energies and momentum of the ledger's state (see the header comment), this rank's part.
   SolidsSummary summary() const;
 
+  /// One more cell array of the piece "blocks", owned by another module (the cohesive damage per
+  /// element): `values` holds one entry per element and must stay valid, at the same address,
+  /// for the life of this object; its owner updates it before this module writes a frame.
+  void add_cell_field(std::string name, std::span<const double> values);
+
  private:
   struct MaterialRun {  // contiguous elements of one material
     ElementRange range;
@@ -193,6 +199,7 @@ class Solids final : public Module {
   double bulk_acc_ = 0, work_acc_ = 0;      ///< J, sums through the last advanced step
   double bulk_state_ = 0, work_state_ = 0;  ///< J, the same at the ledger's state
 
+  std::vector<FieldArray> extra_cells_;  // add_cell_field
   // output scratch (sized at the first frame)
   mutable std::vector<double> out_ux_, out_uy_, out_uz_;
   mutable std::vector<double> out_sxx_, out_syy_, out_szz_, out_sxy_, out_syz_, out_szx_, out_vm_;

@@ -1,0 +1,380 @@
+// riverblock — cohesive damage interfaces. Method and equations: cohesive.hpp, docs/cohesive.md.
+#include "lagrange/cohesive.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/error.hpp"
+#include "core/field_sink.hpp"
+#include "core/history.hpp"
+#include "core/ledger.hpp"
+
+namespace rb::lagrange {
+
+namespace {
+
+struct V3 {
+  double x, y, z;
+};
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+
+}  // namespace
+
+CohesiveLaw cohesive_law(const SourceRockConfig& rock, const SolidMaterial& material, double friction) {
+  CohesiveLaw L;
+  L.K_Pa_m = rock.cohesive_stiffness > 0 ? rock.cohesive_stiffness : material.E / 2.5;
+  L.tn0_Pa = rock.tensile_strength;
+  L.ts0_Pa = rock.shear_strength;
+  L.delta_d_m = rock.damage_displacement;
+  L.friction = friction;
+  return L;
+}
+
+Cohesive::Cohesive(MPI_Comm comm, std::shared_ptr<Solids> solids, std::vector<CohesiveLaw> laws,
+                   const CohesiveOptions& options)
+    : comm_(comm), solids_(std::move(solids)), laws_(std::move(laws)), opt_(options) {
+  RB_CHECK(solids_, "cohesive: no solids");
+  for (std::size_t s = 0; s < laws_.size(); ++s) {
+    const auto& L = laws_[s];
+    RB_CHECK(L.K_Pa_m > 0 && L.tn0_Pa > 0 && L.ts0_Pa > 0 && L.delta_d_m > 0 && L.friction >= 0,
+             "cohesive law " << s << ": K = " << L.K_Pa_m << " Pa/m, tn0 = " << L.tn0_Pa << " Pa, ts0 = " << L.ts0_Pa
+                             << " Pa, delta_d = " << L.delta_d_m << " m must be > 0 and friction " << L.friction
+                             << " >= 0");
+  }
+  RB_CHECK(opt_.release_slide > 0, "cohesive: release_slide " << opt_.release_slide << " must be > 0");
+  const BlockMesh& m = solids_->mesh();
+  const std::size_t nf = m.iface_faces();
+  face_set_ = m.iface_set;
+  node_a_ = m.iface_node_a;
+  node_b_ = m.iface_node_b;
+  face_pair_.resize(nf);
+  face_side_.resize(nf);
+  area_.resize(4 * nf);
+  std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> index;
+  for (std::size_t f = 0; f < nf; ++f) {
+    RB_CHECK(face_set_[f] >= 0 && std::size_t(face_set_[f]) < laws_.size(),
+             "cohesive: interface face " << f << " belongs to plane set " << face_set_[f] << ", but there are "
+                                         << laws_.size() << " laws");
+    const auto key = std::make_pair(m.iface_block_a[f], m.iface_block_b[f]);
+    auto [it, fresh] = index.try_emplace(key, std::int32_t(pairs_.size()));
+    if (fresh) pairs_.push_back(key);
+    face_pair_[f] = it->second;
+    // Nodal weights A_i = ∫ N_i dA of the reference (bilinear) face, 2×2 Gauss; the shortest edge.
+    V3 X[4];
+    for (int i = 0; i < 4; ++i) {
+      const auto n = std::size_t(node_a_[4 * f + std::size_t(i)]);
+      X[i] = {m.X[n], m.Y[n], m.Z[n]};
+    }
+    const double xi[4] = {-1, 1, 1, -1}, eta[4] = {-1, -1, 1, 1}, gp = 1.0 / std::sqrt(3.0);
+    double w[4] = {0, 0, 0, 0};
+    for (int g = 0; g < 4; ++g) {
+      const double r = xi[g] * gp, s = eta[g] * gp;
+      V3 xr{0, 0, 0}, xs{0, 0, 0};
+      for (int i = 0; i < 4; ++i) {
+        xr = xr + (0.25 * xi[i] * (1 + eta[i] * s)) * X[i];
+        xs = xs + (0.25 * eta[i] * (1 + xi[i] * r)) * X[i];
+      }
+      const V3 c = cross(xr, xs);
+      const double J = std::sqrt(dot(c, c));
+      for (int i = 0; i < 4; ++i) w[i] += 0.25 * (1 + xi[i] * r) * (1 + eta[i] * s) * J;
+    }
+    double side = INFINITY;
+    for (int i = 0; i < 4; ++i) {
+      area_[4 * f + std::size_t(i)] = w[i];
+      const V3 e = X[(i + 1) % 4] - X[i];
+      side = std::min(side, std::sqrt(dot(e, e)));
+    }
+    face_side_[f] = side;
+  }
+  const std::size_t np = 4 * nf;
+  for (auto* v : {&D_, &sp1_, &sp2_, &an_, &a1_, &a2_, &tn_, &t1_, &t2_}) v->assign(np, 0.0);
+  const std::size_t npair = pairs_.size();
+  for (auto* v : {&pair_released_, &pair_bonded_, &pair_pressed_, &pair_slid_}) v->assign(npair, 0);
+  pair_energy_.assign(npair, 0.0);
+  block_damage_.assign(m.blocks(), 0.0);
+  block_area_.assign(m.blocks(), 0.0);
+  const auto node_block = solids_->node_block();
+  for (std::size_t p = 0; p < np; ++p) {
+    block_area_[std::size_t(node_block[std::size_t(node_a_[p])])] += area_[p];
+    block_area_[std::size_t(node_block[std::size_t(node_b_[p])])] += area_[p];
+  }
+  elem_damage_.assign(m.elements(), 0.0);
+  solids_->add_cell_field("interface_damage", elem_damage_);
+  stats_.points = std::int64_t(np);
+  stats_.pairs = std::int64_t(npair);
+  // The state x(0): stored energy for the first ledger row and the stiffness for the first step.
+  evaluate(false);
+}
+
+// ---- the kernel -------------------------------------------------------------------------------------
+
+void Cohesive::evaluate(bool update) {
+  const auto x = solids_->positions();
+  auto f = solids_->external_force();
+  auto g = solids_->gershgorin_workspace();
+  const std::size_t nf = face_set_.size();
+  std::fill(pair_bonded_.begin(), pair_bonded_.end(), std::uint8_t(0));
+  std::fill(pair_pressed_.begin(), pair_pressed_.end(), std::uint8_t(0));
+  std::fill(pair_slid_.begin(), pair_slid_.end(), std::uint8_t(0));
+  std::fill(pair_energy_.begin(), pair_energy_.end(), 0.0);
+  const bool stiffen = opt_.stiffness_in_stable_step;
+  double stored = 0, d_damage = 0, d_friction = 0, max_damage = 0;
+  std::int64_t n_damaged = 0, n_failed = 0, faces_failed = 0;
+  bool changed = false;
+  for (std::size_t fc = 0; fc < nf; ++fc) {
+    const auto pair = std::size_t(face_pair_[fc]);
+    if (pair_released_[pair]) {
+      n_failed += 4, faces_failed += 1, max_damage = 1;
+      continue;
+    }
+    const CohesiveLaw& L = laws_[std::size_t(face_set_[fc])];
+    const double K = L.K_Pa_m, dn0 = L.tn0_Pa / K, ds0 = L.ts0_Pa / K, dd = L.delta_d_m, mu = L.friction;
+    const double slide = opt_.release_slide * face_side_[fc];
+    const std::int64_t* na = &node_a_[4 * fc];
+    const std::int64_t* nb = &node_b_[4 * fc];
+    V3 xa[4], xb[4], mid[4];
+    for (int i = 0; i < 4; ++i) {
+      const auto a = std::size_t(na[i]), b = std::size_t(nb[i]);
+      xa[i] = {x.x[a], x.y[a], x.z[a]};
+      xb[i] = {x.x[b], x.y[b], x.z[b]};
+      mid[i] = 0.5 * (xa[i] + xb[i]);
+    }
+    // Local frame of the current mid-surface.
+    V3 n = cross(mid[2] - mid[0], mid[3] - mid[1]);
+    n = (1.0 / std::sqrt(dot(n, n))) * n;
+    V3 e1 = (mid[1] + mid[2]) - (mid[0] + mid[3]);
+    e1 = e1 - dot(e1, n) * n;
+    e1 = (1.0 / std::sqrt(dot(e1, e1))) * e1;
+    const V3 e2 = cross(n, e1);
+    bool bonded = false, pressed = false, slid = false;
+    int face_failed_points = 0;
+    double e_pair = 0;
+    for (int i = 0; i < 4; ++i) {
+      const std::size_t p = 4 * fc + std::size_t(i);
+      const V3 d = xb[i] - xa[i];
+      const double dn = dot(d, n), d1 = dot(d, e1), d2 = dot(d, e2);
+      const double A = area_[p];
+      const double D_old = D_[p];
+      double tn = 0, t1 = 0, t2 = 0, e = 0;
+      if (D_old < 1) {
+        // Bonded: the bilinear law.
+        const double an = std::max(dn, 0.0), ds2 = d1 * d1 + d2 * d2;
+        const double dm = std::sqrt(an * an + ds2);
+        const double lambda = std::max(an / dn0, std::sqrt(ds2) / ds0);
+        double D = D_old;
+        if (lambda >= 1) {
+          const double dm0 = dm / lambda, dmf = dm0 + dd;
+          D = std::max(D_old, std::min(1.0, dmf * (dm - dm0) / (dm * dd)));
+        }
+        if (update) {
+          // Trapezoidal work of the damaged tractions minus their stored energy's change.
+          d_damage += 0.5 * K * (an_[p] * an + a1_[p] * d1 + a2_[p] * d2) * (D - D_old) * A;
+          an_[p] = an, a1_[p] = d1, a2_[p] = d2;
+          if (D > D_old) D_[p] = D, changed = true;
+          if (D >= 1) sp1_[p] = d1, sp2_[p] = d2;  // failed: the friction spring starts unstretched
+        }
+        const double s = 1.0 - D;
+        tn = dn < 0 ? K * dn : s * K * dn;
+        t1 = s * K * d1, t2 = s * K * d2;
+        e = 0.5 * s * K * (an * an + ds2) + (dn < 0 ? 0.5 * K * dn * dn : 0.0);
+        bonded = bonded || D < 1;
+        pressed = pressed || (D >= 1 && dn < 0);  // failed now, still compressed: not yet contact's
+        if (D >= 1) ++face_failed_points, ++n_failed;
+        else if (D > 0) ++n_damaged;
+        max_damage = std::max(max_damage, D);
+      } else {
+        // Failed: compression and Coulomb friction only, until the pair is handed to contact.
+        ++face_failed_points, ++n_failed;
+        max_damage = 1;
+        if (dn < 0) {
+          tn = K * dn;
+          double r1 = d1 - sp1_[p], r2 = d2 - sp2_[p];
+          const double limit = -mu * tn, trial = K * std::sqrt(r1 * r1 + r2 * r2);
+          if (trial > limit) {
+            const double c = trial > 0 ? limit / trial : 0.0;
+            r1 *= c, r2 *= c;
+            if (update) {
+              d_friction += limit * (trial - limit) / K * A;
+              sp1_[p] = d1 - r1, sp2_[p] = d2 - r2;
+            }
+          }
+          t1 = K * r1, t2 = K * r2;
+          e = 0.5 * K * (dn * dn + r1 * r1 + r2 * r2);
+          pressed = true;
+          slid = slid || std::sqrt(d1 * d1 + d2 * d2) > slide;
+        } else if (update) {
+          // Opened: the friction spring's energy is released (the cone closed on it).
+          d_friction += 0.5 * (t1_[p] * t1_[p] + t2_[p] * t2_[p]) / K * A;
+          sp1_[p] = d1, sp2_[p] = d2;
+        }
+      }
+      tn_[p] = tn, t1_[p] = t1, t2_[p] = t2;
+      stored += e * A;
+      e_pair += e * A;
+      const auto a = std::size_t(na[i]), b = std::size_t(nb[i]);
+      if (update) {
+        // Traction on A towards B (t resists the separation Δ = x_b − x_a), the opposite on B.
+        const V3 F = A * (tn * n + t1 * e1 + t2 * e2);
+        f.x[a] += F.x, f.y[a] += F.y, f.z[a] += F.z;
+        f.x[b] -= F.x, f.y[b] -= F.y, f.z[b] -= F.z;
+      }
+      if (stiffen) {
+        const double k2 = 2.0 * K * A;
+        g[a] += k2, g[b] += k2;
+      }
+    }
+    if (face_failed_points == 4) ++faces_failed;
+    pair_bonded_[pair] |= std::uint8_t(bonded);
+    pair_pressed_[pair] |= std::uint8_t(pressed);
+    pair_slid_[pair] |= std::uint8_t(slid);
+    pair_energy_[pair] += e_pair;
+  }
+  std::int64_t released = 0;
+  bool released_now = false;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    if (update && !pair_released_[q] && !pair_bonded_[q] && (!pair_pressed_[q] || pair_slid_[q])) {
+      // Handed over: the springs of a compressed, slid pair vanish with it (ledger term handover).
+      pair_released_[q] = 1;
+      released_now = true;
+      handover_acc_ += pair_energy_[q];
+      stored -= pair_energy_[q];
+      changed = true;
+      if (release_hook_) release_hook_(pairs_[q].first, pairs_[q].second);
+    }
+    released += pair_released_[q];
+  }
+  if (released_now)
+    for (std::size_t p = 0; p < D_.size(); ++p)
+      if (pair_released_[std::size_t(face_pair_[p / 4])]) tn_[p] = 0, t1_[p] = 0, t2_[p] = 0;
+  if (update) damage_acc_ += d_damage, friction_acc_ += d_friction;
+  stats_.points_damaged = n_damaged, stats_.points_failed = n_failed, stats_.faces_failed = faces_failed;
+  stats_.pairs_released = released;
+  stats_.max_damage = max_damage;
+  stats_.stored_J = stored;
+  stats_.damage_J = damage_acc_;
+  stats_.friction_J = friction_acc_;
+  if (changed || damage_changed_) update_block_damage();
+  damage_changed_ = false;
+}
+
+void Cohesive::update_block_damage() {
+  const auto node_block = solids_->node_block();
+  std::fill(block_damage_.begin(), block_damage_.end(), 0.0);
+  for (std::size_t p = 0; p < D_.size(); ++p) {
+    const double w = area_[p] * (pair_released_[std::size_t(face_pair_[p / 4])] ? 1.0 : D_[p]);
+    block_damage_[std::size_t(node_block[std::size_t(node_a_[p])])] += w;
+    block_damage_[std::size_t(node_block[std::size_t(node_b_[p])])] += w;
+  }
+  for (std::size_t b = 0; b < block_damage_.size(); ++b)
+    block_damage_[b] = block_area_[b] > 0 ? block_damage_[b] / block_area_[b] : 0.0;
+  const auto& elem_block = solids_->mesh().elem_block;
+  for (std::size_t e = 0; e < elem_damage_.size(); ++e) elem_damage_[e] = block_damage_[std::size_t(elem_block[e])];
+}
+
+// ---- the phases ---------------------------------------------------------------------------------------
+
+void Cohesive::compute_forces(const StepContext&) { evaluate(true); }
+
+void Cohesive::energy(Ledger& ledger) const {
+  ledger.add("Es_cohesive", Ledger::Role::Stored, stats_.stored_J);
+  ledger.add("damage_cohesive", Ledger::Role::Dissipated, damage_acc_);
+  ledger.add("friction_cohesive", Ledger::Role::Dissipated, friction_acc_);
+  ledger.add("handover_cohesive", Ledger::Role::Dissipated, handover_acc_);
+}
+
+void Cohesive::history(HistoryRow& row) const {
+  row.set("cohesive_points_damaged", double(stats_.points_damaged));
+  row.set("cohesive_points_failed", double(stats_.points_failed));
+  row.set("interfaces_broken", double(stats_.faces_failed));
+  row.set("interface_pairs_released", double(stats_.pairs_released));
+  row.set("cohesive_max_damage", stats_.max_damage, HistoryRow::Reduce::Max);
+}
+
+void Cohesive::write_fields(FieldSink& sink) const {
+  const std::size_t nf = face_set_.size();
+  if (tri_.size() != 6 * nf) {
+    tri_.resize(6 * nf);
+    for (auto* v : {&tri_damage_, &tri_released_, &tri_block_a_, &tri_block_b_}) v->resize(2 * nf);
+    for (std::size_t fc = 0; fc < nf; ++fc) {
+      const std::int64_t* a = &node_a_[4 * fc];
+      const std::int64_t t[6] = {a[0], a[1], a[2], a[0], a[2], a[3]};
+      std::copy(t, t + 6, tri_.begin() + std::ptrdiff_t(6 * fc));
+      for (int k = 0; k < 2; ++k) {
+        tri_block_a_[2 * fc + std::size_t(k)] = double(pairs_[std::size_t(face_pair_[fc])].first);
+        tri_block_b_[2 * fc + std::size_t(k)] = double(pairs_[std::size_t(face_pair_[fc])].second);
+      }
+    }
+  }
+  for (std::size_t fc = 0; fc < nf; ++fc) {
+    const bool rel = pair_released_[std::size_t(face_pair_[fc])] != 0;
+    const double d = rel ? 1.0 : 0.25 * (D_[4 * fc] + D_[4 * fc + 1] + D_[4 * fc + 2] + D_[4 * fc + 3]);
+    tri_damage_[2 * fc] = tri_damage_[2 * fc + 1] = d;
+    tri_released_[2 * fc] = tri_released_[2 * fc + 1] = rel ? 1.0 : 0.0;
+  }
+  const auto x = solids_->positions();
+  MeshPiece p;
+  p.name = "interfaces";
+  p.cell_type = MeshPiece::CellType::Triangle;
+  p.x = x.x, p.y = x.y, p.z = x.z;
+  p.connectivity = tri_;
+  p.cell_data = {{"damage", {tri_damage_}},
+                 {"released", {tri_released_}},
+                 {"block_a", {tri_block_a_}},
+                 {"block_b", {tri_block_b_}}};
+  sink.mesh(p);
+}
+
+// ---- checkpoint ------------------------------------------------------------------------------------
+
+void Cohesive::save_state(StateWriter& w) const {
+  const std::pair<const char*, const std::vector<double>*> arrays[] = {
+      {"damage", &D_},         {"slip_1_m", &sp1_},      {"slip_2_m", &sp2_},   {"a_n_m", &an_},
+      {"a_1_m", &a1_},         {"a_2_m", &a2_},          {"t_n_Pa", &tn_},      {"t_1_Pa", &t1_},
+      {"t_2_Pa", &t2_}};
+  for (const auto& [name, v] : arrays) w.pieces(name, std::span<const double>(*v));
+  std::vector<std::int64_t> rel(pair_released_.begin(), pair_released_.end());
+  w.pieces("pair_released", std::span<const std::int64_t>(rel));
+  w.per_rank("damage_J", damage_acc_);
+  w.per_rank("friction_J", friction_acc_);
+  w.per_rank("handover_J", handover_acc_);
+  w.per_rank("stored_J", stats_.stored_J);
+}
+
+void Cohesive::load_state(StateReader& r) {
+  const std::pair<const char*, std::vector<double>*> arrays[] = {
+      {"damage", &D_},         {"slip_1_m", &sp1_},      {"slip_2_m", &sp2_},   {"a_n_m", &an_},
+      {"a_1_m", &a1_},         {"a_2_m", &a2_},          {"t_n_Pa", &tn_},      {"t_1_Pa", &t1_},
+      {"t_2_Pa", &t2_}};
+  for (const auto& [name, v] : arrays) r.pieces(name, std::span<double>(*v));
+  std::vector<std::int64_t> rel(pair_released_.size());
+  r.pieces("pair_released", std::span<std::int64_t>(rel));
+  damage_acc_ = r.per_rank_share("damage_J");
+  friction_acc_ = r.per_rank_share("friction_J");
+  handover_acc_ = r.per_rank_share("handover_J");
+  stats_.stored_J = r.per_rank_share("stored_J");
+  std::int64_t released = 0, failed = 0, damaged = 0;
+  double max_damage = 0;
+  for (std::size_t q = 0; q < rel.size(); ++q) {
+    pair_released_[q] = std::uint8_t(rel[q] != 0);
+    released += pair_released_[q];
+    // The contact of a restarted run starts with every joined pair excluded: hand back these.
+    if (pair_released_[q] && release_hook_) release_hook_(pairs_[q].first, pairs_[q].second);
+  }
+  for (std::size_t p = 0; p < D_.size(); ++p) {
+    const bool rel_p = pair_released_[std::size_t(face_pair_[p / 4])] != 0;
+    const double D = rel_p ? 1.0 : D_[p];
+    failed += D >= 1, damaged += D > 0 && D < 1;
+    max_damage = std::max(max_damage, D);
+  }
+  stats_.points_failed = failed, stats_.points_damaged = damaged, stats_.pairs_released = released;
+  stats_.max_damage = max_damage;
+  stats_.damage_J = damage_acc_, stats_.friction_J = friction_acc_;
+  update_block_damage();
+}
+
+}  // namespace rb::lagrange
