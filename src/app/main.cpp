@@ -29,11 +29,13 @@
 #include "core/schema.hpp"
 #include "core/stop_signal.hpp"
 #include "core/version.hpp"
+#include "coupling/cohesive_contact.hpp"
 #include "coupling/contact.hpp"
 #include "euler/water_grid.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/run_outputs.hpp"
+#include "lagrange/cohesive.hpp"
 #include "lagrange/solids.hpp"
 
 namespace {
@@ -104,6 +106,26 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   if (cfg.lagrange) {
     auto solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg));
     driver.add(solids);
+    // Cohesive interfaces of the source rocks' planes: after the solids, before contact (DESIGN.md §2.3).
+    std::shared_ptr<rb::lagrange::Cohesive> cohesive;
+    {
+      const double mu = cfg.contact ? cfg.contact->friction_block_block : rb::ContactConfig{}.friction_block_block;
+      std::vector<rb::lagrange::CohesiveLaw> laws;
+      bool any = false;
+      for (const auto& r : cfg.lagrange->source_rocks) {
+        laws.push_back(rb::lagrange::cohesive_law(r, cfg.lagrange->materials[std::size_t(r.material)], mu));
+        any = any || (r.cohesion && r.k > 0);
+        if (r.cohesion && r.k > 0)
+          spdlog::info("cohesive planes of '{}': K = {:.4g} Pa/m, tn0 = {:.4g} Pa, ts0 = {:.4g} Pa, delta_d = {:.3g} m "
+                       "(G_c = {:.4g} J/m^2 in mode I); failed planes: contact friction {}",
+                       r.name, laws.back().K_Pa_m, laws.back().tn0_Pa, laws.back().ts0_Pa, laws.back().delta_d_m,
+                       laws.back().fracture_energy_mode_I(), mu);
+      }
+      if (any) {
+        cohesive = std::make_shared<rb::lagrange::Cohesive>(comm, solids, std::move(laws));
+        driver.add(cohesive);
+      }
+    }
     if (cfg.contact) {
       // After the solids: contact adds its forces and spring stiffness to theirs (DESIGN.md §2.4).
       std::vector<rb::lagrange::StVenantKirchhoff> laws;
@@ -115,8 +137,11 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
                    cfg.terrain.size(), terrain.triangles(), cfg.contact->penalty_factor,
                    cfg.contact->friction_block_block, cfg.contact->friction_block_terrain,
                    cfg.contact->restitution_block_block, cfg.contact->restitution_block_terrain);
-      driver.add(std::make_shared<rb::coupling::Contact>(comm, solids, std::move(laws), std::move(terrain),
-                                                         rb::coupling::contact_options(&*cfg.contact)));
+      auto contact = std::make_shared<rb::coupling::Contact>(comm, solids, std::move(laws), std::move(terrain),
+                                                             rb::coupling::contact_options(&*cfg.contact));
+      // Bonded block pairs are the interfaces' until they fail (coupling/cohesive_contact.hpp).
+      if (cohesive) rb::coupling::link_cohesive_contact(*cohesive, contact);
+      driver.add(contact);
     }
   }
 

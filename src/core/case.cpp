@@ -165,6 +165,11 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         s.rotation_deg = vec3(src[i]["rotation"]);
         s.k = src[i]["k"].as<long>();
         s.m = src[i]["m"].as<long>();
+        s.cohesion = src[i]["cohesion"].as<bool>();
+        s.cohesive_stiffness = src[i]["cohesive_stiffness"].as<double>();
+        s.tensile_strength = src[i]["tensile_strength"].as<double>();
+        s.shear_strength = src[i]["shear_strength"].as<double>();
+        s.damage_displacement = src[i]["damage_displacement"].as<double>();
         const double blocks = double(s.k + 1) * double(s.k + 1) * double(s.k + 1);
         const double elems = blocks * double(s.m) * double(s.m) * double(s.m);
         if (elems > 1.0e9)

@@ -169,7 +169,21 @@ Spec make_schema() {
        vec3("rotation", "[0, 0, 0]", "deg",
             "rotation of the box about the global x, then y, then z axis (through its centre)"),
        ge(integer("k", "0", "structural planes per axis (fully persistent, equally spaced)"), 0),
-       ge(integer("m", "1", "hexahedra per block edge"), 1)});
+       ge(integer("m", "1", "hexahedra per block edge"), 1),
+       boolean("cohesion", "true",
+               "join the blocks across the planes by cohesive damage interfaces (docs/cohesive.md); false: separate "
+               "blocks that only touch (contact)"),
+       ge(real("cohesive_stiffness", "0", "Pa/m",
+               "K of the planes, normal and shear (t = K delta before damage; it enters the stable step); 0: E / 2.5 m "
+               "of the body's material"),
+          0.0),
+       gt(real("tensile_strength", "8e5", "Pa", "tn0: damage starts when the normal traction reaches it"), 0.0),
+       gt(real("shear_strength", "8e5", "Pa",
+               "ts0: damage starts when the resultant shear traction sqrt(ts^2 + tt^2) reaches it"),
+          0.0),
+       gt(real("damage_displacement", "1e-6", "m",
+               "delta_d: further effective separation from damage initiation to complete failure (linear softening)"),
+          0.0)});
   Spec solid_bulk = map("bulk_viscosity", Presence::Defaulted,
                         "Artificial bulk viscosity of the solid elements (both 0: off).",
                         {le(ge(real("linear", "0.06", "-", "linear coefficient c1"), 0.0), 1.0),
