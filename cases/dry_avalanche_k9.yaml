@@ -23,7 +23,8 @@ lagrange:
   materials:
     - {name: rock, E: 1.0e10, nu: 0.25, rho: 2500}   # nu = 0.25 is an assumption (DESIGN.md §2.2)
   source_rock:
-    - {name: source, material: rock, size: [25, 25, 25], center: [-107.2317, 75, 124.9117], rotation: [0, 45, 0], k: 9, m: 1}
+    - {name: source, material: rock, size: [25, 25, 25], center: [-107.2317, 75, 124.9117], rotation: [0, 45, 0], k: 9, m: 1,
+       cohesion: false}   # separate blocks (the planes' cohesion is on by default: docs/cohesive.md)
 terrain:
   - {type: valley, source_angle_deg: 45, opposite_angle_deg: 30, bed_width: 2.68, river_length: 150,
      source_height: 150, opposite_height: 110, origin: [0, 0, 0], max_edge: 10}

@@ -1,7 +1,7 @@
 # The study's source rock (DESIGN.md §2.3): a 25 m cube cut by k = 4 planes per axis into
 # 125 blocks of 5 m, resting on a 45° slope (rotated 45° about y), one hexahedron per block.
-# In this version the elastic blocks fall freely under gravity: the slope (terrain), contact and
-# the cohesive planes are still to come (see docs/architecture.md), so nothing holds them yet.
+# No terrain here: the 125 blocks, bonded by the cohesive interfaces of their planes (on by default,
+# docs/cohesive.md), fall freely under gravity as one body (a free fall loads no plane).
 case:
   name: source_rock_k4
   description: "25 m source cube, k = 4 (125 blocks), on a 45 degree slope"
