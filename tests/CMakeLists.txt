@@ -41,8 +41,8 @@ rb_test(test_terrain SOURCES lagrange/test_terrain.cpp LIBS rb_lagrange)
 rb_test(test_terrain_files SOURCES io/test_terrain_files.cpp LIBS rb_io VTK::IOXML VTK::CommonDataModel)
 rb_test(test_checkpoint SOURCES io/test_checkpoint.cpp LIBS rb_io rb_euler rb_lagrange RANKS 2)
 rb_test(test_contact SOURCES coupling/test_contact.cpp LIBS rb_coupling RANKS 2)
-rb_test(test_cohesive SOURCES lagrange/test_cohesive.cpp LIBS rb_coupling RANKS 2)
-vtk_module_autoinit(TARGETS test_outputs test_terrain_files test_checkpoint MODULES ${VTK_LIBRARIES})
+rb_test(test_cohesive SOURCES lagrange/test_cohesive.cpp LIBS rb_coupling rb_io RANKS 2)
+vtk_module_autoinit(TARGETS test_outputs test_terrain_files test_checkpoint test_cohesive MODULES ${VTK_LIBRARIES})
 
 # The command line: every shipped case passes `riverblock check`; every broken case in the
 # corpus fails with exit code 2 and its expected one-line message; run works under mpirun.

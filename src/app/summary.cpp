@@ -8,6 +8,7 @@
 #include "euler/water_grid.hpp"
 #include "app/terrain_setup.hpp"
 #include "coupling/contact.hpp"
+#include "lagrange/cohesive.hpp"
 #include "lagrange/solids.hpp"
 
 namespace rb {
@@ -86,7 +87,8 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
     out.push_back(fmt::format("solids: {} material(s), {:.0f} blocks, {:.0f} nodes, {:.0f} hexahedra, {:.0f} interface "
                               "face pairs on structural planes",
                               cfg.lagrange->materials.size(), c.blocks, c.nodes, c.elements, c.interface_faces));
-    const StableStep s = lagrange::estimate_stable_step(*cfg.lagrange, lagrange::solids_options(cfg));
+    // With cohesive planes the bonded interior blocks set the first bound (docs/cohesive.md).
+    const StableStep s = lagrange::estimate_bonded_stable_step(*cfg.lagrange, lagrange::solids_options(cfg));
     if (s.dt < dt) dt = s.dt, dt_who = s.who + " (" + s.where + ")";
     memory += c.nodes * lagrange::bytes_per_node + c.elements * lagrange::bytes_per_element;
   }

@@ -88,6 +88,11 @@ struct CohesiveLaw {
 /// The law of a source rock's planes from its case keys (K = E / 2.5 m when 0), μ from contact.
 CohesiveLaw cohesive_law(const SourceRockConfig& rock, const SolidMaterial& material, double friction);
 
+/// Stable-step bound of the case's blocks before the driver's factor f, as estimate_stable_step
+/// (solids.hpp) but for a block inside a bonded body (k > 0, cohesion on): all 6 faces joined,
+/// 2 K A_i added to each face node per face it lies on — the bound the run starts with.
+StableStep estimate_bonded_stable_step(const LagrangeConfig& cfg, const SolidsOptions& options = {});
+
 struct CohesiveOptions {
   /// Add the cohesive stiffness to the nodes' Gershgorin sums (always, except in the test that
   /// shows the run blows up without it).

@@ -27,6 +27,7 @@
 #include "core/history.hpp"
 #include "coupling/cohesive_contact.hpp"
 #include "coupling/contact.hpp"
+#include "io/checkpoint.hpp"
 #include "lagrange/cohesive.hpp"
 #include "lagrange/solids.hpp"
 #include "lagrange/terrain.hpp"
@@ -705,4 +706,100 @@ TEST(Cohesive, WhileBondedContactAddsNothingAndTheForceIsContinuousAtTheHandOver
   EXPECT_LT(max_jump, 1.01 * step_force);
   EXPECT_GT(F_contact_back, 0.1 * L.tn0_Pa);
   EXPECT_FALSE(k->excluded_block_pair(0, 1));
+}
+
+TEST(Cohesive, TheCheckEstimateOfTheStepIsTheBondedRunsFirstBound) {
+  // `riverblock check` estimates the step from one bonded interior block (all 6 faces joined);
+  // the first bound of the real body (k = 2: the centre block is such a block) must be the same.
+  LagrangeConfig cfg;
+  cfg.materials.push_back({"rock", 10e9, kNu, kRho});
+  SourceRockConfig src;
+  src.material = 0, src.size = {6, 6, 6}, src.center = {1, 2, 3}, src.rotation_deg = {15, 0, 40}, src.k = 2, src.m = 2;
+  cfg.source_rocks.push_back(src);
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, cfg);
+  const double dt_free = s->stable_step().dt;
+  auto c = std::make_shared<Cohesive>(MPI_COMM_WORLD, s,
+                                      std::vector{cohesive_law(src, cfg.materials[0], 0.2)});
+  const StableStep est = estimate_bonded_stable_step(cfg), first = s->stable_step();
+  const StableStep loose = estimate_stable_step(cfg);
+  if (rank() != 0) return;
+  std::printf("[estimate] 2 m blocks, m = 2, K = E / 2.5 m: bound %.6g s bonded (estimate %.6g s), %.6g s free; %s\n",
+              first.dt, est.dt, dt_free, est.where.c_str());
+  EXPECT_NEAR(first.dt, est.dt, 1e-12 * est.dt);
+  EXPECT_NEAR(loose.dt, dt_free, 1e-12 * dt_free);
+  EXPECT_LT(est.dt, dt_free);
+}
+
+// ---- checkpoint ------------------------------------------------------------------------------------------
+
+TEST(Cohesive, ARunContinuesBitwiseFromACheckpointThroughDamageFailureAndRelease) {
+  // B pulled off A in mixed mode, 10 µm per step: damage starts at step ≈ 28, the pair fails and is
+  // released at step ≈ 57 (δm0 = 2.83e-4 m, δmf = 5.83e-4 m). Checkpoints every 25 steps; the run
+  // continued from step 50 in new modules must end bitwise where the uninterrupted one ends.
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  struct Run {
+    std::shared_ptr<Solids> s;
+    std::shared_ptr<Cohesive> c;
+    MemoryOutputs out;
+    CaseConfig cfg;
+    std::unique_ptr<Driver> d;
+    std::unique_ptr<io::CheckpointFiles> store;
+    std::int32_t released_a = -1;
+  };
+  auto make = [&](const std::string& name) {
+    auto r = std::make_unique<Run>();
+    r->s = std::make_shared<Solids>(MPI_COMM_WORLD, bonded_pair(), std::vector{rock()}, no_gravity());
+    const double u = 1e-5 / 1e-3 * std::sqrt(0.5);
+    if (rank() == 0) drive(*r->s, {u, 0, u});
+    r->c = std::make_shared<Cohesive>(MPI_COMM_WORLD, r->s, std::vector{law(3e-4)});
+    r->c->set_release_hook([p = r.get()](std::int32_t a, std::int32_t) { p->released_a = a; });
+    r->cfg = config(name + "_np" + std::to_string(size), 1.0);
+    r->cfg.time.dt_max = 1e-3;
+    r->cfg.time.max_steps = 80;
+    r->cfg.output.checkpoint_step_interval = 25;
+    r->cfg.output.checkpoint_at_end = false;
+    if (rank() == 0) fs::remove_all(r->cfg.output.dir), fs::create_directories(r->cfg.output.dir);
+    MPI_Barrier(MPI_COMM_WORLD);
+    r->d = std::make_unique<Driver>(MPI_COMM_WORLD, r->cfg, r->out);
+    r->d->add(r->s), r->d->add(r->c);
+    r->store = std::make_unique<io::CheckpointFiles>(MPI_COMM_WORLD, r->cfg, "riverblock run --restart");
+    r->d->set_checkpoints(r->store.get());
+    return r;
+  };
+  auto a = make("ckpt_a");
+  a->d->run();
+  // checkpoint.prev.h5 of step 50 (damaged, bonded), checkpoint.h5 of step 75 (released at ≈ 57).
+  auto b = make("ckpt_b");
+  {
+    io::CheckpointReader reader(MPI_COMM_WORLD, a->store->prev_path());
+    b->d->restart(reader, a->store->prev_path());
+  }
+  EXPECT_EQ(b->released_a, -1);  // still bonded at step 50: B releases the pair itself
+  auto c = make("ckpt_c");
+  {
+    io::CheckpointReader reader(MPI_COMM_WORLD, a->store->path());
+    c->d->restart(reader, a->store->path());
+  }
+  if (rank() == 0) {
+    EXPECT_EQ(c->released_a, 0);  // released before step 75: the restart hands it back (to contact)
+  }
+  b->d->run();
+  c->d->run();
+  if (rank() != 0) return;
+  std::printf("[checkpoint] A: %lld points failed, %lld pairs released, damage %.6g J; B from step 50: %.6g J\n",
+              (long long)a->c->stats().points_failed, (long long)a->c->stats().pairs_released, a->c->stats().damage_J,
+              b->c->stats().damage_J);
+  EXPECT_EQ(a->c->stats().pairs_released, 1);
+  EXPECT_EQ(b->c->stats().pairs_released, 1);
+  EXPECT_EQ(b->released_a, 0);
+  EXPECT_EQ(a->c->stats().damage_J, b->c->stats().damage_J);
+  EXPECT_EQ(a->c->stats().stored_J, b->c->stats().stored_J);
+  EXPECT_EQ(a->c->stats().damage_J, c->c->stats().damage_J);
+  for (std::size_t q = 0; q < a->c->damage().size(); ++q) EXPECT_EQ(a->c->damage()[q], b->c->damage()[q]);
+  for (std::size_t n = 0; n < std::size_t(a->s->n_nodes()); ++n) {
+    EXPECT_EQ(a->s->positions().z[n], b->s->positions().z[n]);
+    EXPECT_EQ(a->s->external_force().z[n], b->s->external_force().z[n]);
+    EXPECT_EQ(a->s->positions().z[n], c->s->positions().z[n]);
+  }
 }
