@@ -106,6 +106,13 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   if (cfg.lagrange) {
     auto solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg));
     driver.add(solids);
+    if (cfg.lagrange->gravity_ramp > 0)
+      spdlog::info("equilibrium stage: gravity ramped as g (1 - cos(pi t / {0:.4g} s)) / 2 until t = {0:.4g} s{1}, then "
+                   "the blocks are released (DESIGN.md 2.3)",
+                   cfg.lagrange->gravity_ramp,
+                   cfg.lagrange->equilibrium_damping > 0
+                       ? fmt::format(", kinetic damping c = {:.4g} 1/s", cfg.lagrange->equilibrium_damping)
+                       : std::string());
     // Cohesive interfaces of the source rocks' planes: after the solids, before contact (DESIGN.md §2.3).
     std::shared_ptr<rb::lagrange::Cohesive> cohesive;
     {
@@ -121,6 +128,10 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
                        r.name, laws.back().K_Pa_m, laws.back().tn0_Pa, laws.back().ts0_Pa, laws.back().delta_d_m,
                        laws.back().fracture_energy_mode_I(), mu);
       }
+      if (any && !(cfg.lagrange->gravity_ramp > 0))
+        spdlog::warn("no equilibrium stage (lagrange.equilibrium.gravity_ramp = 0): gravity is applied at once and "
+                     "overshoots the static stresses by up to 2x, which can break cohesive planes for a numerical "
+                     "reason (docs/cohesive.md)");
       if (any) {
         cohesive = std::make_shared<rb::lagrange::Cohesive>(comm, solids, std::move(laws));
         driver.add(cohesive);

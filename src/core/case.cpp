@@ -149,6 +149,11 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
     }
     lc.bulk_linear = l["bulk_viscosity"]["linear"].as<double>();
     lc.bulk_quadratic = l["bulk_viscosity"]["quadratic"].as<double>();
+    lc.gravity_ramp = l["equilibrium"]["gravity_ramp"].as<double>();
+    lc.equilibrium_damping = l["equilibrium"]["damping"].as<double>();
+    if (lc.equilibrium_damping > 0 && !(lc.gravity_ramp > 0))
+      throw InputError(file, yaml_line(l["equilibrium"]["damping"]), "lagrange.equilibrium.damping",
+                       "kinetic damping acts during the equilibrium stage only: set lagrange.equilibrium.gravity_ramp > 0");
     if (const YAML::Node src = l["source_rock"]; src.IsDefined()) {
       for (std::size_t i = 0; i < src.size(); ++i) {
         const std::string key = "lagrange.source_rock[" + std::to_string(i) + "]";

@@ -96,6 +96,8 @@ struct SourceRockConfig {
 struct LagrangeConfig {
   std::vector<SolidMaterial> materials;
   double bulk_linear = 0.06, bulk_quadratic = 1.2;  ///< artificial bulk viscosity c1, c2 (both 0: off)
+  double gravity_ramp = 0;         ///< s, equilibrium stage: gravity ramped over this time (0: none)
+  double equilibrium_damping = 0;  ///< 1/s, kinetic damping c during the stage
   std::vector<SourceRockConfig> source_rocks;
 };
 

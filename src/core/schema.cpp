@@ -188,9 +188,20 @@ Spec make_schema() {
                         "Artificial bulk viscosity of the solid elements (both 0: off).",
                         {le(ge(real("linear", "0.06", "-", "linear coefficient c1"), 0.0), 1.0),
                          le(ge(real("quadratic", "1.2", "-", "quadratic coefficient c2"), 0.0), 10.0)});
+  Spec equilibrium = map(
+      "equilibrium", Presence::Defaulted,
+      "Initial equilibrium stage before the release (DESIGN.md §2.3, docs/cohesive.md): suddenly applied gravity "
+      "overshoots the static stresses by up to 2x and breaks bonds for a numerical reason.",
+      {ge(real("gravity_ramp", "0", "s",
+               "gravity ramped as g (1 - cos(pi t / T)) / 2 over this time T, then full (0: full gravity at t = 0)"),
+          0.0),
+       ge(real("damping", "0", "1/s",
+               "kinetic (mass-proportional) damping c during the ramp, force -c m v on every node (needs "
+               "gravity_ramp > 0); about 2 x the lowest frequency of the source [rad/s] damps it critically"),
+          0.0)});
   root.push_back(map("lagrange", Presence::Optional,
                      "Lagrangian solid bodies (DESIGN.md §2.2). Absent: no solids.",
-                     {rock_material, solid_bulk, source}));
+                     {rock_material, solid_bulk, equilibrium, source}));
 
   // Fixed terrain (DESIGN.md §2.2, docs/terrain.md): a list of generated or read surfaces.
   auto translate = [] {

@@ -5,7 +5,10 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
+#include <numbers>
 #include <utility>
+
+#include <spdlog/spdlog.h>
 
 #include "core/error.hpp"
 #include "core/field_sink.hpp"
@@ -169,17 +172,36 @@ void Solids::evaluate_state() {
   dt_last_ = 0.0;  // the velocities are full-step ones now
 }
 
+double gravity_ramp_factor(double t, double T) {
+  if (!(T > 0) || t >= T) return 1.0;
+  return 0.5 * (1.0 - std::cos(std::numbers::pi * std::max(t, 0.0) / T));
+}
+
 void Solids::evaluate_forces() {
   const std::size_t nn = mesh_.nodes();
-  const Vec3 g = opt_.gravity_m_s2;
-  double ep = 0.0;
+  const double T = opt_.gravity_ramp_s, ramp = gravity_ramp_factor(t_n_, T);
+  const Vec3 g0 = opt_.gravity_m_s2;
+  const Vec3 g{ramp * g0[0], ramp * g0[1], ramp * g0[2]};
+  double ep0 = 0.0;  // −Σ m g0·(x − X): Ep at full gravity
   for (std::size_t n = 0; n < nn; ++n) {
     const double m = mass_[n];
     fx_ext_[n] = m * g[0], fy_ext_[n] = m * g[1], fz_ext_[n] = m * g[2];
     fx_int_[n] = 0.0, fy_int_[n] = 0.0, fz_int_[n] = 0.0;
-    ep -= m * (g[0] * (mesh_.x[n] - mesh_.X[n]) + g[1] * (mesh_.y[n] - mesh_.Y[n]) + g[2] * (mesh_.z[n] - mesh_.Z[n]));
+    ep0 -= m * (g0[0] * (mesh_.x[n] - mesh_.X[n]) + g0[1] * (mesh_.y[n] - mesh_.Y[n]) + g0[2] * (mesh_.z[n] - mesh_.Z[n]));
   }
-  potential_n_ = ep;
+  potential_n_ = ramp * ep0;
+  // The stage: d(Ek + Ep)/dt = ṙ ep0 + (the other forces' power), so the ramp does the work ṙ ep0.
+  ramp_power_ = 0.0, damp_power_ = 0.0;
+  if (T > 0 && t_n_ < T) {
+    ramp_power_ = 0.5 * std::numbers::pi / T * std::sin(std::numbers::pi * t_n_ / T) * ep0;
+    const double c = opt_.equilibrium_damping_1_s;
+    if (c > 0)
+      for (std::size_t n = 0; n < nn; ++n) {
+        const double cm = c * mass_[n];
+        fx_ext_[n] -= cm * vx_[n], fy_ext_[n] -= cm * vy_[n], fz_ext_[n] -= cm * vz_[n];
+        damp_power_ += cm * (vx_[n] * vx_[n] + vy_[n] * vy_[n] + vz_[n] * vz_[n]);
+      }
+  }
   Hex8ForceOptions o;
   o.bulk_viscosity = opt_.bulk_viscosity;
   o.v = {vx_, vy_, vz_};
@@ -212,9 +234,19 @@ StableStep Solids::stable_step() const {
   return s;
 }
 
-void Solids::compute_forces(const StepContext&) {
+void Solids::compute_forces(const StepContext& s) {
   std::copy(g_elem_.begin(), g_elem_.end(), g_work_.begin());
+  t_n_ = s.t;
   evaluate_forces();
+  const double T = opt_.gravity_ramp_s;
+  if (T > 0 && !released_logged_ && s.t >= T) {
+    released_logged_ = true;
+    int rank = 0;
+    MPI_Comm_rank(comm_, &rank);
+    if (rank == 0)
+      spdlog::info("equilibrium stage over at t = {:.6g} s (step {}): full gravity{}; the blocks are released", s.t,
+                   s.step, opt_.equilibrium_damping_1_s > 0 ? ", kinetic damping off" : "");
+  }
 }
 
 double Solids::acceleration(std::size_t n, int axis) const {
@@ -266,6 +298,10 @@ void Solids::advance(const StepContext& s) {
   const double bulk_power = last_.bulk_viscosity_power_W;
   bulk_state_ = bulk_acc_ + half_prev * bulk_power;
   bulk_acc_ += dt_mid * bulk_power;
+  ramp_state_ = ramp_acc_ + half_prev * ramp_power_;
+  ramp_acc_ += dt_mid * ramp_power_;
+  damp_state_ = damp_acc_ + half_prev * damp_power_;
+  damp_acc_ += dt_mid * damp_power_;
   work_state_ = work_acc_ + half_prev * reaction_power;
   work_acc_ += dt_mid * reaction_power;
   dt_last_ = dt;
@@ -358,6 +394,8 @@ SolidsSummary Solids::summary() const {
   E.strain = last_.strain_energy_J;
   E.bulk_viscosity = bulk_state_;
   E.work = work_state_;
+  E.equilibrium_damping = damp_state_;
+  E.work_gravity_ramp = ramp_state_;
   return E;
 }
 
@@ -369,6 +407,11 @@ void Solids::energy(Ledger& ledger) const {
   ledger.add("Es_blocks", Ledger::Role::Stored, E.strain);
   ledger.add("bulk_viscosity_blocks", Ledger::Role::Dissipated, E.bulk_viscosity);
   ledger.add("work_prescribed_blocks", Ledger::Role::Work, E.work);
+  if (opt_.gravity_ramp_s > 0) {
+    // Only with an equilibrium stage (the columns of other runs stay as they were).
+    ledger.add("damping_equilibrium_blocks", Ledger::Role::Dissipated, E.equilibrium_damping);
+    ledger.add("work_gravity_ramp_blocks", Ledger::Role::Work, E.work_gravity_ramp);
+  }
 }
 
 void Solids::history(HistoryRow& row) const {
@@ -453,6 +496,10 @@ SolidsOptions solids_options(const CaseConfig& cfg) {
     o.bulk_viscosity = BulkViscosity{cfg.lagrange->bulk_linear, cfg.lagrange->bulk_quadratic};
   else
     o.bulk_viscosity.reset();
+  if (cfg.lagrange) {
+    o.gravity_ramp_s = cfg.lagrange->gravity_ramp;
+    o.equilibrium_damping_1_s = cfg.lagrange->equilibrium_damping;
+  }
   return o;
 }
 

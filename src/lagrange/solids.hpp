@@ -10,7 +10,9 @@
 //                     × (√(1+ξ²) − ξ),  ξ = max(c1, ξ_max of the last force evaluation),
 //                     if bulk viscosity is on (docs/hex8.md)
 //   compute_forces()  g ← g_elements (then later modules add spring stiffness into g);
-//                     f_ext = m g_grav (later modules add contact / coupling forces into f_ext);
+//                     f_ext = m g_grav r(t) (later modules add contact / coupling forces into f_ext);
+//                     during an equilibrium stage t < T: r = ½ (1 − cos(π t / T)) and the kinetic
+//                     damping −c m v(n−½) (options gravity_ramp_s, equilibrium_damping_1_s);
 //                     f_int = Σ_e ∫ P ∇0N dV0 (+ bulk viscosity −q ∂V/∂x, with v(n−½))
 //   advance()         a(n)     = (f_ext − f_int) / m
 //                     v(n+½)  = v(n−½) + ½ (Δt(n) + Δt(n+1)) a(n)
@@ -23,7 +25,8 @@
 // velocity v(n) = v(n−½) + ½ Δt(n) a(n), and a(n) includes every module's forces at x(n), which
 // exist only after the compute_forces phase of the step n → n+1. All solid terms refer to that
 // same state, so the balance is the central-difference one (exact for a free fall):
-//   Ek = Σ ½ m |v(n)|²,  Ep = −Σ m g·(x(n) − X),  Es = Σ_e ∫ ψ dV0 at x(n),
+//   Ek = Σ ½ m |v(n)|²,  Ep = −r(t_n) Σ m g·(x(n) − X),  Es = Σ_e ∫ ψ dV0 at x(n),
+//   W_ramp and D_damp (the stage's ramp work −ṙ Σ m g·u, damping power c Σ m |v|²): as D_q,
 //   D_q(n) = Σ_(k<n) P_q(k) ½(Δt(k) + Δt(k+1)) + P_q(n) ½ Δt(n)     (trapezoidal, P_q = −q V̇)
 //   W(n)   = same sum of Σ_constrained R·v̄,  R = −(f_ext − f_int)  (reaction of a prescribed dof)
 // Positions written as history columns and fields are those of x(n+1), velocities v(n+½).
@@ -56,7 +59,15 @@ struct SolidsOptions {
   Vec3 gravity_m_s2{0.0, 0.0, -9.81};                           ///< gravitational acceleration
   std::optional<BulkViscosity> bulk_viscosity = BulkViscosity{};  ///< on by default (c1 0.06, c2 1.2)
   GershgorinForm gershgorin = GershgorinForm::block;              ///< form of the per-node bound
+  /// Initial equilibrium stage (DESIGN.md §2.3, docs/cohesive.md): gravity ramped as
+  /// g r(t), r = ½ (1 − cos(π t / T)) for t < T, 1 after; T = 0: full gravity at once.
+  double gravity_ramp_s = 0;
+  /// Kinetic (mass-proportional) damping during the stage, f = −c m v(n−½) for t < T [1/s].
+  double equilibrium_damping_1_s = 0;
 };
+
+/// r(t) of the gravity ramp [-].
+double gravity_ramp_factor(double t_s, double ramp_s);
 
 /// Constraint mask bits of a node: which velocity components are prescribed.
 inline constexpr std::uint8_t kFixX = 1, kFixY = 2, kFixZ = 4, kFixAll = 7;
@@ -69,6 +80,8 @@ struct SolidsSummary {
   double potential = 0;      ///< −Σ m g·(x − X), zero in the reference configuration
   double strain = 0;         ///< Σ_e ∫ ψ dV0
   double bulk_viscosity = 0; ///< cumulative dissipation of the bulk viscosity (≥ 0)
+  double equilibrium_damping = 0;  ///< cumulative dissipation of the stage's kinetic damping
+  double work_gravity_ramp = 0;    ///< cumulative work of the ramp, ∫ −ṙ Σ m g·(x − X) dt
   double work = 0;           ///< cumulative work of the reactions of prescribed components
   Vec3 momentum_kg_m_s{};    ///< Σ m v(n)
 };
@@ -198,6 +211,11 @@ class Solids final : public Module {
   double dt_last_ = 0;             ///< s, Δt(n+1) of the last advance (0 before the first)
   double bulk_acc_ = 0, work_acc_ = 0;      ///< J, sums through the last advanced step
   double bulk_state_ = 0, work_state_ = 0;  ///< J, the same at the ledger's state
+  // the equilibrium stage (SolidsOptions::gravity_ramp_s)
+  double t_n_ = 0;                          ///< s, time of the last evaluated state
+  double ramp_power_ = 0, damp_power_ = 0;  ///< W, −ṙ Σ m g·u and c Σ m |v|² at the last evaluation
+  double ramp_acc_ = 0, damp_acc_ = 0, ramp_state_ = 0, damp_state_ = 0;  ///< J, as bulk_*
+  bool released_logged_ = false;
 
   std::vector<FieldArray> extra_cells_;  // add_cell_field
   // output scratch (sized at the first frame)

@@ -34,6 +34,10 @@ void Solids::save_state(StateWriter& w) const {
               dt_last_,                bulk_acc_,                   work_acc_,
               bulk_state_,             work_state_};
   w.pieces("state_record", std::span<const double>(record));
+  // The equilibrium stage's sums (a dataset of its own: checkpoints without it still load).
+  std::vector<double> stage;
+  if (mesh_.nodes() > 0) stage = {ramp_acc_, damp_acc_, ramp_state_, damp_state_};
+  w.pieces("equilibrium_record", std::span<const double>(stage));
 }
 
 void Solids::load_state(StateReader& r) {
@@ -51,6 +55,11 @@ void Solids::load_state(StateReader& r) {
   }
   std::vector<double> record(mesh_.nodes() > 0 ? kRecord : 0);
   r.pieces("state_record", std::span<double>(record));
+  if (r.has("equilibrium_record")) {
+    std::vector<double> stage(mesh_.nodes() > 0 ? 4 : 0);
+    r.pieces("equilibrium_record", std::span<double>(stage));
+    if (!stage.empty()) ramp_acc_ = stage[0], damp_acc_ = stage[1], ramp_state_ = stage[2], damp_state_ = stage[3];
+  }
   if (record.empty()) return;
   last_.strain_energy_J = record[0];
   last_.bulk_viscosity_power_W = record[1];

@@ -803,3 +803,68 @@ TEST(Cohesive, ARunContinuesBitwiseFromACheckpointThroughDamageFailureAndRelease
     EXPECT_EQ(a->s->positions().z[n], c->s->positions().z[n]);
   }
 }
+
+// ---- initial equilibrium ---------------------------------------------------------------------------------
+
+namespace {
+
+struct HangResult {
+  double max_damage = 0, first_damage_t = NAN, energy_error_rel = 0, ek_end = 0;
+  std::int64_t failed = 0;
+};
+
+// The column of the test above under a constant g = 52 m/s²: static traction at the top
+// ρ g 4 m = 0.65 tn0, below the strength, but gravity applied at once overshoots it ~2×.
+HangResult hang(double ramp_s, double damping_1_s) {
+  const int N = 4;
+  BlockMesh mesh;
+  if (rank() == 0) {
+    for (int b = 0; b <= N; ++b) mesh.add_brick({0, 0, -double(b)}, {1, 1, 1.0 - double(b)}, {1, 1, 1}, 0);
+    for (int b = 0; b < N; ++b) {
+      const std::int64_t a0 = 8 * b, b0 = 8 * (b + 1);
+      mesh.add_interface_face({a0 + 0, a0 + 2, a0 + 3, a0 + 1}, {b0 + 4, b0 + 6, b0 + 7, b0 + 5}, b, b + 1, 0);
+    }
+  }
+  SolidsOptions o = no_gravity();
+  o.gravity_m_s2 = {0, 0, -0.65 * 0.8e6 / (kRho * N)};
+  o.gravity_ramp_s = ramp_s;
+  o.equilibrium_damping_1_s = damping_1_s;
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, std::move(mesh), std::vector{rock()}, o);
+  if (rank() == 0)
+    for (Index n = 0; n < 8; ++n) s->constrain(n, kFixAll);
+  auto c = std::make_shared<Cohesive>(MPI_COMM_WORLD, s, std::vector{law()});
+  HangResult r;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext& ctx) {
+    if (rank() == 0 && std::isnan(r.first_damage_t) && c->stats().max_damage > 0) r.first_damage_t = ctx.t;
+  };
+  MemoryOutputs out;
+  CaseConfig cfg = config("hang", std::max(0.1, 2 * ramp_s));
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c), d.add(w);
+  const RunSummary sum = d.run();
+  r.energy_error_rel = sum.energy_error_rel;
+  r.max_damage = c->stats().max_damage;
+  r.failed = c->stats().points_failed;
+  r.ek_end = s->summary().kinetic;
+  return r;
+}
+
+}  // namespace
+
+TEST(Cohesive, WithoutAnEquilibriumStageBondsBreakAtTheStartAndWithOneTheyDoNot) {
+  const HangResult sudden = hang(0, 0), ramped = hang(0.1, 0), damped = hang(0.1, 300);
+  if (rank() != 0) return;
+  std::printf("[equilibrium] static top traction 0.65 tn0: gravity at once: damage from t = %.4g s, %lld points "
+              "failed; ramped over 0.1 s: max damage %.3g, ledger error %.2e (with the ramp's work); ramped + "
+              "damped (c = 300 1/s): max damage %.3g, Ek at the end %.3g J (undamped %.3g J), ledger error %.2e\n",
+              sudden.first_damage_t, (long long)sudden.failed, ramped.max_damage, ramped.energy_error_rel,
+              damped.max_damage, damped.ek_end, ramped.ek_end, damped.energy_error_rel);
+  EXPECT_GT(sudden.failed, 0);
+  EXPECT_LT(sudden.first_damage_t, 0.01);  // within the first overshoot (axial period ≈ 10 ms)
+  EXPECT_EQ(ramped.max_damage, 0.0);
+  EXPECT_EQ(damped.max_damage, 0.0);
+  EXPECT_LT(ramped.energy_error_rel, 1e-3);
+  EXPECT_LT(damped.energy_error_rel, 1e-3);
+  EXPECT_LT(damped.ek_end, ramped.ek_end);
+}
