@@ -91,6 +91,20 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
     const StableStep s = lagrange::estimate_bonded_stable_step(*cfg.lagrange, lagrange::solids_options(cfg));
     if (s.dt < dt) dt = s.dt, dt_who = s.who + " (" + s.where + ")";
     memory += c.nodes * lagrange::bytes_per_node + c.elements * lagrange::bytes_per_element;
+    const double mu = cfg.contact ? cfg.contact->friction_block_block : ContactConfig{}.friction_block_block;
+    for (const auto& r : cfg.lagrange->source_rocks) {
+      if (!(r.cohesion && r.k > 0)) continue;
+      const auto law = lagrange::cohesive_law(r, cfg.lagrange->materials[std::size_t(r.material)], mu);
+      const double faces = 3.0 * double(r.k) * double(r.k + 1) * double(r.k + 1) * double(r.m) * double(r.m);
+      out.push_back(fmt::format("cohesive planes of '{}': {:.0f} interface faces, K = {:.4g} Pa/m, tn0 = {:.4g} Pa, "
+                                "ts0 = {:.4g} Pa, delta_d = {:.3g} m, G_c = {:.4g} J/m^2 (mode I){}",
+                                r.name, faces, law.K_Pa_m, law.tn0_Pa, law.ts0_Pa, law.delta_d_m,
+                                law.fracture_energy_mode_I(),
+                                cfg.lagrange->gravity_ramp > 0
+                                    ? fmt::format("; equilibrium stage {:.4g} s", cfg.lagrange->gravity_ramp)
+                                    : std::string("; no equilibrium stage")));
+      memory += 4.0 * faces * lagrange::bytes_per_cohesive_point;
+    }
   }
   if (!cfg.terrain.empty()) {
     const lagrange::TerrainMesh t = build_terrain(cfg);

@@ -93,6 +93,10 @@ CohesiveLaw cohesive_law(const SourceRockConfig& rock, const SolidMaterial& mate
 /// 2 K A_i added to each face node per face it lies on — the bound the run starts with.
 StableStep estimate_bonded_stable_step(const LagrangeConfig& cfg, const SolidsOptions& options = {});
 
+/// Storage per integration point (memory estimate): 2 node ids, the weight, D, 2 slips, 3 last
+/// separations, 3 tractions.
+inline constexpr double bytes_per_cohesive_point = 2 * 8 + 10 * sizeof(double);
+
 struct CohesiveOptions {
   /// Add the cohesive stiffness to the nodes' Gershgorin sums (always, except in the test that
   /// shows the run blows up without it).
