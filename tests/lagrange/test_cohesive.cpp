@@ -868,3 +868,78 @@ TEST(Cohesive, WithoutAnEquilibriumStageBondsBreakAtTheStartAndWithOneTheyDoNot)
   EXPECT_LT(damped.energy_error_rel, 1e-3);
   EXPECT_LT(damped.ek_end, ramped.ek_end);
 }
+
+// ---- fields -----------------------------------------------------------------------------------------------
+
+namespace {
+
+class RecordingSink final : public FieldSink {
+ public:
+  struct Piece {
+    std::string name;
+    MeshPiece::CellType type;
+    std::size_t cells = 0;
+    std::vector<std::pair<std::string, std::vector<double>>> cell_data;
+  };
+  std::vector<Piece> pieces;
+  void image(const ImagePiece&) override {}
+  void mesh(const MeshPiece& p) override {
+    Piece q{p.name, p.cell_type, p.connectivity.size() / (p.cell_type == MeshPiece::CellType::Triangle ? 3 : 8), {}};
+    for (const auto& a : p.cell_data) q.cell_data.emplace_back(a.name, std::vector<double>(a.components[0].begin(), a.components[0].end()));
+    pieces.push_back(std::move(q));
+  }
+  const std::vector<double>* cell(const std::string& piece, const std::string& array) const {
+    for (const auto& p : pieces)
+      if (p.name == piece)
+        for (const auto& [n, v] : p.cell_data)
+          if (n == array) return &v;
+    return nullptr;
+  }
+};
+
+}  // namespace
+
+TEST(Cohesive, FieldsShowTheDamagePerInterfaceFaceAndPerBlock) {
+  // Three cubes in a column, A (0) – B (1) – C (2); only the top interface (1–2) is pulled to failure
+  // (C moves up, A and B are held): per block the area-weighted mean D of its interface points is
+  // 0 for A, ½ for B (one face failed of two), 1 for C.
+  BlockMesh mesh;
+  if (rank() == 0) {
+    for (int b = 0; b < 3; ++b) mesh.add_brick({0, 0, double(b)}, {1, 1, double(b) + 1}, {1, 1, 1}, 0);
+    for (int b = 0; b < 2; ++b) {
+      const std::int64_t a0 = 8 * b, b0 = 8 * (b + 1);
+      mesh.add_interface_face({a0 + 4, a0 + 5, a0 + 7, a0 + 6}, {b0 + 0, b0 + 1, b0 + 3, b0 + 2}, b, b + 1, 0);
+    }
+  }
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, std::move(mesh), std::vector{rock()}, no_gravity());
+  if (rank() == 0)
+    for (Index n = 0; n < s->n_nodes(); ++n)
+      s->constrain(n, kFixAll, s->node_block()[std::size_t(n)] == 2 ? Vec3{0, 0, 1e-6 / 1e-3} : Vec3{0, 0, 0});
+  auto c = std::make_shared<Cohesive>(MPI_COMM_WORLD, s, std::vector{law()});
+  MemoryOutputs out;
+  CaseConfig cfg = config("fields", 0.3);  // 300 µm of opening: past δmf = 201 µm
+  cfg.time.dt_max = 1e-3;
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c);
+  d.run();
+  RecordingSink sink;
+  s->write_fields(sink);
+  c->write_fields(sink);
+  if (rank() != 0) return;
+  const auto* per_block = sink.cell("blocks", "interface_damage");
+  const auto* face = sink.cell("interfaces", "damage");
+  const auto* released = sink.cell("interfaces", "released");
+  ASSERT_TRUE(per_block && face && released);
+  ASSERT_EQ(per_block->size(), 3u);
+  EXPECT_DOUBLE_EQ((*per_block)[0], 0.0);
+  EXPECT_DOUBLE_EQ((*per_block)[1], 0.5);
+  EXPECT_DOUBLE_EQ((*per_block)[2], 1.0);
+  ASSERT_EQ(face->size(), 4u);  // 2 triangles per face
+  EXPECT_EQ(sink.pieces.back().type, MeshPiece::CellType::Triangle);
+  EXPECT_DOUBLE_EQ((*face)[0], 0.0);
+  EXPECT_DOUBLE_EQ((*face)[2], 1.0);
+  EXPECT_DOUBLE_EQ((*released)[1], 0.0);
+  EXPECT_DOUBLE_EQ((*released)[3], 1.0);
+  EXPECT_EQ(c->stats().faces_failed, 1);
+  EXPECT_EQ(c->stats().pairs_released, 1);
+}
