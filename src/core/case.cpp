@@ -149,6 +149,11 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
     }
     lc.bulk_linear = l["bulk_viscosity"]["linear"].as<double>();
     lc.bulk_quadratic = l["bulk_viscosity"]["quadratic"].as<double>();
+    lc.gravity_ramp = l["equilibrium"]["gravity_ramp"].as<double>();
+    lc.equilibrium_damping = l["equilibrium"]["damping"].as<double>();
+    if (lc.equilibrium_damping > 0 && !(lc.gravity_ramp > 0))
+      throw InputError(file, yaml_line(l["equilibrium"]["damping"]), "lagrange.equilibrium.damping",
+                       "kinetic damping acts during the equilibrium stage only: set lagrange.equilibrium.gravity_ramp > 0");
     if (const YAML::Node src = l["source_rock"]; src.IsDefined()) {
       for (std::size_t i = 0; i < src.size(); ++i) {
         const std::string key = "lagrange.source_rock[" + std::to_string(i) + "]";
@@ -165,6 +170,11 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         s.rotation_deg = vec3(src[i]["rotation"]);
         s.k = src[i]["k"].as<long>();
         s.m = src[i]["m"].as<long>();
+        s.cohesion = src[i]["cohesion"].as<bool>();
+        s.cohesive_stiffness = src[i]["cohesive_stiffness"].as<double>();
+        s.tensile_strength = src[i]["tensile_strength"].as<double>();
+        s.shear_strength = src[i]["shear_strength"].as<double>();
+        s.damage_displacement = src[i]["damage_displacement"].as<double>();
         const double blocks = double(s.k + 1) * double(s.k + 1) * double(s.k + 1);
         const double elems = blocks * double(s.m) * double(s.m) * double(s.m);
         if (elems > 1.0e9)

@@ -169,14 +169,39 @@ Spec make_schema() {
        vec3("rotation", "[0, 0, 0]", "deg",
             "rotation of the box about the global x, then y, then z axis (through its centre)"),
        ge(integer("k", "0", "structural planes per axis (fully persistent, equally spaced)"), 0),
-       ge(integer("m", "1", "hexahedra per block edge"), 1)});
+       ge(integer("m", "1", "hexahedra per block edge"), 1),
+       boolean("cohesion", "true",
+               "join the blocks across the planes by cohesive damage interfaces (docs/cohesive.md); false: separate "
+               "blocks that only touch (contact)"),
+       ge(real("cohesive_stiffness", "0", "Pa/m",
+               "K of the planes, normal and shear (t = K delta before damage; it enters the stable step); 0: E / 2.5 m "
+               "of the body's material"),
+          0.0),
+       gt(real("tensile_strength", "8e5", "Pa", "tn0: damage starts when the normal traction reaches it"), 0.0),
+       gt(real("shear_strength", "8e5", "Pa",
+               "ts0: damage starts when the resultant shear traction sqrt(ts^2 + tt^2) reaches it"),
+          0.0),
+       gt(real("damage_displacement", "1e-6", "m",
+               "delta_d: further effective separation from damage initiation to complete failure (linear softening)"),
+          0.0)});
   Spec solid_bulk = map("bulk_viscosity", Presence::Defaulted,
                         "Artificial bulk viscosity of the solid elements (both 0: off).",
                         {le(ge(real("linear", "0.06", "-", "linear coefficient c1"), 0.0), 1.0),
                          le(ge(real("quadratic", "1.2", "-", "quadratic coefficient c2"), 0.0), 10.0)});
+  Spec equilibrium = map(
+      "equilibrium", Presence::Defaulted,
+      "Initial equilibrium stage before the release (DESIGN.md §2.3, docs/cohesive.md): suddenly applied gravity "
+      "overshoots the static stresses by up to 2x and breaks bonds for a numerical reason.",
+      {ge(real("gravity_ramp", "0", "s",
+               "gravity ramped as g (1 - cos(pi t / T)) / 2 over this time T, then full (0: full gravity at t = 0)"),
+          0.0),
+       ge(real("damping", "0", "1/s",
+               "kinetic (mass-proportional) damping c during the ramp, force -c m v on every node (needs "
+               "gravity_ramp > 0); about 2 x the lowest frequency of the source [rad/s] damps it critically"),
+          0.0)});
   root.push_back(map("lagrange", Presence::Optional,
                      "Lagrangian solid bodies (DESIGN.md §2.2). Absent: no solids.",
-                     {rock_material, solid_bulk, source}));
+                     {rock_material, solid_bulk, equilibrium, source}));
 
   // Fixed terrain (DESIGN.md §2.2, docs/terrain.md): a list of generated or read surfaces.
   auto translate = [] {
