@@ -21,6 +21,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint8_t kVertexFace = 0, kEdgeEdge = 1, kVertexTerrain = 2, kEdgeTerrain = 3;
+// face_uv: a vertex up to this fraction of the face's size outside it keeps its point.
+constexpr double kFaceTol = 1e-2;
 
 // Block faces by corner (hex node order), counter-clockwise seen from outside:
 // 0 z−, 1 z+, 2 y−, 3 x+, 4 y+, 5 x−.
@@ -131,7 +133,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   const std::size_t nb = m.blocks();
   const auto mass = solids_->nodal_mass();
   node0_.resize(nb), lx_.resize(nb), ly_.resize(nb), lz_.resize(nb);
-  kp_.resize(nb), side_.resize(nb), mass_.resize(nb), face_area_.resize(6 * nb);
+  kp_.resize(nb), side_.resize(nb), mass_.resize(nb), face_area_.resize(6 * nb), ext_.resize(nb);
   surf_first_.assign(nb + 1, 0);
   double min_side = kInf, max_extent = 0;
   for (std::size_t b = 0; b < nb; ++b) {
@@ -162,6 +164,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
     const double a = std::sqrt(dot(c[1] - c[0], c[1] - c[0])), bb = std::sqrt(dot(c[3] - c[0], c[3] - c[0])),
                  cc = std::sqrt(dot(c[4] - c[0], c[4] - c[0]));
     side_[b] = std::min({a, bb, cc});
+    ext_[b] = std::max({a, bb, cc});
     min_side = std::min(min_side, side_[b]);
     max_extent = std::max(max_extent, std::sqrt(a * a + bb * bb + cc * cc));
     for (int f = 0; f < 6; ++f) {
@@ -182,6 +185,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   skin_ = opt_.skin > 0 ? opt_.skin : (nb > 0 ? 0.2 * min_side : 0.0);
   cx_.resize(8 * nb), cy_.resize(8 * nb), cz_.resize(8 * nb);
   fnx_.resize(6 * nb), fny_.resize(6 * nb), fnz_.resize(6 * nb), fo_.resize(6 * nb);
+  fw_.resize(6 * nb), bw_.resize(nb);
   box_.resize(nb), vbox_.resize(nb);
   node_terrain_.assign(2 * m.nodes(), -1);
   node_k_.assign(m.nodes(), 0.0), node_c_.assign(m.nodes(), 0.0);
@@ -309,7 +313,7 @@ bool Contact::face_uv(std::size_t b, int f, const double p[3], double& u, double
   // steps and the frictionless sliding 1000-block cube gained energy exponentially (rotational
   // energy ×10 per 0.2 s after 0.6 s); at 1e-2 (and 5e-2) it slides at g sin θ to 1e-4 with a
   // balance error of 3e-7 (docs/contact.md).
-  constexpr double tol = 1e-2;
+  constexpr double tol = kFaceTol;
   return u >= -tol && u <= 1 + tol && v >= -tol && v <= 1 + tol;
 }
 
@@ -374,6 +378,7 @@ void Contact::update_geometry() {
       const auto n = std::size_t(lattice_node(b, i, j, k));
       cx_[8 * b + std::size_t(c)] = x.x[n], cy_[8 * b + std::size_t(c)] = x.y[n], cz_[8 * b + std::size_t(c)] = x.z[n];
     }
+    double bw = 0;
     for (int f = 0; f < 6; ++f) {
       auto C = [&](int k) {
         const std::size_t i = 8 * b + std::size_t(kFace[f][k]);
@@ -384,7 +389,12 @@ void Contact::update_geometry() {
       const V3 cen = 0.25 * (C(0) + C(1) + C(2) + C(3));
       const std::size_t i = 6 * b + std::size_t(f);
       fnx_[i] = n.x, fny_[i] = n.y, fnz_[i] = n.z, fo_[i] = dot(n, cen);
+      // Warp: the corners' distance from the mean plane; the bilinear face lies within ± it.
+      double w = 0;
+      for (int k = 0; k < 4; ++k) w = std::max(w, std::abs(dot(n, C(k)) - fo_[i]));
+      fw_[i] = w, bw = std::max(bw, w);
     }
+    bw_[b] = bw;
     double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
     for (std::int64_t s = surf_first_[b]; s < surf_first_[b + 1]; ++s) {
       const auto n = std::size_t(surf_nodes_[std::size_t(s)]);
@@ -440,8 +450,9 @@ void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64
       const auto j = std::size_t(nodes[q]);
       xs[0] += w[q] * x.x[j], xs[1] += w[q] * x.y[j], xs[2] += w[q] * x.z[j];
     }
+    const double dmax = depth;  // the caller passes the depth limit, ½ side of the face's block
     depth = nx * (xs[0] - x.x[n]) + ny * (xs[1] - x.y[n]) + nz * (xs[2] - x.z[n]);
-    if (!(depth > 0)) return;
+    if (!(depth > 0 && depth < dmax)) return;
   }
   const auto n = std::size_t(node);
   const double one = 1.0;
@@ -461,6 +472,15 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
     const std::size_t i = 6 * blk + std::size_t(f);
     return V3{fnx_[i], fny_[i], fnz_[i]};
   };
+  // The corner hulls and mean face planes of the axes are not the bilinear faces that the points'
+  // depths are measured from: a face bulges out of its mean plane by its warp, and a vertex up to
+  // kFaceTol of the face outside it keeps its point (face_uv), up to 1.5 kFaceTol of the block's
+  // extent outside the other block's hull. A pair counts as separated only beyond that margin;
+  // inside it, the points decide by their own depth. (With a separation of 0, a vertex that was
+  // below a face by a few µm of elastic warp got its point only once the hull test agreed, i.e.
+  // at finite depth: in a resting two-cube stack 273 points appeared so and pumped 881 J into a
+  // 1 J system in 2 s; in the 1000-block avalanche 4.8e9 J in 5 s; docs/contact.md.)
+  const double sep = 1.5 * kFaceTol * std::max(ext_[a], ext_[b]) + bw_[a] + bw_[b];
   // Face axes.
   double best_s = -kInf;
   std::size_t ref = a;
@@ -472,7 +492,7 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
       double s = kInf;
       for (int c = 0; c < 8; ++c) s = std::min(s, dot(n, corner(I, c)));
       s -= fo_[6 * R + std::size_t(f)];
-      if (s > 0) return;  // separated
+      if (s > sep) return;  // separated
       if (s > best_s) best_s = s, ref = R, ref_face = f;
     }
   }
@@ -480,7 +500,9 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   double best_e = -kInf;
   int best_ea = -1, best_eb = -1;
   V3 best_n{0, 0, 0};
-  for (int ea = 0; ea < 12; ++ea) {
+  // A face axis that separates the corner hulls (0 < s ≤ sep) rules out an edge–edge point (it
+  // needs an edge axis deeper than every face axis): then only the vertex points are looked for.
+  for (int ea = 0; ea < 12 && best_s <= 0; ++ea) {
     const V3 pa = corner(a, kEdge[ea][0]), da = corner(a, kEdge[ea][1]) - pa;
     const V3 a1 = fnormal(a, kEdgeFaces[ea][0]), a2 = fnormal(a, kEdgeFaces[ea][1]);
     for (int eb = 0; eb < 12; ++eb) {
@@ -495,7 +517,7 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
         if (!(in_arc(n, b1, b2) && in_arc(-n, a1, a2))) continue;
       }
       const double s = dot(n, pa - pb);
-      if (s > 0) return;  // separated
+      if (s > sep) return;  // separated
       if (s > best_e) best_e = s, best_ea = ea, best_eb = eb, best_n = n;
     }
   }
@@ -525,11 +547,12 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
         const std::int64_t node = surf_nodes_[std::size_t(si)];
         const auto nn = std::size_t(node);
         const double p[3] = {x.x[nn], x.y[nn], x.z[nn]};
-        const double dist = nf.x * p[0] + nf.y * p[1] + nf.z * p[2] - off;
-        if (!(dist < 0 && dist > -dmax)) continue;
+        // Pre-filter on the mean plane, within the face's warp of it (the bilinear depth decides).
+        const double dist = nf.x * p[0] + nf.y * p[1] + nf.z * p[2] - off, warp = fw_[6 * R + std::size_t(f)];
+        if (!(dist < warp && dist > -dmax - warp)) continue;
         double u, v;
         if (!face_uv(R, f, p, u, v)) continue;
-        add_vertex_face(manifold, std::int32_t(V), node, std::int32_t(R), f, nf.x, nf.y, nf.z, -dist, u, v, k, mu,
+        add_vertex_face(manifold, std::int32_t(V), node, std::int32_t(R), f, nf.x, nf.y, nf.z, dmax, u, v, k, mu,
                         m_eff, kVertexFace);
       }
     }

@@ -212,6 +212,8 @@ class Contact final : public Module {
   // per block (current): 8 corners, 6 face normals and offsets, bounding box
   std::vector<double> cx_, cy_, cz_;          // 8 per block
   std::vector<double> fnx_, fny_, fnz_, fo_;  // 6 per block
+  std::vector<double> fw_, bw_;               // face warp (6 per block) and its largest per block [m]
+  std::vector<double> ext_;                   // per block: longest reference edge [m]
   Boxes box_, vbox_;                          // tight, and inflated by ½ skin (Verlet)
   // terrain (constant)
   TriangleGrid tgrid_;
