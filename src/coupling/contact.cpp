@@ -785,8 +785,8 @@ void Contact::compute_forces(const StepContext& st) {
     d_damp += 0.5 * (P.fd_prev[i] + Fd) * d_dot * dt_u;
     P.ddot[i] = d_dot, P.fd[i] = Fd;
     // Coulomb friction: elastic predictor, return mapping onto the cone.
-    V3 s{P.sx[i], P.sy[i], P.sz[i]};
-    s = s + dt_u * (vr - vn * n);
+    const V3 s0{P.sx[i], P.sy[i], P.sz[i]};  // the spring of x(n−1), turned into this tangent plane
+    V3 s = s0 + dt_u * (vr - vn * n);
     V3 Ft = -kt * s;
     const double limit = P.mu[i] * std::max(Fn, 0.0);
     const double ft = std::sqrt(dot(Ft, Ft));
@@ -794,7 +794,11 @@ void Contact::compute_forces(const StepContext& st) {
       const V3 Fs = ft > 0 ? (limit / ft) * Ft : V3{0, 0, 0};
       const V3 s_new = (-1.0 / kt) * Fs;
       const V3 slip = s - s_new;
-      d_slip += limit * std::sqrt(dot(slip, slip));
+      // Slip work by the rule of the kinetic energy (the trapezoid, ½ (F_t(n−1) + F_t(n))·Δu_t):
+      // what the bodies lost minus what the spring stores, ½ k_t (s0 + s)·slip. (μ F_n(n) |slip|,
+      // the force of x(n) alone, missed it whenever F_n changed: 1.3e-3 of the work of a block
+      // sliding to rest on its rocking corners.)
+      d_slip += 0.5 * kt * dot(s0 + s_new, slip);
       Ft = Fs, s = s_new;
     }
     P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
@@ -833,11 +837,30 @@ void Contact::compute_forces(const StepContext& st) {
       area += node_area(blk, na[0], face);
     }
   }
-  // Springs of points that ended: the cone closed on them.
-  for (std::size_t j = 0; j < prev_.size(); ++j)
-    if (!prev_.matched[j])
-      d_slip += 0.5 * kt_ratio * prev_.k[j] *
-                (prev_.sx[j] * prev_.sx[j] + prev_.sy[j] * prev_.sy[j] + prev_.sz[j] * prev_.sz[j]);
+  // Points that ended. The central difference applies a point's force of x(n−1) for half of the
+  // step to x(n) as well (ΔEk = ½ (F(n−1) + F(n))·Δx): the damping force and the friction spring of a
+  // point that is gone at x(n) still work on the bodies over that step. Their work is dissipated
+  // (measured: without it, 2.4–2.7 % of the impact energy of a damped rebound was missing from the
+  // ledger, 0.4–0.8 % with it), and the spring's ½ k_t |s|² is released into the friction
+  // dissipation (its cone closed). The elastic normal force's half step is the penalty onset/offset
+  // error of the integrator itself (docs/contact.md).
+  if (apply)
+    for (std::size_t j = 0; j < prev_.size(); ++j) {
+      if (prev_.matched[j]) continue;
+      V3 vrj{0, 0, 0};
+      for (int q = 0; q < prev_.na[j]; ++q) {
+        const auto jj = std::size_t(prev_.node_a[4 * j + std::size_t(q)]);
+        vrj = vrj + prev_.w_a[4 * j + std::size_t(q)] * V3{v.x[jj], v.y[jj], v.z[jj]};
+      }
+      for (int q = 0; q < prev_.nb[j]; ++q) {
+        const auto jj = std::size_t(prev_.node_b[4 * j + std::size_t(q)]);
+        vrj = vrj - prev_.w_b[4 * j + std::size_t(q)] * V3{v.x[jj], v.y[jj], v.z[jj]};
+      }
+      const V3 nj{prev_.nx[j], prev_.ny[j], prev_.nz[j]}, sj{prev_.sx[j], prev_.sy[j], prev_.sz[j]};
+      const double ktj = kt_ratio * prev_.k[j];
+      d_damp -= 0.5 * prev_.fd[j] * dot(nj, vrj) * dt_u;             // F_d(n−1) n · Δx_rel, ḋ = −n·v_rel
+      d_slip += 0.5 * ktj * dot(sj, sj) + 0.5 * ktj * dot(sj, vrj) * dt_u;  // ½ k_t |s|² − ½ F_t(n−1)·Δx_rel
+    }
   // The nodes' Gershgorin sums: contact springs, then the damping factor of the node's highest
   // mode. The step of the next increment is chosen before its contacts are known, so a node
   // remembers its largest contact stiffness and damping, fading by 1 % a step: a resting contact
