@@ -291,6 +291,19 @@ RunSummary Driver::run() {
     s.dt = dt;
     // 2. forces at x(n); 3. v(n+1/2), x(n+1)
     for (const auto& m : modules_) m->compute_forces(s);
+    // The forces of x(n) do not depend on dt(n+1), but the step that integrates them must be
+    // stable for them: springs that appeared at x(n) (contact points, docs/contact.md) enter the
+    // modules' bounds only in this phase. Without this, a pile of blocks falling onto a slope took
+    // its first impact step with the free-flight step, 4 x too long, and gained 12 % of its energy
+    // in it. The step can only shrink here.
+    {
+      const StableStep after = global_stable_step();
+      const double dt_after = std::min(cfg_.time.cfl * after.dt, t_end - s.t);
+      if (after.dt > 0 && dt_after < s.dt) {
+        s.dt = dt = dt_after;
+        limit = after;
+      }
+    }
     for (const auto& m : modules_) m->advance(s);
     s.t += dt;
     s.dt_prev = dt;
