@@ -23,6 +23,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint8_t kVertexFace = 0, kEdgeEdge = 1, kVertexTerrain = 2, kEdgeTerrain = 3;
 // face_uv: a vertex up to this fraction of the face's size outside it keeps its point.
 constexpr double kFaceTol = 1e-2;
+// Steps a node keeps its largest contact stiffness after its last point (compute_forces).
+constexpr std::int64_t kHoldSteps = 100;
 
 // Block faces by corner (hex node order), counter-clockwise seen from outside:
 // 0 z−, 1 z+, 2 y−, 3 x+, 4 y+, 5 x−.
@@ -190,6 +192,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   node_terrain_.assign(2 * m.nodes(), -1);
   node_k_.assign(m.nodes(), 0.0), node_c_.assign(m.nodes(), 0.0);
   node_kmem_.assign(m.nodes(), 0.0), node_cmem_.assign(m.nodes(), 0.0);
+  node_loaded_.assign(m.nodes(), 0);
 
   // Terrain: normals, offsets, feature edges (boundary, or convex ridge above 1°).
   const std::size_t nt = terrain_.triangles();
@@ -870,6 +873,7 @@ void Contact::compute_forces(const StepContext& st) {
   for (const auto node : loaded_nodes_) {
     const auto j = std::size_t(node);
     if (node_kmem_[j] == 0 && node_cmem_[j] == 0) mem_nodes_.push_back(node);
+    if (node_k_[j] >= node_kmem_[j]) node_loaded_[j] = count_;  // the memory is this step's stiffness
     node_kmem_[j] = std::max(node_kmem_[j], node_k_[j]);
     node_cmem_[j] = std::max(node_cmem_[j], node_c_[j]);
     node_k_[j] = 0, node_c_[j] = 0;
@@ -883,7 +887,12 @@ void Contact::compute_forces(const StepContext& st) {
       const double xi = node_cmem_[j] > 0 ? node_cmem_[j] / (2.0 * std::sqrt(gt * mass[j])) : 0.0;
       const double phi = std::sqrt(1.0 + xi * xi) - xi;
       g[j] = gt / (phi * phi);
-      node_kmem_[j] *= 0.99, node_cmem_[j] *= 0.99;
+      // The memory holds for kHoldSteps after the node's stiffness last reached it, then fades by
+      // 1 % a step: a step that followed the open and closed phases of a chattering contact would
+      // pump energy into it (a time step that depends on the state breaks the central difference's
+      // reversibility; measured on an undamped two-cube stack: 8.7 J gained in 2 s with the fade
+      // from the first open step, 2 J with the hold; a contact period is 6–20 steps).
+      if (count_ - node_loaded_[j] >= kHoldSteps) node_kmem_[j] *= 0.99, node_cmem_[j] *= 0.99;
       if (node_kmem_[j] < 1e-3 * (g[j] - node_kmem_[j])) {
         node_kmem_[j] = 0, node_cmem_[j] = 0;  // faded below 0.1 % of the node's own stiffness
       } else {
@@ -891,6 +900,7 @@ void Contact::compute_forces(const StepContext& st) {
       }
     }
     mem_nodes_.resize(keep);
+    ++count_;
   }
   e_pen_ = e_pen;
   if (apply) d_fric_ += d_slip, d_damp_ += d_damp;

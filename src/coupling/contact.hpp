@@ -236,6 +236,8 @@ class Contact final : public Module {
   std::vector<double> node_k_, node_c_;     // per node: contact stiffness and damping of this step
   std::vector<std::int64_t> loaded_nodes_;
   std::vector<double> node_kmem_, node_cmem_;  // per node: remembered contact stiffness, damping
+  std::vector<std::int64_t> node_loaded_;      // per node: the last step (count_) its stiffness reached the memory
+  std::int64_t count_ = 0;                     // compute_forces calls that applied forces
   std::vector<std::int64_t> mem_nodes_;
 
   // energies
