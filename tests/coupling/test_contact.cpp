@@ -194,7 +194,8 @@ TEST(Contact, BlockSlidesDownASlopeAtGTimesSinMinusMuCos) {
               a, a_true, a / a_true - 1, z_min, z_max, c->friction_dissipation(), sum.energy_error_rel);
   EXPECT_NEAR(a, a_true, 0.01 * a_true);
   EXPECT_LT(z_max - z_min, 1e-3);  // the block neither jumps nor sinks (it rocks on its corners by 0.1 mm)
-  EXPECT_LT(sum.energy_error_rel, 0.01);
+  // Measured 1.5e-5 (2.0e-4 with the slip work of x(n) alone and no work of ended points).
+  EXPECT_LT(sum.energy_error_rel, 1e-4);
 }
 
 TEST(Contact, BlockStaysPutWhenTanThetaIsBelowMu) {
@@ -253,8 +254,9 @@ TEST(Contact, CubeDroppedOnAPlaneReboundsWithTheSetRestitution) {
                 e, v_out / v_in, 100 * (v_out / v_in / e - 1), c->damping_dissipation(), 0.5 * kRho * v_in * v_in,
                 sum.energy_error_rel);
     EXPECT_NEAR(v_out / v_in, e, 0.05 * e);
-    // The penalty spring starts and ends between steps: a few % of the impact energy.
-    EXPECT_LT(sum.energy_error_rel, 0.05);
+    // The penalty spring starts and ends between steps: measured 0.4–0.8 % of the impact energy
+    // (2.4–2.7 % while the damping work of the step after the last contact went uncounted).
+    EXPECT_LT(sum.energy_error_rel, 0.01);
   }
 }
 
@@ -371,6 +373,74 @@ TEST(Contact, PackedCubeOfBlocksSlidesWithoutGainingEnergy) {
   EXPECT_LT(std::abs(sum.energy_error_rel), 1e-6);
 }
 
+TEST(Contact, StackOfTwoCubesWithoutDampingOrFrictionKeepsItsEnergy) {
+  // Two unit cubes of the study's rock placed on each other on a plane, released: undamped (e = 1),
+  // frictionless, f_p = 0.1 (the dry avalanche's). Truth: no energy enters or leaves; the stack
+  // bounces on its penalty springs for ever. The corners of the two cubes coincide, so their
+  // points sit on the face edges and the faces warp by a few µm as the cubes vibrate: when the
+  // corner-hull axes (not the bilinear faces) decided whether the pair touched, points appeared
+  // at finite depth and the stack gained 0.54 J of its 1.2 J in 1 s (30 J in 2 s).
+  const double EC = 10e9;
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks({{{0, 0, 0.5}}, {{0, 0, 1.5}}}), std::vector{rock(EC)},
+                                    gravity({0, 0, -kG}));
+  ContactOptions o;
+  o.penalty_factor = 0.1;
+  o.friction_block_block = o.friction_block_terrain = 0;
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock(EC)}, ground(), o);
+  MemoryOutputs out;
+  CaseConfig cfg = config("stack_e1", 1.0);
+  cfg.output.history_interval = 0.1;
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c);
+  const RunSummary sum = d.run();
+  double worst = 0, drop = 0;
+  for (const auto& r : out.rows) {
+    worst = std::max(worst, std::abs(column(r, "energy_error_J")));
+    drop = std::max(drop, -column(r, "Ep_blocks_J"));
+  }
+  if (rank() != 0) return;
+  std::printf("[stack e=1] %ld steps; largest |balance error| %.3g J (potential drop up to %.3g J), relative %.2e\n",
+              sum.steps, worst, drop, sum.energy_error_rel);
+  // Measured 0.018 J of 1.4 J; the remaining error is the penalty onset/offset of the corners that
+  // lift off every bounce (docs/contact.md).
+  EXPECT_LT(worst, 0.05 * drop);
+}
+
+TEST(Contact, PileOfBlocksFallingOntoASlopeKeepsItsLedger) {
+  // A 7.5 m cube of 3 x 3 x 3 separate 2.5 m blocks falls 2 m onto a 30° plane (μ = 0.2, e = 0.5)
+  // and breaks up on it. Truth: the ledger closes (released potential = kinetic + strain + contact
+  // energy + friction + damping). The blocks' contacts appear at the impact, when the step is still
+  // the free-flight one: the step must shrink in the same step (measured: 12 % of the energy gained
+  // in the first impact step when it did not).
+  const double EC = 10e9, theta = std::numbers::pi / 6;
+  const Vec3 n{std::sin(theta), 0, std::cos(theta)};
+  BlockMesh mesh;
+  if (rank() == 0) {
+    SourceRockConfig sr;
+    sr.material = 0, sr.size = {7.5, 7.5, 7.5}, sr.k = 2, sr.m = 1;
+    sr.center = {5.75 * n[0], 0, 5.75 * n[2]};
+    sr.rotation_deg = {0, 30, 0};
+    mesh.add_source_rock(sr);
+  }
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, std::move(mesh), std::vector{rock(EC)}, gravity({0, 0, -kG}));
+  ContactOptions o;
+  o.restitution_block_block = o.restitution_block_terrain = 0.5;
+  PlaneParams pp;
+  pp.normal = n, pp.half_size = {60, 60};
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock(EC)}, make_plane(pp), o);
+  MemoryOutputs out;
+  const CaseConfig cfg = config("falling_pile", 1.0);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c);
+  const RunSummary sum = d.run();
+  if (rank() != 0) return;
+  std::printf("[falling pile] %ld steps; friction %.3g J, damping %.3g J; ledger error %.2e\n", sum.steps,
+              c->friction_dissipation(), c->damping_dissipation(), sum.energy_error_rel);
+  EXPECT_GT(c->damping_dissipation(), 1e6);  // the impact happened
+  // Measured 1.6e-2 (0.18 with the step of the free flight in the impact's first step).
+  EXPECT_LT(sum.energy_error_rel, 0.03);
+}
+
 // ---- conservation -------------------------------------------------------------------------------------
 
 TEST(Contact, MomentumIsConservedToRoundOffInABlockBlockCollision) {
@@ -416,7 +486,9 @@ TEST(Contact, MomentumIsConservedToRoundOffInABlockBlockCollision) {
   EXPECT_GT(max_points, 0u);
   EXPECT_GT(v1[0], 0.5);  // the collision happened
   EXPECT_LT(err, 1e-13);
-  EXPECT_LT(sum.energy_error_rel, 0.05);
+  // Measured 1.1e-2: the penalty onset/offset of a 6-step impact (1.8e-2 before the damping and
+  // friction work of ended points was counted).
+  EXPECT_LT(sum.energy_error_rel, 0.015);
 }
 
 TEST(Contact, FrictionDissipationEqualsTheLossOfKineticEnergy) {
@@ -450,10 +522,12 @@ TEST(Contact, FrictionDissipationEqualsTheLossOfKineticEnergy) {
   std::printf("[friction energy] mechanical energy lost %.6g J, friction dissipation %.6g J (error %.2e; "
               "1/2 m v0^2 = %.6g J); slid %.5f m, v0^2/(2 mu g) = %.5f m; final speed %.2e m/s\n",
               dE, D, D / dE - 1, 0.5 * kRho * v0 * v0, travel, travel_true, std::abs(block_velocity(*s, 0)[0]));
-  EXPECT_NEAR(D, dE, 0.01 * dE);
+  // Measured 1.3e-5 (1.3e-3 with the slip work μ F_n(n)|slip| of x(n) alone: the rocking corners'
+  // normal force changes every step).
+  EXPECT_NEAR(D, dE, 1e-4 * dE);
   EXPECT_NEAR(dE, 0.5 * kRho * v0 * v0, 0.01 * dE);
   EXPECT_NEAR(travel, travel_true, 0.01 * travel_true);
-  EXPECT_LT(sum.energy_error_rel, 0.01);
+  EXPECT_LT(sum.energy_error_rel, 1e-4);
 }
 
 // ---- corners and edges --------------------------------------------------------------------------------
