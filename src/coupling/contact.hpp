@@ -10,9 +10,13 @@
 //   face axes   n_f of the 6 faces of A and of B:  s_f = min_(corners of the other) n_f·x − n_f·c_f
 //   edge axes   n = ±(e_A × e_B)/|…| for the 144 edge pairs that form a Minkowski face (n lies in
 //               the arc of B's two face normals at e_B and −n in A's), s_e = n·(p_A − p_B)
-//   any s > 0: separated. Otherwise the face axis of largest s gives the reference face f of R
-//   (incident block I), and
-//   * every surface node of I below f (0 < depth < ½ side of R) whose projection lies in f is a
+//   any s > margin: separated, margin = 1.5 kFaceTol (1e-2) × the longer block extent + both
+//   blocks' face warps (how far a bilinear face and the tolerance band reach beyond the corner
+//   hull and mean planes the axes use: within it the points decide by their own bilinear depth,
+//   so that no point appears at finite depth when the hull test changes its mind; docs/contact.md).
+//   Otherwise the face axis of largest s gives the reference face f of R (incident block I), and
+//   * every surface node of I below the bilinear face f (0 < depth < ½ side of R) whose projection
+//     lies in f (within kFaceTol) is a
 //     vertex–face point; so is, with the face g of I most opposed to n_f as reference, every
 //     surface node of R below g within g;
 //   * only if there is no such point (two edges crossing) and the best edge axis beats the best
@@ -44,7 +48,7 @@
 // Tangential law (elastic spring k_t = k_p with a return mapping onto the Coulomb cone):
 //   s_trial = R s_old + Δu_t,  Δu_t = (v_rel − (v_rel·n) n) Δt(n)
 //   F_t = −k_t s_trial if |k_t s_trial| ≤ μ max(F_n, 0); else F_t = −μ F_n s_trial/|s_trial|,
-//   s = −F_t/k_t and the slip work μ F_n |s_trial − s| is dissipated. R: the old spring projected
+//   s = −F_t/k_t and the slip work (Ledger below) is dissipated. R: the old spring projected
 //   on the new tangent plane and rescaled to its old length (rotation with the contact frame).
 //   A point's history s is found next step by its feature key (node or edge, other block, kind);
 //   a point that disappears releases ½ k_t |s|² into the friction dissipation (the cone closes).
@@ -53,12 +57,17 @@
 //   then the node's Gershgorin sum becomes g ← (g + k_c) / φ², φ = √(1+ξ²) − ξ,
 //   ξ = c_c / (2 √((g + k_c) m)) the damping ratio of the node's highest mode (hex8.hpp: the same
 //   factor as the bulk viscosity's). k_c and c_c are the largest of this step's and a memory that
-//   fades by 1 % per step: the next step is chosen before its contacts exist, and a resting
-//   contact that opens for a step must not let the step grow past its limit.
+//   holds for 100 steps after the node's stiffness last reached it and then fades by 1 % per step:
+//   a resting contact that opens for a step must not let the step grow past its limit, and the
+//   step must not follow the phases of a chattering contact (a state-dependent step pumps energy).
+//   The driver takes the stable step again after the force phase, so a point that appears at x(n)
+//   is integrated with a step that is stable for it (core/driver.cpp).
 // Ledger: Ep_contact (stored) = Σ ½ k_p d² + ½ k_t |s|² at x(n); friction_contact (dissipated),
-//   the sum of the return-mapping slip work through x(n); damping_contact (dissipated), the work
-//   of the damping forces by the trapezoidal rule, Σ ½ (F_d(n−1) + F_d(n)) ḋ(n−½) Δt(n), the rule
-//   the solids' kinetic energy follows.
+//   the slip work by the trapezoid, Σ ½ k_t (s(n−1) + s(n))·(s_trial − s(n)); damping_contact
+//   (dissipated), the work of the damping forces by the trapezoidal rule,
+//   Σ ½ (F_d(n−1) + F_d(n)) ḋ(n−½) Δt(n) — the rule the solids' kinetic energy follows
+//   (ΔEk = ½ (F(n−1) + F(n))·Δx). A point that ended at x(n) still adds its half step of x(n−1):
+//   ½ F_d(n−1) ḋ(n−½) Δt(n) to the damping, ½ k_t |s|² − ½ F_t(n−1)·Δx_rel to the friction.
 //
 // Broad phase: coupling/broad_phase.hpp (hashed grids, Verlet skin, rebuilt when some node moved
 // more than half the skin since the last build).
