@@ -890,8 +890,9 @@ void Contact::compute_forces(const StepContext& st) {
       // The memory holds for kHoldSteps after the node's stiffness last reached it, then fades by
       // 1 % a step: a step that followed the open and closed phases of a chattering contact would
       // pump energy into it (a time step that depends on the state breaks the central difference's
-      // reversibility; measured on an undamped two-cube stack: 8.7 J gained in 2 s with the fade
-      // from the first open step, 2 J with the hold; a contact period is 6–20 steps).
+      // reversibility). Measured on an undamped two-cube stack (docs/contact.md): largest balance
+      // error in 1 s at f_p = 0.1 0.12 J without the hold, 0.079 J with it (of 2.3 J); a contact
+      // period is 6–20 steps, so the hold spans several.
       if (count_ - node_loaded_[j] >= kHoldSteps) node_kmem_[j] *= 0.99, node_cmem_[j] *= 0.99;
       if (node_kmem_[j] < 1e-3 * (g[j] - node_kmem_[j])) {
         node_kmem_[j] = 0, node_cmem_[j] = 0;  // faded below 0.1 % of the node's own stiffness
