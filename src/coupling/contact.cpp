@@ -21,6 +21,10 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint8_t kVertexFace = 0, kEdgeEdge = 1, kVertexTerrain = 2, kEdgeTerrain = 3;
+// face_uv: a vertex up to this fraction of the face's size outside it keeps its point.
+constexpr double kFaceTol = 1e-2;
+// Steps a node keeps its largest contact stiffness after its last point (compute_forces).
+constexpr std::int64_t kHoldSteps = 100;
 
 // Block faces by corner (hex node order), counter-clockwise seen from outside:
 // 0 z−, 1 z+, 2 y−, 3 x+, 4 y+, 5 x−.
@@ -131,7 +135,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   const std::size_t nb = m.blocks();
   const auto mass = solids_->nodal_mass();
   node0_.resize(nb), lx_.resize(nb), ly_.resize(nb), lz_.resize(nb);
-  kp_.resize(nb), side_.resize(nb), mass_.resize(nb), face_area_.resize(6 * nb);
+  kp_.resize(nb), side_.resize(nb), mass_.resize(nb), face_area_.resize(6 * nb), ext_.resize(nb);
   surf_first_.assign(nb + 1, 0);
   double min_side = kInf, max_extent = 0;
   for (std::size_t b = 0; b < nb; ++b) {
@@ -162,6 +166,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
     const double a = std::sqrt(dot(c[1] - c[0], c[1] - c[0])), bb = std::sqrt(dot(c[3] - c[0], c[3] - c[0])),
                  cc = std::sqrt(dot(c[4] - c[0], c[4] - c[0]));
     side_[b] = std::min({a, bb, cc});
+    ext_[b] = std::max({a, bb, cc});
     min_side = std::min(min_side, side_[b]);
     max_extent = std::max(max_extent, std::sqrt(a * a + bb * bb + cc * cc));
     for (int f = 0; f < 6; ++f) {
@@ -182,10 +187,12 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   skin_ = opt_.skin > 0 ? opt_.skin : (nb > 0 ? 0.2 * min_side : 0.0);
   cx_.resize(8 * nb), cy_.resize(8 * nb), cz_.resize(8 * nb);
   fnx_.resize(6 * nb), fny_.resize(6 * nb), fnz_.resize(6 * nb), fo_.resize(6 * nb);
+  fw_.resize(6 * nb), bw_.resize(nb);
   box_.resize(nb), vbox_.resize(nb);
   node_terrain_.assign(2 * m.nodes(), -1);
   node_k_.assign(m.nodes(), 0.0), node_c_.assign(m.nodes(), 0.0);
   node_kmem_.assign(m.nodes(), 0.0), node_cmem_.assign(m.nodes(), 0.0);
+  node_loaded_.assign(m.nodes(), 0);
 
   // Terrain: normals, offsets, feature edges (boundary, or convex ridge above 1°).
   const std::size_t nt = terrain_.triangles();
@@ -309,7 +316,7 @@ bool Contact::face_uv(std::size_t b, int f, const double p[3], double& u, double
   // steps and the frictionless sliding 1000-block cube gained energy exponentially (rotational
   // energy ×10 per 0.2 s after 0.6 s); at 1e-2 (and 5e-2) it slides at g sin θ to 1e-4 with a
   // balance error of 3e-7 (docs/contact.md).
-  constexpr double tol = 1e-2;
+  constexpr double tol = kFaceTol;
   return u >= -tol && u <= 1 + tol && v >= -tol && v <= 1 + tol;
 }
 
@@ -374,6 +381,7 @@ void Contact::update_geometry() {
       const auto n = std::size_t(lattice_node(b, i, j, k));
       cx_[8 * b + std::size_t(c)] = x.x[n], cy_[8 * b + std::size_t(c)] = x.y[n], cz_[8 * b + std::size_t(c)] = x.z[n];
     }
+    double bw = 0;
     for (int f = 0; f < 6; ++f) {
       auto C = [&](int k) {
         const std::size_t i = 8 * b + std::size_t(kFace[f][k]);
@@ -384,7 +392,12 @@ void Contact::update_geometry() {
       const V3 cen = 0.25 * (C(0) + C(1) + C(2) + C(3));
       const std::size_t i = 6 * b + std::size_t(f);
       fnx_[i] = n.x, fny_[i] = n.y, fnz_[i] = n.z, fo_[i] = dot(n, cen);
+      // Warp: the corners' distance from the mean plane; the bilinear face lies within ± it.
+      double w = 0;
+      for (int k = 0; k < 4; ++k) w = std::max(w, std::abs(dot(n, C(k)) - fo_[i]));
+      fw_[i] = w, bw = std::max(bw, w);
     }
+    bw_[b] = bw;
     double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
     for (std::int64_t s = surf_first_[b]; s < surf_first_[b + 1]; ++s) {
       const auto n = std::size_t(surf_nodes_[std::size_t(s)]);
@@ -440,8 +453,9 @@ void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64
       const auto j = std::size_t(nodes[q]);
       xs[0] += w[q] * x.x[j], xs[1] += w[q] * x.y[j], xs[2] += w[q] * x.z[j];
     }
+    const double dmax = depth;  // the caller passes the depth limit, ½ side of the face's block
     depth = nx * (xs[0] - x.x[n]) + ny * (xs[1] - x.y[n]) + nz * (xs[2] - x.z[n]);
-    if (!(depth > 0)) return;
+    if (!(depth > 0 && depth < dmax)) return;
   }
   const auto n = std::size_t(node);
   const double one = 1.0;
@@ -461,6 +475,15 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
     const std::size_t i = 6 * blk + std::size_t(f);
     return V3{fnx_[i], fny_[i], fnz_[i]};
   };
+  // The corner hulls and mean face planes of the axes are not the bilinear faces that the points'
+  // depths are measured from: a face bulges out of its mean plane by its warp, and a vertex up to
+  // kFaceTol of the face outside it keeps its point (face_uv), up to 1.5 kFaceTol of the block's
+  // extent outside the other block's hull. A pair counts as separated only beyond that margin;
+  // inside it, the points decide by their own depth. (With a separation of 0, a vertex that was
+  // below a face by a few µm of elastic warp got its point only once the hull test agreed, i.e.
+  // at finite depth: in a resting two-cube stack 273 points appeared so and pumped 881 J into a
+  // 1 J system in 2 s; in the 1000-block avalanche 4.8e9 J in 5 s; docs/contact.md.)
+  const double sep = 1.5 * kFaceTol * std::max(ext_[a], ext_[b]) + bw_[a] + bw_[b];
   // Face axes.
   double best_s = -kInf;
   std::size_t ref = a;
@@ -472,7 +495,7 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
       double s = kInf;
       for (int c = 0; c < 8; ++c) s = std::min(s, dot(n, corner(I, c)));
       s -= fo_[6 * R + std::size_t(f)];
-      if (s > 0) return;  // separated
+      if (s > sep) return;  // separated
       if (s > best_s) best_s = s, ref = R, ref_face = f;
     }
   }
@@ -480,7 +503,9 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   double best_e = -kInf;
   int best_ea = -1, best_eb = -1;
   V3 best_n{0, 0, 0};
-  for (int ea = 0; ea < 12; ++ea) {
+  // A face axis that separates the corner hulls (0 < s ≤ sep) rules out an edge–edge point (it
+  // needs an edge axis deeper than every face axis): then only the vertex points are looked for.
+  for (int ea = 0; ea < 12 && best_s <= 0; ++ea) {
     const V3 pa = corner(a, kEdge[ea][0]), da = corner(a, kEdge[ea][1]) - pa;
     const V3 a1 = fnormal(a, kEdgeFaces[ea][0]), a2 = fnormal(a, kEdgeFaces[ea][1]);
     for (int eb = 0; eb < 12; ++eb) {
@@ -495,7 +520,7 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
         if (!(in_arc(n, b1, b2) && in_arc(-n, a1, a2))) continue;
       }
       const double s = dot(n, pa - pb);
-      if (s > 0) return;  // separated
+      if (s > sep) return;  // separated
       if (s > best_e) best_e = s, best_ea = ea, best_eb = eb, best_n = n;
     }
   }
@@ -525,11 +550,12 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
         const std::int64_t node = surf_nodes_[std::size_t(si)];
         const auto nn = std::size_t(node);
         const double p[3] = {x.x[nn], x.y[nn], x.z[nn]};
-        const double dist = nf.x * p[0] + nf.y * p[1] + nf.z * p[2] - off;
-        if (!(dist < 0 && dist > -dmax)) continue;
+        // Pre-filter on the mean plane, within the face's warp of it (the bilinear depth decides).
+        const double dist = nf.x * p[0] + nf.y * p[1] + nf.z * p[2] - off, warp = fw_[6 * R + std::size_t(f)];
+        if (!(dist < warp && dist > -dmax - warp)) continue;
         double u, v;
         if (!face_uv(R, f, p, u, v)) continue;
-        add_vertex_face(manifold, std::int32_t(V), node, std::int32_t(R), f, nf.x, nf.y, nf.z, -dist, u, v, k, mu,
+        add_vertex_face(manifold, std::int32_t(V), node, std::int32_t(R), f, nf.x, nf.y, nf.z, dmax, u, v, k, mu,
                         m_eff, kVertexFace);
       }
     }
@@ -764,8 +790,8 @@ void Contact::compute_forces(const StepContext& st) {
     d_damp += 0.5 * (P.fd_prev[i] + Fd) * d_dot * dt_u;
     P.ddot[i] = d_dot, P.fd[i] = Fd;
     // Coulomb friction: elastic predictor, return mapping onto the cone.
-    V3 s{P.sx[i], P.sy[i], P.sz[i]};
-    s = s + dt_u * (vr - vn * n);
+    const V3 s0{P.sx[i], P.sy[i], P.sz[i]};  // the spring of x(n−1), turned into this tangent plane
+    V3 s = s0 + dt_u * (vr - vn * n);
     V3 Ft = -kt * s;
     const double limit = P.mu[i] * std::max(Fn, 0.0);
     const double ft = std::sqrt(dot(Ft, Ft));
@@ -773,7 +799,11 @@ void Contact::compute_forces(const StepContext& st) {
       const V3 Fs = ft > 0 ? (limit / ft) * Ft : V3{0, 0, 0};
       const V3 s_new = (-1.0 / kt) * Fs;
       const V3 slip = s - s_new;
-      d_slip += limit * std::sqrt(dot(slip, slip));
+      // Slip work by the rule of the kinetic energy (the trapezoid, ½ (F_t(n−1) + F_t(n))·Δu_t):
+      // what the bodies lost minus what the spring stores, ½ k_t (s0 + s)·slip. (μ F_n(n) |slip|,
+      // the force of x(n) alone, missed it whenever F_n changed: 1.3e-3 of the work of a block
+      // sliding to rest on its rocking corners.)
+      d_slip += 0.5 * kt * dot(s0 + s_new, slip);
       Ft = Fs, s = s_new;
     }
     P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
@@ -812,11 +842,30 @@ void Contact::compute_forces(const StepContext& st) {
       area += node_area(blk, na[0], face);
     }
   }
-  // Springs of points that ended: the cone closed on them.
-  for (std::size_t j = 0; j < prev_.size(); ++j)
-    if (!prev_.matched[j])
-      d_slip += 0.5 * kt_ratio * prev_.k[j] *
-                (prev_.sx[j] * prev_.sx[j] + prev_.sy[j] * prev_.sy[j] + prev_.sz[j] * prev_.sz[j]);
+  // Points that ended. The central difference applies a point's force of x(n−1) for half of the
+  // step to x(n) as well (ΔEk = ½ (F(n−1) + F(n))·Δx): the damping force and the friction spring of a
+  // point that is gone at x(n) still work on the bodies over that step. Their work is dissipated
+  // (measured: without it, 2.4–2.7 % of the impact energy of a damped rebound was missing from the
+  // ledger, 0.4–0.8 % with it), and the spring's ½ k_t |s|² is released into the friction
+  // dissipation (its cone closed). The elastic normal force's half step is the penalty onset/offset
+  // error of the integrator itself (docs/contact.md).
+  if (apply)
+    for (std::size_t j = 0; j < prev_.size(); ++j) {
+      if (prev_.matched[j]) continue;
+      V3 vrj{0, 0, 0};
+      for (int q = 0; q < prev_.na[j]; ++q) {
+        const auto jj = std::size_t(prev_.node_a[4 * j + std::size_t(q)]);
+        vrj = vrj + prev_.w_a[4 * j + std::size_t(q)] * V3{v.x[jj], v.y[jj], v.z[jj]};
+      }
+      for (int q = 0; q < prev_.nb[j]; ++q) {
+        const auto jj = std::size_t(prev_.node_b[4 * j + std::size_t(q)]);
+        vrj = vrj - prev_.w_b[4 * j + std::size_t(q)] * V3{v.x[jj], v.y[jj], v.z[jj]};
+      }
+      const V3 nj{prev_.nx[j], prev_.ny[j], prev_.nz[j]}, sj{prev_.sx[j], prev_.sy[j], prev_.sz[j]};
+      const double ktj = kt_ratio * prev_.k[j];
+      d_damp -= 0.5 * prev_.fd[j] * dot(nj, vrj) * dt_u;             // F_d(n−1) n · Δx_rel, ḋ = −n·v_rel
+      d_slip += 0.5 * ktj * dot(sj, sj) + 0.5 * ktj * dot(sj, vrj) * dt_u;  // ½ k_t |s|² − ½ F_t(n−1)·Δx_rel
+    }
   // The nodes' Gershgorin sums: contact springs, then the damping factor of the node's highest
   // mode. The step of the next increment is chosen before its contacts are known, so a node
   // remembers its largest contact stiffness and damping, fading by 1 % a step: a resting contact
@@ -826,6 +875,7 @@ void Contact::compute_forces(const StepContext& st) {
   for (const auto node : loaded_nodes_) {
     const auto j = std::size_t(node);
     if (node_kmem_[j] == 0 && node_cmem_[j] == 0) mem_nodes_.push_back(node);
+    if (node_k_[j] >= node_kmem_[j]) node_loaded_[j] = count_;  // the memory is this step's stiffness
     node_kmem_[j] = std::max(node_kmem_[j], node_k_[j]);
     node_cmem_[j] = std::max(node_cmem_[j], node_c_[j]);
     node_k_[j] = 0, node_c_[j] = 0;
@@ -839,7 +889,13 @@ void Contact::compute_forces(const StepContext& st) {
       const double xi = node_cmem_[j] > 0 ? node_cmem_[j] / (2.0 * std::sqrt(gt * mass[j])) : 0.0;
       const double phi = std::sqrt(1.0 + xi * xi) - xi;
       g[j] = gt / (phi * phi);
-      node_kmem_[j] *= 0.99, node_cmem_[j] *= 0.99;
+      // The memory holds for kHoldSteps after the node's stiffness last reached it, then fades by
+      // 1 % a step: a step that followed the open and closed phases of a chattering contact would
+      // pump energy into it (a time step that depends on the state breaks the central difference's
+      // reversibility). Measured on an undamped two-cube stack (docs/contact.md): largest balance
+      // error in 1 s at f_p = 0.1 0.12 J without the hold, 0.079 J with it (of 2.3 J); a contact
+      // period is 6–20 steps, so the hold spans several.
+      if (count_ - node_loaded_[j] >= kHoldSteps) node_kmem_[j] *= 0.99, node_cmem_[j] *= 0.99;
       if (node_kmem_[j] < 1e-3 * (g[j] - node_kmem_[j])) {
         node_kmem_[j] = 0, node_cmem_[j] = 0;  // faded below 0.1 % of the node's own stiffness
       } else {
@@ -847,6 +903,7 @@ void Contact::compute_forces(const StepContext& st) {
       }
     }
     mem_nodes_.resize(keep);
+    ++count_;
   }
   e_pen_ = e_pen;
   if (apply) d_fric_ += d_slip, d_damp_ += d_damp;
