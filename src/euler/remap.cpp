@@ -32,8 +32,12 @@ inline double ap_of(const FieldPtrs& f, int d, std::size_t c) {
 // part: all of it once the open part is at least kSolidShareFill full (a submerged cut cell, or a surface
 // cell whose solid lies below the water line), linearly less below, none for a film — whose
 // pressure must not act over the solid's share of the cell.
-constexpr double kSolidShareFill = 0.05;
-inline double solid_share(double fill) { return std::min(1.0, fill / kSolidShareFill); }
+inline double solid_share(double fill, double f0, double r0) {
+  // Piecewise linear through (0, 0), (f0, r0), (1, 1): exact in the initial state, r = fill for a
+  // cell that started dry or full.
+  if (fill <= f0) return f0 > 0 ? r0 * fill / f0 : 0.0;
+  return f0 < 1 ? std::min(1.0, r0 + (1.0 - r0) * (fill - f0) / (1.0 - f0)) : 1.0;
+}
 
 inline bool in_domain(const LocalBox& b, long i, long j, long k) {
   return i >= 0 && i < b.n[0] && j >= 0 && j < b.n[1] && k >= 0 && k < b.n[2];
@@ -63,7 +67,7 @@ double cut_cell_step(const LocalBox& b, const FieldPtrs& f, const SolverParams& 
     const double Vo = f.theta[n] * V, W = f.W[n];
     // A cell with void has no acoustic stiffness: compression closes its void first.
     if (!(W > 0) || !(Vo > 0) || W < (1.0 - s.alpha_full) * Vo) return 0.0;
-    const double aw = W / V, as = std::min(1.0 - aw, (V - Vo) * solid_share(W / Vo) / V);
+    const double aw = W / V, as = std::min(1.0 - aw, (V - Vo) * solid_share(W / Vo, f.fill0[n], f.share0[n]) / V);
     return W / (aw + as);
   };
   const double vc = v_stiff(c);
@@ -128,7 +132,8 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         // that the cut cells of a still pool carry the same stress as their uncut neighbours).
         const double fill = std::min(1.0, Wh / (Vc + dVh));
         const double alpha = f.theta ? Wh / (V + dVh) : fill;
-        const double alpha_s = f.theta ? std::min(1.0 - alpha, (V - Vc) * solid_share(fill) / (V + dVh)) : 0.0;
+        const double alpha_s =
+            f.theta ? std::min(1.0 - alpha, (V - Vc) * solid_share(fill, f.fill0[c], f.share0[c]) / (V + dVh)) : 0.0;
         const double rho = m / Wh, e = (f.E[c] - f.P[c] * dVh) / m;
         if (!eos.in_domain(rho, e)) {
           if (r.n_bad++ == 0) r.first_bad = c;
@@ -270,7 +275,7 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
           const auto solid_mass = [&](std::size_t q) {
             if (!(f.W[q] > 0)) return 0.0;
             const double Vo = f.theta[q] * V;
-            return (V - Vo) * solid_share(f.W[q] / Vo) * f.m[q] / f.W[q];
+            return (V - Vo) * solid_share(f.W[q] / Vo, f.fill0[q], f.share0[q]) * f.m[q] / f.W[q];
           };
           const double Mg = a * 0.5 * ((f.m[L] + solid_mass(L)) + (f.m[c] + solid_mass(c)));
           const double u_new =

@@ -112,6 +112,10 @@ struct FieldPtrs {
   // The open volume of a cell is V_c = θ_c V; the water in it W ≤ V_c.
   const double* theta = nullptr;
   std::array<const double*, 3> ap{nullptr, nullptr, nullptr};
+  /// Per cell: the fill W/(θV) of the open part and the submerged share of the rock (the part of
+  /// φs below the water) in the initial state: the knot of the rock share r(fill) (remap.cpp).
+  const double* fill0 = nullptr;
+  const double* share0 = nullptr;
 };
 
 struct SolverParams {

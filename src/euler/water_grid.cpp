@@ -174,6 +174,8 @@ FieldPtrs WaterGrid::acquire() {
   if (!theta_.empty()) {
     ptr_.theta = theta_.data();
     for (std::size_t d = 0; d < 3; ++d) ptr_.ap[d] = ap_[d].data();
+    ptr_.fill0 = fill0_.data();
+    ptr_.share0 = share0_.data();
   }
   acquired_ = true;
   return ptr_;
@@ -342,6 +344,18 @@ void WaterGrid::sample_solid(const StaticSolid& solid) {
           ap_[2][c] = open_part(corner(mirror_cell(i, 0), mirror_cell(j, 1), mirror_face(k, 2)), 2);
         }
   }
+  // The knot of the rock share (remap.cpp solid_share) of every cut cell: the initial fill of its
+  // open part and the submerged part of its rock, from the same sample points as θ and the water.
+  fill0_.assign(n, 1.0);
+  share0_.assign(n, 1.0);
+  for (long k = box_.gs[2]; k < box_.gs[2] + box_.gm[2]; ++k)
+    for (long j = box_.gs[1]; j < box_.gs[1] + box_.gm[1]; ++j)
+      for (long i = box_.gs[0]; i < box_.gs[0] + box_.gm[0]; ++i) {
+        const std::size_t c = box_.idx(i, j, k);
+        if (!(theta_[c] > 0 && theta_[c] < 1)) continue;
+        const std::array<double, 2> fs = cut_cell_water(mirror_cell(i, 0), mirror_cell(j, 1), mirror_cell(k, 2), solid);
+        fill0_[c] = fs[0], share0_[c] = fs[1];
+      }
   // Effective apertures ã = min(a, θ_L, θ_R): a face is never more open than the cells it joins, so
   // that a small cut cell neither limits the stable step nor makes the weight term exceed M_f g.
   // The faces on the lower planes of the ghosted box need θ of the cell beyond it: sampled here,
@@ -368,6 +382,26 @@ void WaterGrid::sample_solid(const StaticSolid& solid) {
   double total = 0;
   MPI_Allreduce(&open, &total, 1, MPI_DOUBLE, MPI_SUM, comm_);
   solid_open_volume_ = total * h * h * h;
+}
+
+// The fill of the open part and the submerged share of the rock of cell (i, j, k) in the initial
+// water, by the samples of sample_alpha.
+std::array<double, 2> WaterGrid::cut_cell_water(long i, long j, long k, const StaticSolid& solid) const {
+  const double grid_top = cfg_.upper()[2];
+  const int ns = cfg_.samples;
+  int open = 0, open_wet = 0, rock = 0, rock_wet = 0;
+  for (int sk = 0; sk < ns; ++sk)
+    for (int sj = 0; sj < ns; ++sj)
+      for (int si = 0; si < ns; ++si) {
+        const Vec3 x{cfg_.origin[0] + cfg_.h * (double(i) + (si + 0.5) / ns),
+                     cfg_.origin[1] + cfg_.h * (double(j) + (sj + 0.5) / ns),
+                     cfg_.origin[2] + cfg_.h * (double(k) + (sk + 0.5) / ns)};
+        bool wet = false;
+        for (const auto& r : cfg_.water) wet = wet || !std::isnan(top_if_inside(r, x, grid_top));
+        if (solid.inside(x)) ++rock, rock_wet += wet;
+        else ++open, open_wet += wet;
+      }
+  return {open > 0 ? double(open_wet) / open : 1.0, rock > 0 ? double(rock_wet) / rock : 1.0};
 }
 
 // Initial water: α by sub-cell sampling; the discrete hydrostatic state of each column, from its
@@ -408,8 +442,9 @@ void WaterGrid::initial_state(const StaticSolid* solid) {
         }
         const double a = sample_alpha(i, j, k, solid, kind);
         alpha_whole[std::size_t(k)] = a;
-        // The stress weight of remap.cpp: water and solid (counted as water) of a wet cell.
-        alpha[std::size_t(k)] = a > 0 ? std::min(1.0, a + (1.0 - th) * std::min(1.0, a / th / 0.05)) : 0.0;
+        // The stress weight of remap.cpp: water and submerged rock (counted as water) of a wet cell.
+        const double sub = kind == StaticSolid::Box::Cut && th < 1 ? (1.0 - th) * cut_cell_water(i, j, k, *solid)[1] : 0.0;
+        alpha[std::size_t(k)] = a > 0 ? std::min(1.0, a + sub) : 0.0;
       }
       double P_above = 0, m_above_per_area = 0;  // ½ g h α ρ of the cell above, as a pressure
       for (long k = nz - 1; k >= 0; --k) {

@@ -98,6 +98,7 @@ class WaterGrid final : public Module {
   Vec3 cell_center(long i, long j, long k) const;
   double sample_alpha(long i, long j, long k, const StaticSolid* solid, StaticSolid::Box cell) const;
   void sample_solid(const StaticSolid& solid);
+  std::array<double, 2> cut_cell_water(long i, long j, long k, const StaticSolid& solid) const;
   void initial_state(const StaticSolid* solid);
   void exchange(std::initializer_list<Vec> vecs);
   FieldPtrs acquire();
@@ -149,6 +150,7 @@ class WaterGrid final : public Module {
   // Static solid (empty without one): θ per cell and ã per face of the ghosted box (remap.hpp).
   std::vector<double> theta_;
   std::array<std::vector<double>, 3> ap_;
+  std::vector<double> fill0_, share0_;  ///< per cell of the ghosted box (remap.hpp FieldPtrs)
   long step_ = 0;
 };
 

@@ -90,21 +90,27 @@ const double deg = std::numbers::pi / 180.0;
 }  // namespace
 
 TEST(TerrainCells, StillPoolOverASlopingBedStaysStill) {
-  // A 20° bed z = 0.03 + x tan 20° in a 0.4 m x 0.03 m x 0.2 m tank (h = 1 cm), water to 0.155 m
-  // (the surface cells half full): the bed cuts cells at every height from the floor to above the
-  // water line. Weakly compressible, c0 = 50 m/s. After 0.5 s the largest speed must stay small.
-  auto e = grid({40, 3, 20}, 0.01, 50);
-  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.155});
-  const double t = std::tan(20 * deg);
-  HalfSpace bed({-t, 0, 1}, 0.03);  // solid where z − x tan θ < 0.03
-  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81}, &bed);
-  Runner r{w};
-  r.until(0.5);
-  const double umax = max(w.local_max_speed());
-  std::printf("still pool over a 20 deg bed: max speed %.3e m/s after %ld steps (sqrt(g d) = %.3f)\n", umax, r.steps,
-              std::sqrt(9.81 * 0.125));
-  EXPECT_LT(umax, 1e-6 * std::sqrt(9.81 * 0.125));
+  // Beds z = 0.03 + x tan θ (θ = 20° and 45°) in a 0.4 m x 0.03 m x 0.2 m tank (h = 1 cm), water
+  // to 0.155 m (the surface cells half full): the bed cuts cells at every height from the floor to
+  // above the water line, and at 45° the shoreline cells hold rock above the water line (the case
+  // that needs the submerged share of the rock, remap.cpp solid_share; with the rock counted
+  // by the fill alone the 45° pool reached 8e-3 m/s in 2000 steps). Weakly compressible,
+  // c0 = 50 m/s. After 0.5 s the largest speed must stay below 1e-6 sqrt(g d).
+  for (double angle : {20.0, 45.0}) {
+    auto e = grid({40, 3, 20}, 0.01, 50);
+    e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.155});
+    const double t = std::tan(angle * deg);
+    HalfSpace bed({-t, 0, 1}, 0.03);  // solid where z − x tan θ < 0.03
+    rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81}, &bed);
+    Runner r{w};
+    r.until(0.5);
+    const double umax = max(w.local_max_speed());
+    std::printf("still pool over a %.0f deg bed: max speed %.3e m/s after %ld steps (sqrt(g d) = %.3f)\n", angle, umax,
+                r.steps, std::sqrt(9.81 * 0.125));
+    EXPECT_LT(umax, 1e-6 * std::sqrt(9.81 * 0.125)) << angle << " deg";
+  }
 }
+
 TEST(TerrainCells, OpenFractionsAndAperturesMatchTheAnalyticCut) {
   // The plane z = 0.05 + 0.37 x − 0.23 y through a 0.3 x 0.2 x 0.3 m box (h = 1 cm): the open
   // volume is the analytic volume above the plane; with 8 samples per axis the sampling error of a
