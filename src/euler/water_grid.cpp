@@ -250,25 +250,23 @@ Vec3 WaterGrid::cell_center(long i, long j, long k) const {
           cfg_.origin[2] + cfg_.h * (double(k) + 0.5)};
 }
 
-double WaterGrid::sample_alpha(long i, long j, long k, const StaticSolid* solid, StaticSolid::Box cell) const {
-  if (cell == StaticSolid::Box::Solid) return 0.0;
-  const bool cut = solid && cell == StaticSolid::Box::Cut;
+WaterGrid::SampleCounts WaterGrid::count_samples(long i, long j, long k, const StaticSolid* solid) const {
   const double grid_top = cfg_.upper()[2];
   const int ns = cfg_.samples;
-  int inside = 0;
+  SampleCounts n;
+  n.total = ns * ns * ns;
   for (int sk = 0; sk < ns; ++sk)
     for (int sj = 0; sj < ns; ++sj)
       for (int si = 0; si < ns; ++si) {
         const Vec3 x{cfg_.origin[0] + cfg_.h * (double(i) + (si + 0.5) / ns),
                      cfg_.origin[1] + cfg_.h * (double(j) + (sj + 0.5) / ns),
                      cfg_.origin[2] + cfg_.h * (double(k) + (sk + 0.5) / ns)};
-        for (const auto& r : cfg_.water)
-          if (!std::isnan(top_if_inside(r, x, grid_top))) {
-            if (!cut || !solid->inside(x)) ++inside;
-            break;
-          }
+        bool wet = false;
+        for (const auto& r : cfg_.water) wet = wet || !std::isnan(top_if_inside(r, x, grid_top));
+        const bool rock = solid && solid->inside(x);
+        n.open += !rock, n.open_wet += wet && !rock, n.rock_wet += wet && rock;
       }
-  return double(inside) / double(ns * ns * ns);
+  return n;
 }
 
 // Static solid: θ of every cell and ã of every face of the ghosted box, by sampling. A ghost cell
@@ -384,24 +382,11 @@ void WaterGrid::sample_solid(const StaticSolid& solid) {
   solid_open_volume_ = total * h * h * h;
 }
 
-// The fill of the open part and the submerged share of the rock of cell (i, j, k) in the initial
-// water, by the samples of sample_alpha.
+// The fill of the open part and the submerged share of the rock of cell (i, j, k) in the initial water.
 std::array<double, 2> WaterGrid::cut_cell_water(long i, long j, long k, const StaticSolid& solid) const {
-  const double grid_top = cfg_.upper()[2];
-  const int ns = cfg_.samples;
-  int open = 0, open_wet = 0, rock = 0, rock_wet = 0;
-  for (int sk = 0; sk < ns; ++sk)
-    for (int sj = 0; sj < ns; ++sj)
-      for (int si = 0; si < ns; ++si) {
-        const Vec3 x{cfg_.origin[0] + cfg_.h * (double(i) + (si + 0.5) / ns),
-                     cfg_.origin[1] + cfg_.h * (double(j) + (sj + 0.5) / ns),
-                     cfg_.origin[2] + cfg_.h * (double(k) + (sk + 0.5) / ns)};
-        bool wet = false;
-        for (const auto& r : cfg_.water) wet = wet || !std::isnan(top_if_inside(r, x, grid_top));
-        if (solid.inside(x)) ++rock, rock_wet += wet;
-        else ++open, open_wet += wet;
-      }
-  return {open > 0 ? double(open_wet) / open : 1.0, rock > 0 ? double(rock_wet) / rock : 1.0};
+  const SampleCounts n = count_samples(i, j, k, &solid);
+  const int rock = n.total - n.open;
+  return {n.open > 0 ? double(n.open_wet) / n.open : 1.0, rock > 0 ? double(n.rock_wet) / rock : 1.0};
 }
 
 // Initial water: α by sub-cell sampling; the discrete hydrostatic state of each column, from its
@@ -418,32 +403,24 @@ void WaterGrid::initial_state(const StaticSolid* solid) {
       P(static_cast<std::size_t>(nz)), alpha_whole(static_cast<std::size_t>(nz));
   for (long j = box_.os[1]; j < box_.oe[1]; ++j)
     for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
-      // Fractions of the cells' open volumes; θ and ã of the column (mirrored ghosts outside the
-      // box hold the same geometry, so cells outside the owned range may be read).
+      // Water fraction of each cell and its stress weight (water and submerged rock, counted as
+      // water: remap.cpp). θ from the arrays where this rank holds the cell (the same samples),
+      // otherwise (beyond the ghost layers of a z-split grid) counted here.
       for (long k = 0; k < nz; ++k) {
-        double th = 1.0;
-        StaticSolid::Box kind = StaticSolid::Box::Free;
-        if (solid) {
-          const long kk = std::clamp(k, box_.gs[2], box_.gs[2] + box_.gm[2] - 1);
-          th = k == kk ? theta_[box_.idx(i, j, k)] : 1.0;
-          if (k != kk) kind = StaticSolid::Box::Cut;  // outside this rank's arrays: sample exactly
-          else kind = th == 0 ? StaticSolid::Box::Solid : th == 1 ? StaticSolid::Box::Free : StaticSolid::Box::Cut;
-          if (k != kk) {
-            // θ of a cell beyond the ghost layers: count its open samples.
-            int open = 0, ns = cfg_.samples;
-            for (int sk = 0; sk < ns; ++sk)
-              for (int sj = 0; sj < ns; ++sj)
-                for (int si = 0; si < ns; ++si)
-                  open += !solid->inside({cfg_.origin[0] + h * (double(i) + (si + 0.5) / ns),
-                                          cfg_.origin[1] + h * (double(j) + (sj + 0.5) / ns),
-                                          cfg_.origin[2] + h * (double(k) + (sk + 0.5) / ns)});
-            th = double(open) / double(ns * ns * ns);
-          }
+        const bool held = k >= box_.gs[2] && k < box_.gs[2] + box_.gm[2];
+        const double th_held = !solid ? 1.0 : held ? theta_[box_.idx(i, j, k)] : -1.0;  // −1: not known here
+        double a = 0, sub = 0;
+        if (th_held == 1) {
+          const SampleCounts n = count_samples(i, j, k, nullptr);
+          a = double(n.open_wet) / n.total;
+        } else if (th_held != 0) {
+          const SampleCounts n = count_samples(i, j, k, solid);
+          const double th = held ? th_held : double(n.open) / n.total;
+          const int rock = n.total - n.open;
+          a = double(n.open_wet) / n.total;
+          if (th < 1) sub = (1.0 - th) * (rock > 0 ? double(n.rock_wet) / rock : 1.0);
         }
-        const double a = sample_alpha(i, j, k, solid, kind);
         alpha_whole[std::size_t(k)] = a;
-        // The stress weight of remap.cpp: water and submerged rock (counted as water) of a wet cell.
-        const double sub = kind == StaticSolid::Box::Cut && th < 1 ? (1.0 - th) * cut_cell_water(i, j, k, *solid)[1] : 0.0;
         alpha[std::size_t(k)] = a > 0 ? std::min(1.0, a + sub) : 0.0;
       }
       double P_above = 0, m_above_per_area = 0;  // ½ g h α ρ of the cell above, as a pressure

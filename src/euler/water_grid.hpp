@@ -96,7 +96,12 @@ class WaterGrid final : public Module {
 
  private:
   Vec3 cell_center(long i, long j, long k) const;
-  double sample_alpha(long i, long j, long k, const StaticSolid* solid, StaticSolid::Box cell) const;
+  /// Sub-cell samples (cfg.samples per axis) of cell (i, j, k): how many lie in the initial water,
+  /// outside the solid (all of them without one), and in both; in the water inside the solid.
+  struct SampleCounts {
+    int total = 0, open = 0, open_wet = 0, rock_wet = 0;
+  };
+  SampleCounts count_samples(long i, long j, long k, const StaticSolid* solid) const;
   void sample_solid(const StaticSolid& solid);
   std::array<double, 2> cut_cell_water(long i, long j, long k, const StaticSolid& solid) const;
   void initial_state(const StaticSolid* solid);
