@@ -14,31 +14,17 @@
 #include "core/ledger.hpp"
 #include "coupling/terrain_solid.hpp"
 #include "euler/water_grid.hpp"
+#include "../support/water_test_helpers.hpp"
 #include "lagrange/terrain.hpp"
 
 namespace {
 
 rb::EulerConfig grid(rb::Int3 cells, double h, double c0, int samples = 4) {
-  rb::EulerConfig e;
-  e.origin = {0, 0, 0};
-  e.cells = cells;
-  e.h = h;
-  e.samples = samples;
-  e.material.c0 = c0;
-  for (auto& b : e.boundaries) b = rb::BoundaryKind::Wall;
-  return e;
+  return rb::test::water_grid_config(cells, h, c0, samples);
 }
-
-double sum(double v) {
-  double s = 0;
-  MPI_Allreduce(&v, &s, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-  return s;
-}
-double max(double v) {
-  double s = 0;
-  MPI_Allreduce(&v, &s, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-  return s;
-}
+double sum(double v) { return rb::test::sum_all(v); }
+double max(double v) { return rb::test::max_all(v); }
+using Runner = rb::test::WaterRunner;
 
 // The solid half-space n·x < c (n need not be unit).
 class HalfSpace final : public rb::euler::StaticSolid {
@@ -57,26 +43,6 @@ class HalfSpace final : public rb::euler::StaticSolid {
  private:
   rb::Vec3 n_;
   double c_;
-};
-
-// The driver's loop without outputs: dt = f · global stable bound, growth ≤ 1.1 per step.
-struct Runner {
-  rb::euler::WaterGrid& w;
-  double cfl = 0.9, t = 0, dt_prev = 0;
-  long steps = 0;
-  void step() {
-    double dt = -max(-w.stable_step().dt) * cfl;
-    if (dt_prev > 0) dt = std::min(dt, 1.1 * dt_prev);
-    rb::StepContext s;
-    s.step = steps, s.t = t, s.dt_prev = dt_prev, s.dt = dt;
-    w.advance(s);
-    const auto fault = w.check_health();
-    ASSERT_FALSE(fault.has_value()) << fault->quantity << " at " << fault->where << " step " << steps << " value " << fault->value;
-    t += dt, dt_prev = dt, ++steps;
-  }
-  void until(double t_end) {
-    while (t < t_end && !::testing::Test::HasFatalFailure()) step();
-  }
 };
 
 double water_volume(const rb::euler::WaterGrid& w, double h) {
