@@ -37,50 +37,26 @@ CohesiveLaw cohesive_law(const SourceRockConfig& rock, const SolidMaterial& mate
 }
 
 StableStep estimate_bonded_stable_step(const LagrangeConfig& cfg, const SolidsOptions& options) {
-  StableStep best;
-  for (const auto& s : cfg.source_rocks) {
-    SourceRockConfig one = s;
-    one.k = 0;
-    one.center = {0, 0, 0};
-    for (int a = 0; a < 3; ++a) one.size[std::size_t(a)] = s.size[std::size_t(a)] / double(s.k + 1);
-    BlockMesh m;
-    m.add_source_rock(one);
-    const auto& mat = cfg.materials[std::size_t(s.material)];
-    const auto law = StVenantKirchhoff::from_young_poisson(mat.E, mat.nu, mat.rho);
-    const Hex8Reference ref({m.X, m.Y, m.Z}, m.hex);
-    std::vector<double> mass(m.nodes(), 0.0), g(m.nodes(), 0.0);
-    const ElementRange all{0, Index(m.elements())};
-    lumped_mass(ref, m.hex, law, all, mass);
-    accumulate_gershgorin(ref, m.hex, law, all, g, options.gershgorin);
-    const bool bonded = s.cohesion && s.k > 0;
-    if (bonded) {
-      // Every element face on the block's surface is joined: 2 K h_u h_v / 4 on each of its nodes.
-      const double K = cohesive_law(s, mat, 0.0).K_Pa_m;
-      const long n = s.m;
-      const double h[3] = {one.size[0] / double(n), one.size[1] / double(n), one.size[2] / double(n)};
-      for (std::size_t q = 0; q < m.nodes(); ++q) {
-        const long l[3] = {long(q % std::size_t(n + 1)), long((q / std::size_t(n + 1)) % std::size_t(n + 1)),
-                           long(q / std::size_t((n + 1) * (n + 1)))};
-        for (int a = 0; a < 3; ++a) {
-          if (l[a] != 0 && l[a] != n) continue;  // not on a face normal to axis a
-          const int u = (a + 1) % 3, v = (a + 2) % 3;
-          const double faces = (l[u] > 0 && l[u] < n ? 2.0 : 1.0) * (l[v] > 0 && l[v] < n ? 2.0 : 1.0);
-          g[q] += 2.0 * K * faces * 0.25 * h[u] * h[v];
-        }
+  // Every element face on the block's surface is joined: 2 K h_u h_v / 4 on each of its nodes.
+  const auto bonds = [](const SourceRockConfig& s, const SolidMaterial& mat, const BlockMesh&, std::span<double> g) {
+    if (!(s.cohesion && s.k > 0)) return std::string();
+    const double K = cohesive_law(s, mat, 0.0).K_Pa_m;
+    const long n = s.m;
+    const double h[3] = {s.size[0] / double(s.k + 1) / double(n), s.size[1] / double(s.k + 1) / double(n),
+                         s.size[2] / double(s.k + 1) / double(n)};
+    for (std::size_t q = 0; q < g.size(); ++q) {
+      const long l[3] = {long(q % std::size_t(n + 1)), long((q / std::size_t(n + 1)) % std::size_t(n + 1)),
+                         long(q / std::size_t((n + 1) * (n + 1)))};
+      for (int a = 0; a < 3; ++a) {
+        if (l[a] != 0 && l[a] != n) continue;  // not on a face normal to axis a
+        const int u = (a + 1) % 3, v = (a + 2) % 3;
+        const double faces = (l[u] > 0 && l[u] < n ? 2.0 : 1.0) * (l[v] > 0 && l[v] < n ? 2.0 : 1.0);
+        g[q] += 2.0 * K * faces * 0.25 * h[u] * h[v];
       }
     }
-    Index node = -1;
-    double dt = stable_step_from_gershgorin(mass, g, &node);
-    if (options.bulk_viscosity) {
-      const double c1 = options.bulk_viscosity->c1;
-      dt *= std::sqrt(1.0 + c1 * c1) - c1;
-    }
-    if (dt < best.dt)
-      best = {dt, bonded ? "lagrange.gershgorin + cohesive" : "lagrange.gershgorin",
-              fmt::format("{} block of body '{}', node {} of its {}^3 elements{}", bonded ? "bonded interior" : "free",
-                          s.name, node, s.m, options.bulk_viscosity ? ", with the bulk-viscosity factor" : "")};
-  }
-  return best;
+    return std::string("cohesive");
+  };
+  return estimate_stable_step(cfg, options, bonds);
 }
 
 Cohesive::Cohesive(MPI_Comm comm, std::shared_ptr<Solids> solids, std::vector<CohesiveLaw> laws,

@@ -42,7 +42,7 @@ double damped_factor(double xi) { return std::sqrt(1.0 + xi * xi) - xi; }
 
 }  // namespace
 
-StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& options) {
+StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& options, const BlockSprings& springs) {
   StableStep best;
   for (const auto& s : cfg.source_rocks) {
     SourceRockConfig one = s;
@@ -58,13 +58,14 @@ StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& 
     const ElementRange all{0, Index(m.elements())};
     lumped_mass(ref, m.hex, law, all, mass);
     accumulate_gershgorin(ref, m.hex, law, all, g, options.gershgorin);
+    const std::string spring = springs ? springs(s, mat, m, g) : std::string();
     Index node = -1;
     double dt = stable_step_from_gershgorin(mass, g, &node);
     if (options.bulk_viscosity) dt *= damped_factor(options.bulk_viscosity->c1);
     if (dt < best.dt)
-      best = {dt, "lagrange.gershgorin",
-              fmt::format("free block of body '{}', node {} of its {}^3 elements{}", s.name, node, s.m,
-                          options.bulk_viscosity ? ", with the bulk-viscosity factor" : "")};
+      best = {dt, spring.empty() ? "lagrange.gershgorin" : "lagrange.gershgorin + " + spring,
+              fmt::format("{} block of body '{}', node {} of its {}^3 elements{}", spring.empty() ? "free" : "bonded interior",
+                          s.name, node, s.m, options.bulk_viscosity ? ", with the bulk-viscosity factor" : "")};
   }
   return best;
 }

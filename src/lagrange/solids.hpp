@@ -42,6 +42,8 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <functional>
+#include <string>
 #include <optional>
 #include <span>
 #include <vector>
@@ -90,7 +92,13 @@ struct SolidsSummary {
 /// from the per-node Gershgorin sums of one m×m×m block per body (lagrange/hex8.hpp), × the
 /// bulk-viscosity factor √(1+c1²) − c1 of a block at rest if it is on. Cohesive, contact and
 /// coupling springs lower it further once they exist; the driver recomputes it every step.
-StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& options = {});
+/// Springs on the nodes of one free block of body `rock` (its mesh `block`, material `mat`), added
+/// to the block's Gershgorin sums g [N/m]; returns their name (e.g. "cohesive": the bound is then
+/// that of a bonded interior block) or "" when it added none.
+using BlockSprings = std::function<std::string(const SourceRockConfig& rock, const SolidMaterial& mat,
+                                               const BlockMesh& block, std::span<double> g)>;
+StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& options = {},
+                                const BlockSprings& springs = {});
 
 /// The options a case asks for: its gravity and lagrange.bulk_viscosity (both 0: off).
 SolidsOptions solids_options(const CaseConfig& cfg);
