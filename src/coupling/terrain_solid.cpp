@@ -103,6 +103,13 @@ bool TerrainSolid::inside(const Vec3& x) const {
   return side < 0;
 }
 
+double TerrainSolid::occupancy(const Vec3& x) const {
+  int side = 1;
+  const double d = closest(x, side);
+  if (d <= 1e-10 * bin_) return 0.5;
+  return side < 0 ? 1.0 : 0.0;
+}
+
 double TerrainSolid::distance(const Vec3& x) const {
   int side = 1;
   return closest(x, side);

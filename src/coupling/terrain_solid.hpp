@@ -30,6 +30,8 @@ class TerrainSolid final : public euler::StaticSolid {
   TerrainSolid(const lagrange::TerrainMesh& terrain, double bin_size_m);
   Box classify(const Vec3& lo, const Vec3& hi) const override;
   bool inside(const Vec3& x) const override;
+  /// ½ within 1e-10 bin sizes of the surface (round-off of the sample coordinates), else 0 or 1.
+  double occupancy(const Vec3& x) const override;
   /// Distance from x to the terrain [m] (the search inside() does).
   double distance(const Vec3& x) const;
 

@@ -263,8 +263,9 @@ WaterGrid::SampleCounts WaterGrid::count_samples(long i, long j, long k, const S
                      cfg_.origin[2] + cfg_.h * (double(k) + (sk + 0.5) / ns)};
         bool wet = false;
         for (const auto& r : cfg_.water) wet = wet || !std::isnan(top_if_inside(r, x, grid_top));
-        const bool rock = solid && solid->inside(x);
-        n.open += !rock, n.open_wet += wet && !rock, n.rock_wet += wet && rock;
+        const double rock = solid ? solid->occupancy(x) : 0.0;
+        n.open += 1.0 - rock;
+        if (wet) n.open_wet += 1.0 - rock, n.rock_wet += rock;
       }
   return n;
 }
@@ -299,7 +300,8 @@ void WaterGrid::sample_solid(const StaticSolid& solid) {
     const StaticSolid::Box kind = solid.classify(blo, bhi);
     if (kind == StaticSolid::Box::Free) return 1.0;
     if (kind == StaticSolid::Box::Solid) return 0.0;
-    int open = 0, total = 0;
+    double open = 0;
+    int total = 0;
     const int n2 = normal_axis == 2 ? 1 : ns, n1 = normal_axis == 1 ? 1 : ns, n0 = normal_axis == 0 ? 1 : ns;
     for (int sk = 0; sk < n2; ++sk)
       for (int sj = 0; sj < n1; ++sj)
@@ -308,9 +310,9 @@ void WaterGrid::sample_solid(const StaticSolid& solid) {
                        lo[1] + (normal_axis == 1 ? 0.0 : h * (sj + 0.5) / ns),
                        lo[2] + (normal_axis == 2 ? 0.0 : h * (sk + 0.5) / ns)};
           ++total;
-          if (!solid.inside(x)) ++open;
+          open += 1.0 - solid.occupancy(x);
         }
-    return double(open) / double(total);
+    return open / double(total);
   };
   for (const TileBox& t : tile_box_) {
     bool in_domain = true;
@@ -385,8 +387,8 @@ void WaterGrid::sample_solid(const StaticSolid& solid) {
 // The fill of the open part and the submerged share of the rock of cell (i, j, k) in the initial water.
 std::array<double, 2> WaterGrid::cut_cell_water(long i, long j, long k, const StaticSolid& solid) const {
   const SampleCounts n = count_samples(i, j, k, &solid);
-  const int rock = n.total - n.open;
-  return {n.open > 0 ? double(n.open_wet) / n.open : 1.0, rock > 0 ? double(n.rock_wet) / rock : 1.0};
+  const double rock = n.total - n.open;
+  return {n.open > 0 ? n.open_wet / n.open : 1.0, rock > 0 ? n.rock_wet / rock : 1.0};
 }
 
 // Initial water: α by sub-cell sampling; the discrete hydrostatic state of each column, from its
@@ -412,13 +414,13 @@ void WaterGrid::initial_state(const StaticSolid* solid) {
         double a = 0, sub = 0;
         if (th_held == 1) {
           const SampleCounts n = count_samples(i, j, k, nullptr);
-          a = double(n.open_wet) / n.total;
+          a = n.open_wet / n.total;
         } else if (th_held != 0) {
           const SampleCounts n = count_samples(i, j, k, solid);
-          const double th = held ? th_held : double(n.open) / n.total;
-          const int rock = n.total - n.open;
-          a = double(n.open_wet) / n.total;
-          if (th < 1) sub = (1.0 - th) * (rock > 0 ? double(n.rock_wet) / rock : 1.0);
+          const double th = held ? th_held : n.open / n.total;
+          const double rock = n.total - n.open;
+          a = n.open_wet / n.total;
+          if (th < 1) sub = (1.0 - th) * (rock > 0 ? n.rock_wet / rock : 1.0);
         }
         alpha_whole[std::size_t(k)] = a;
         alpha[std::size_t(k)] = a > 0 ? std::min(1.0, a + sub) : 0.0;

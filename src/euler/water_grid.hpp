@@ -99,7 +99,7 @@ class WaterGrid final : public Module {
   /// Sub-cell samples (cfg.samples per axis) of cell (i, j, k): how many lie in the initial water,
   /// outside the solid (all of them without one), and in both; in the water inside the solid.
   struct SampleCounts {
-    int total = 0, open = 0, open_wet = 0, rock_wet = 0;
+    double total = 0, open = 0, open_wet = 0, rock_wet = 0;  // sample weights (½ on the surface)
   };
   SampleCounts count_samples(long i, long j, long k, const StaticSolid* solid) const;
   void sample_solid(const StaticSolid& solid);

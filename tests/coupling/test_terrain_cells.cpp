@@ -223,6 +223,27 @@ TEST(TerrainCells, TriangulatedPlaneGivesTheCutCellsOfItsHalfSpace) {
   EXPECT_NEAR(valley.distance({1.5, 10, 2.0}), 2.0, 1e-12);
 }
 
+TEST(TerrainCells, APlaneThroughSamplePointsCutsEveryCellAlike) {
+  // A 45° plane through the cells' diagonals passes exactly through ns sample points of each
+  // row (and through face sample points): counted as half solid they give θ = ½ exactly in every
+  // cut cell; decided by round-off they made θ vary by ±4 % between cells that are the same by
+  // translation along the slope's strike, which drove flow along a still river's banks.
+  auto e = grid({12, 5, 12}, 1.0, 50, 8);
+  e.origin = {-6, 0, -6};
+  rb::lagrange::ValleyParams vp;
+  vp.bed_width = 0, vp.river_length = 40, vp.source_height = 20, vp.opposite_height = 20;
+  vp.source_angle_deg = 45, vp.opposite_angle_deg = 45, vp.max_edge = 7;  // triangle diagonals at odd places
+  vp.origin = {0, -10, 0};
+  const rb::coupling::TerrainSolid solid(rb::lagrange::make_valley(vp), 1.0);
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81}, &solid);
+  const auto th = w.open_fraction();
+  double worst = 0, cut = 0;
+  for (const double t : th)
+    if (t > 0 && t < 1) worst = std::max(worst, std::abs(t - 0.5)), ++cut;
+  EXPECT_GT(sum(cut), 20);
+  EXPECT_LE(max(worst), 1e-12) << "a cut cell of the 45° V valley is not half open";
+}
+
 TEST(TerrainCells, ASolidAlignedWithTheGridIsAWall) {
   // A column collapsing in a 0.2 m tank, once with the tank's right wall at x = 0.2 m as the grid
   // boundary, once in a 0.3 m grid whose part x > 0.2 m is a solid (the half-space −x < −0.2,
