@@ -88,3 +88,4 @@ add_test(NAME docs.case_reference_current
          COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> -DDOC=${RB_SOURCE_DIR}/docs/case-reference.md
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/app/check_reference_doc.cmake)
 rb_test(test_terrain_cells SOURCES coupling/test_terrain_cells.cpp LIBS rb_coupling RANKS 2)
+rb_test(test_fsi SOURCES coupling/test_fsi.cpp LIBS rb_coupling RANKS 2)

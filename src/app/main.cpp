@@ -33,6 +33,7 @@
 #include "core/version.hpp"
 #include "coupling/cohesive_contact.hpp"
 #include "coupling/contact.hpp"
+#include "coupling/fsi.hpp"
 #include "coupling/terrain_solid.hpp"
 #include "euler/water_grid.hpp"
 #include "io/atomic_file.hpp"
@@ -108,6 +109,7 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   // The fixed terrain: contact surface of the blocks and static solid (cut cells) of the water.
   std::optional<rb::lagrange::TerrainMesh> terrain;
   if (!cfg.terrain.empty() && (cfg.euler || cfg.contact)) terrain = rb::build_terrain(cfg);
+  std::shared_ptr<rb::euler::WaterGrid> water_grid;
   if (cfg.euler) {
     std::unique_ptr<rb::coupling::TerrainSolid> solid;
     if (terrain) {
@@ -118,8 +120,10 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), water->open_volume(),
                    double(cfg.euler->cell_count()) * cfg.euler->h * cfg.euler->h * cfg.euler->h);
       driver.add(water);
+      water_grid = water;
     } else {
-      driver.add(std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity));
+      water_grid = std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity);
+      driver.add(water_grid);
     }
   }
   if (cfg.lagrange) {
@@ -173,6 +177,8 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
       if (cohesive) rb::coupling::link_cohesive_contact(*cohesive, contact);
       driver.add(contact);
     }
+    if (cfg.coupling && water_grid)  // last: it adds its forces to the water's and the solids' (DESIGN.md §2.4)
+      driver.add(std::make_shared<rb::coupling::FsiCoupling>(comm, water_grid, solids, rb::coupling::fsi_options(&*cfg.coupling)));
   }
 
   rb::io::CheckpointFiles checkpoints(comm, cfg, resume_prefix(ro, cfg.output.dir, size));

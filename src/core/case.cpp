@@ -261,6 +261,18 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
     if (c.lagrange) c.contact = cc;
   }
 
+  if (const YAML::Node cp = root["coupling"]; cp.IsDefined() || (c.euler && c.lagrange)) {
+    CouplingConfig cc;
+    if (cp.IsDefined()) {
+      cc.penalty_factor = cp["penalty_factor"].as<double>();
+      cc.damping_ratio = cp["damping_ratio"].as<double>();
+      cc.points_per_cell = cp["points_per_cell"].as<double>();
+      if (!c.euler || !c.lagrange)
+        throw InputError(file, yaml_line(cp), "coupling", "coupling needs both an euler and a lagrange section");
+    }
+    c.coupling = cc;
+  }
+
   if (!c.euler && !c.lagrange)
     throw InputError(file, 0, "euler", "empty domain: the case has neither an euler nor a lagrange section");
 

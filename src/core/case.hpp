@@ -133,6 +133,13 @@ struct ContactConfig {
   double skin = 0;                         ///< m; 0: 0.2 x the smallest block side
 };
 
+/// Water–structure coupling (DESIGN.md §2.4, coupling/fsi.hpp, docs/coupling.md).
+struct CouplingConfig {
+  double penalty_factor = 0.1;  ///< f in k_p = f K A_p^2 / h^3
+  double damping_ratio = 0.5;   ///< ζ of the coupling springs
+  double points_per_cell = 2;   ///< coupling points per Euler cell width (>= 2)
+};
+
 struct CaseConfig {
   std::string file;  ///< where it came from ("<embedded default>" for the built-in case)
   std::string name, description;
@@ -143,6 +150,7 @@ struct CaseConfig {
   std::optional<LagrangeConfig> lagrange;
   std::vector<TerrainConfig> terrain;
   std::optional<ContactConfig> contact;  ///< on if given, or if the case has a terrain (defaults)
+  std::optional<CouplingConfig> coupling;  ///< on if the case has both water and solids (defaults)
   std::string effective_yaml;  ///< the normalised case with every default filled in
 };
 

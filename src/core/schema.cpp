@@ -272,6 +272,22 @@ Spec make_schema() {
           1.0),
        ge(real("skin", "0", "m", "Verlet skin of the contact search (0: 0.2 x the smallest block side)"), 0.0)}));
 
+  root.push_back(map(
+      "coupling", Presence::Optional,
+      "Water-structure penalty coupling between the Euler water and the blocks (DESIGN.md §2.4, docs/coupling.md). "
+      "On whenever the case has both an euler and a lagrange section (these defaults if not given).",
+      {le(gt(real("penalty_factor", "0.1", "-",
+                  "f in the coupling stiffness k_p = f K A_p^2 / h^3 per point (K = rho0 c0^2, A_p the point's area, "
+                  "h the Euler cell)"),
+             0.0),
+          10.0),
+       le(ge(real("damping_ratio", "0.5", "-",
+                  "zeta: damping of each coupling spring as a fraction of critical, with rho0 A_p h of water"),
+             0.0),
+          1.0),
+       le(ge(real("points_per_cell", "2", "-", "coupling points per Euler cell width on every block face (>= 2)"), 2.0),
+          16.0)}));
+
   Spec s = map("", Presence::Required, "A riverblock case file.", std::move(root));
   return s;
 }

@@ -290,8 +290,13 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
 double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s) {
   double work = 0;
   const double V = s.h * s.h * s.h;
-  const auto empty = [&](std::size_t c) { return !(f.W[c] > s.alpha_eps * V); };
-  const auto full = [&](std::size_t c) { return f.W[c] >= (1.0 - s.alpha_full) * V * theta_of(f, c); };
+  // Empty: no water and (with moving solids) not mostly solid either — the void of a block is no air.
+  const auto empty = [&](std::size_t c) {
+    return !(f.W[c] > s.alpha_eps * V) && !(f.phi && f.phi[c] > 0.5 * theta_of(f, c));
+  };
+  const auto full = [&](std::size_t c) {
+    return f.W[c] >= (1.0 - s.alpha_full) * V * std::max(0.0, theta_of(f, c) - (f.phi ? f.phi[c] : 0.0));
+  };
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(b.stride(d));
     for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0] + (d == 0 && b.oe[0] == b.n[0] ? 1 : 0), b.oe[1] + (d == 1 && b.oe[1] == b.n[1] ? 1 : 0), b.oe[2] + (d == 2 && b.oe[2] == b.n[2] ? 1 : 0)}, [&](long j, long k, long i0, long i1) {

@@ -116,6 +116,10 @@ struct FieldPtrs {
   /// φs below the water) in the initial state: the knot of the rock share r(fill) (remap.cpp).
   const double* fill0 = nullptr;
   const double* share0 = nullptr;
+  /// Moving solids (coupling/fsi.hpp; null without them): the fraction of each cell's volume V
+  /// that the blocks occupy, φ_c (sampled each step). Void there is solid, not air: a face against
+  /// it is not a free surface (the coupling's force holds the water there).
+  const double* phi = nullptr;
 };
 
 struct SolverParams {

@@ -177,6 +177,7 @@ FieldPtrs WaterGrid::acquire() {
     ptr_.fill0 = fill0_.data();
     ptr_.share0 = share0_.data();
   }
+  ptr_.phi = phi_.empty() ? nullptr : phi_.data();
   acquired_ = true;
   return ptr_;
 }
@@ -550,11 +551,25 @@ void WaterGrid::advance(const StepContext& s) {
   eos_and_stress(box_, f, eos_, params_, p_.data(), c_.data(), dt);
   exchange({P_});
   f = acquire();
+  // External (coupling) forces act for the solids' Δt_mid, the central-difference impulse: the
+  // water takes the same impulse F Δt_mid over its step Δt (equal and opposite impulses).
+  if (!fext_[0].empty() && s.dt > 0 && s.dt_mid() != s.dt) {
+    const double r = s.dt_mid() / s.dt;
+    for (auto& a : fext_)
+      for (double& v : a) v *= r;
+  }
   if (params_.mu > 0) {
     // Viscous forces of t(n) into the (free at this point) remap scratch arrays.
     const double power = viscous_forces(box_, f, params_, {fm_.data(), fw_.data(), fe_.data()});
     viscous_dissipation_ += power * dt;
+    if (!fext_[0].empty()) {
+      double* v[3] = {fm_.data(), fw_.data(), fe_.data()};
+      for (std::size_t d = 0; d < 3; ++d)
+        for (std::size_t c = 0; c < fext_[d].size(); ++c) v[d][c] += fext_[d][c];
+    }
     accelerate(box_, f, params_, dt, {fm_.data(), fw_.data(), fe_.data()});
+  } else if (!fext_[0].empty()) {
+    accelerate(box_, f, params_, dt, {fext_[0].data(), fext_[1].data(), fext_[2].data()});
   } else {
     accelerate(box_, f, params_, dt);
   }
@@ -604,6 +619,39 @@ void WaterGrid::advance(const StepContext& s) {
   update_tiles(false);
   compute_stress();
   ++step_;
+}
+
+std::array<double*, 3> WaterGrid::external_face_force() {
+  if (fext_[0].empty())
+    for (auto& a : fext_) a.assign(box_.size(), 0.0);
+  return {fext_[0].data(), fext_[1].data(), fext_[2].data()};
+}
+
+double* WaterGrid::solid_fraction() {
+  if (phi_.empty()) phi_.assign(box_.size(), 0.0);
+  ptr_.phi = phi_.data();
+  return phi_.data();
+}
+
+void WaterGrid::remove_initial_water(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                                     std::span<const double> dV) {
+  FieldPtrs f = acquire();
+  const double h = cfg_.h;
+  for (std::size_t q = 0; q < dV.size(); ++q) {
+    const long i = long(std::floor((x[q] - cfg_.origin[0]) / h)), j = long(std::floor((y[q] - cfg_.origin[1]) / h)),
+               k = long(std::floor((z[q] - cfg_.origin[2]) / h));
+    if (i < box_.os[0] || i >= box_.oe[0] || j < box_.os[1] || j >= box_.oe[1] || k < box_.os[2] || k >= box_.oe[2])
+      continue;
+    const std::size_t c = box_.idx(i, j, k);
+    if (!(f.W[c] > 0)) continue;
+    const double keep = std::max(0.0, 1.0 - dV[q] / f.W[c]);
+    f.W[c] *= keep, f.m[c] *= keep, f.E[c] *= keep;
+    if (keep == 0) f.W[c] = f.m[c] = f.E[c] = 0;
+  }
+  release();
+  exchange({m_, W_, E_});
+  update_tiles(true);
+  compute_stress();
 }
 
 double WaterGrid::local_mass() const {

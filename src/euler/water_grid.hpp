@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <functional>
 #include <initializer_list>
+#include <span>
 #include <vector>
 
 #include "core/case.hpp"
@@ -91,6 +92,27 @@ class WaterGrid final : public Module {
   /// Mass that left through open boundaries on this rank since t = 0 [kg].
   double local_outflow_mass() const { return outflow_mass_; }
 
+  // ---- coupling (coupling/fsi.hpp) -----------------------------------------------------------
+  /// The local index space, the ghosted fields (valid ghosts between steps) and the solver's
+  /// parameters, for the water–structure coupling's interpolation.
+  const LocalBox& local_box() const { return box_; }
+  FieldPtrs fields() { return acquire(); }
+  const SolverParams& solver_params() const { return params_; }
+  const EulerConfig& config() const { return cfg_; }
+  /// External forces on the faces [N] (stored like u, local ghosted size), added to the faces'
+  /// momentum balance in the next advance() as the impulse F Δt_mid (the solids' central-
+  /// difference impulse of a force of x(n)), then left scaled by Δt_mid/Δt: the caller resets
+  /// what it wrote before writing again. Allocated, zero, at the first call.
+  std::array<double*, 3> external_face_force();
+  /// The moving solids' volume fraction φ of every cell of the ghosted box (FieldPtrs::phi),
+  /// written by the coupling before each advance(). Allocated, zero, at the first call.
+  double* solid_fraction();
+  /// Remove, from the initial water, solid volume given as samples: a sample (x, dV) in an owned
+  /// cell that holds water takes dV of its water volume and the matching mass and internal energy
+  /// (the water's density is kept), down to none. Then the stress is recomputed. Collective.
+  void remove_initial_water(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+                            std::span<const double> dV);
+
   /// Bytes of field storage per cell (for the memory estimate of `riverblock check`).
   static constexpr double bytes_per_cell = 20 * sizeof(double);  // + 4 with a static solid
 
@@ -127,7 +149,9 @@ class WaterGrid final : public Module {
   std::array<Vec, 3> u_{}, ub_{};
   FieldPtrs ptr_{};
   bool acquired_ = false;
-  std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;  ///< local (ghosted) scratch and EOS output
+  std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;
+  std::array<std::vector<double>, 3> fext_;  ///< external face forces (coupling), empty if none
+  std::vector<double> phi_;                  ///< moving solids' volume fraction, empty if none  ///< local (ghosted) scratch and EOS output
   StressResult stress_;
   // Ghost exchange with the neighbouring ranks (DMDA box stencil: up to 26 neighbours): the
   // owned slab next to each neighbour (ghost width 3) is sent, its ghost slab received; every

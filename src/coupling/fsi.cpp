@@ -1,0 +1,583 @@
+#include "coupling/fsi.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+
+#include <fmt/format.h>
+
+#include <spdlog/spdlog.h>
+
+#include "core/error.hpp"
+#include "core/history.hpp"
+#include "core/ledger.hpp"
+#include "euler/water_grid.hpp"
+#include "lagrange/solids.hpp"
+
+namespace rb::coupling {
+
+FsiOptions fsi_options(const CouplingConfig* cfg) {
+  FsiOptions o;
+  if (cfg) {
+    o.penalty_factor = cfg->penalty_factor;
+    o.damping_ratio = cfg->damping_ratio;
+    o.points_per_cell = cfg->points_per_cell;
+  }
+  return o;
+}
+
+namespace {
+
+constexpr int kGeo = 9;  // per point: x, y, z, v (3), n A (3)
+constexpr int kRes = 5;  // per point: d, ḋ, F (3)
+
+// Hexahedron faces (lagrange/block_mesh.hpp node order), each in a cyclic order.
+constexpr int kHexFace[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+// Reference-cube corner signs of the 8 nodes.
+constexpr int kSign[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
+                             {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
+
+Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+
+}  // namespace
+
+struct FsiCoupling::Impl {
+  MPI_Comm comm = MPI_COMM_NULL;
+  int rank = 0;
+  std::shared_ptr<euler::WaterGrid> water;
+  std::shared_ptr<lagrange::Solids> solids;
+  FsiOptions opt;
+  double h = 1, rho0 = 1000, K = 0, Mc = 0;
+  Vec3 origin{};
+  std::array<long, 3> n{};
+  std::array<bool, 6> open{};  // boundary faces that are open (walls take no coupling force)
+
+  // rank 0: exterior element faces (4 node ids, outward cyclic order) and the points on them
+  std::vector<std::int64_t> face_nodes;
+  std::vector<std::int32_t> pt_face;
+  std::vector<double> pt_xi, pt_eta;
+  // rank 0: volume samples of the elements (element, reference coordinates, weight 1/n_s³)
+  std::vector<std::int64_t> vs_elem;
+  std::vector<double> vs_r;  // 3 per sample, in [−1, 1]
+  std::vector<double> vs_w;  // (2/n_s)³
+
+  // every rank, per point
+  std::vector<double> d, geo, res;
+  // faces written last step, per axis (local indices), and their stiffness sums
+  std::array<std::vector<std::size_t>, 3> touched;
+  std::array<std::vector<double>, 3> g_face;
+  double dt_bound = INFINITY;
+  std::string dt_where;
+  std::vector<std::size_t> phi_cells;          // cells with φ > 0 (local indices)
+  std::vector<double> sx, sy, sz, sv;           // volume samples of this step
+  double damping_J = 0;  // cumulative (rank 0)
+  double stored_J = 0;   // Σ ½ k d² at the last evaluation (rank 0)
+  double penetration_max = 0;
+  long wet_points = 0;
+
+  struct Stencil {
+    std::array<std::array<std::size_t, 8>, 3> c{};  // local storage index per axis and corner
+    std::array<std::array<double, 8>, 3> w{};       // normalised weights (0 for invalid faces)
+    std::array<std::array<bool, 8>, 3> own{};       // face owned by this rank
+    std::array<double, 3> sum{};                    // Σ raw weights of valid faces
+  };
+
+  /// Trilinear stencil of the staggered faces of every axis around x; false if x is outside
+  /// the grid. Faces that cannot take a force (walls, closed, too light, outside the domain)
+  /// get weight 0; the weights of each axis are normalised over the rest.
+  bool stencil(const Vec3& x, const euler::FieldPtrs& f, Stencil& s) const {
+    const euler::LocalBox& b = water->local_box();
+    std::array<double, 3> q{};
+    for (int a = 0; a < 3; ++a) {
+      q[std::size_t(a)] = (x[std::size_t(a)] - origin[std::size_t(a)]) / h;
+      if (!(q[std::size_t(a)] >= 0 && q[std::size_t(a)] <= double(n[std::size_t(a)]))) return false;
+    }
+    for (int ax = 0; ax < 3; ++ax) {
+      std::array<double, 3> sgrid{};
+      for (int a = 0; a < 3; ++a) sgrid[std::size_t(a)] = q[std::size_t(a)] - (a == ax ? 0.0 : 0.5);
+      std::array<long, 3> base{};
+      std::array<double, 3> fr{};
+      for (int a = 0; a < 3; ++a) {
+        base[std::size_t(a)] = long(std::floor(sgrid[std::size_t(a)]));
+        fr[std::size_t(a)] = sgrid[std::size_t(a)] - double(base[std::size_t(a)]);
+      }
+      const std::size_t sd = std::size_t(b.stride(ax));
+      double sum = 0;
+      for (int corner = 0; corner < 8; ++corner) {
+        std::array<long, 3> id{};
+        double w = 1;
+        for (int a = 0; a < 3; ++a) {
+          const int up = (corner >> a) & 1;
+          id[std::size_t(a)] = base[std::size_t(a)] + up;
+          w *= up ? fr[std::size_t(a)] : 1.0 - fr[std::size_t(a)];
+        }
+        auto& wc = s.w[std::size_t(ax)][std::size_t(corner)];
+        wc = 0;
+        s.own[std::size_t(ax)][std::size_t(corner)] = false;
+        bool ok = w > 0;
+        for (int a = 0; a < 3 && ok; ++a) {
+          const long lim = a == ax ? n[std::size_t(a)] + 1 : n[std::size_t(a)];
+          ok = id[std::size_t(a)] >= 0 && id[std::size_t(a)] < lim;
+          // storage cell and the cell below it along ax must be in the ghosted box
+          const long lo = b.gs[std::size_t(a)] + (a == ax ? 1 : 0), hi = b.gs[std::size_t(a)] + b.gm[std::size_t(a)];
+          ok = ok && id[std::size_t(a)] >= lo && id[std::size_t(a)] < hi;
+        }
+        if (!ok) continue;
+        const long idd = id[std::size_t(ax)];
+        if ((idd == 0 && !open[std::size_t(2 * ax)]) || (idd == n[std::size_t(ax)] && !open[std::size_t(2 * ax + 1)]))
+          continue;  // a wall face: held at rest by the boundary condition
+        const std::size_t c = b.idx(id[0], id[1], id[2]);
+        if (!(0.5 * (f.m[c - sd] + f.m[c]) > Mc)) continue;
+        if (f.ap[std::size_t(ax)] && !(f.ap[std::size_t(ax)][c] > 0)) continue;
+        s.c[std::size_t(ax)][std::size_t(corner)] = c;
+        wc = w * 0.5 * (f.m[c - sd] + f.m[c]);  // mass-weighted: a light face takes a small share
+        sum += wc;
+        bool own = true;
+        for (int a = 0; a < 3; ++a) {
+          const long i = id[std::size_t(a)];
+          own = own && i >= b.os[std::size_t(a)] &&
+                (i < b.oe[std::size_t(a)] || (a == ax && i == n[std::size_t(a)] && b.oe[std::size_t(a)] == n[std::size_t(a)]));
+        }
+        s.own[std::size_t(ax)][std::size_t(corner)] = own;
+      }
+      s.sum[std::size_t(ax)] = sum;
+      if (sum > 0)
+        for (auto& w : s.w[std::size_t(ax)]) w /= sum;
+    }
+    return true;
+  }
+
+  bool owns_cell(const Vec3& x) const {
+    const euler::LocalBox& b = water->local_box();
+    for (int a = 0; a < 3; ++a) {
+      long i = long(std::floor((x[std::size_t(a)] - origin[std::size_t(a)]) / h));
+      i = std::clamp(i, 0L, n[std::size_t(a)] - 1);  // a point on the upper boundary: the last cell
+      if (i < b.os[std::size_t(a)] || i >= b.oe[std::size_t(a)]) return false;
+    }
+    return true;
+  }
+
+  double stiffness(double area) const { return opt.penalty_factor * K * area * area / (h * h * h); }
+  double damping(double k, double area) const { return 2 * opt.damping_ratio * std::sqrt(k * rho0 * area * h); }
+
+  /// Rank 0: the current geometry of every point into geo (then broadcast).
+  void gather_geometry() {
+    const std::size_t np = pt_face.size();
+    if (rank == 0) {
+      const auto X = solids->positions();
+      const auto V = solids->velocities();
+      for (std::size_t p = 0; p < np; ++p) {
+        const std::int64_t* fn = &face_nodes[4 * std::size_t(pt_face[p])];
+        const double xi = pt_xi[p], et = pt_eta[p];
+        const double N[4] = {(1 - xi) * (1 - et), xi * (1 - et), xi * et, (1 - xi) * et};
+        Vec3 P[4];
+        double* g = &geo[kGeo * p];
+        for (int c = 0; c < 9; ++c) g[c] = 0;
+        for (int a = 0; a < 4; ++a) {
+          const std::size_t q = std::size_t(fn[a]);
+          P[a] = {X.x[q], X.y[q], X.z[q]};
+          g[0] += N[a] * X.x[q], g[1] += N[a] * X.y[q], g[2] += N[a] * X.z[q];
+          g[3] += N[a] * V.x[q], g[4] += N[a] * V.y[q], g[5] += N[a] * V.z[q];
+        }
+        Vec3 ex, ee;
+        for (int a = 0; a < 3; ++a) {
+          ex[std::size_t(a)] = (1 - et) * (P[1][std::size_t(a)] - P[0][std::size_t(a)]) + et * (P[2][std::size_t(a)] - P[3][std::size_t(a)]);
+          ee[std::size_t(a)] = (1 - xi) * (P[3][std::size_t(a)] - P[0][std::size_t(a)]) + xi * (P[2][std::size_t(a)] - P[1][std::size_t(a)]);
+        }
+        const Vec3 nA = cross(ex, ee);
+        const double w = point_weight[p];  // dξ dη of the point
+        g[6] = nA[0] * w, g[7] = nA[1] * w, g[8] = nA[2] * w;
+      }
+    }
+    if (!geo.empty()) MPI_Bcast(geo.data(), int(geo.size()), MPI_DOUBLE, 0, comm);
+  }
+  std::vector<double> point_weight;  // rank 0
+
+  /// Rank 0: positions and volumes of the volume samples at the current state, broadcast.
+  void volume_samples(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, std::vector<double>& v) {
+    long ns = long(vs_w.size());
+    MPI_Bcast(&ns, 1, MPI_LONG, 0, comm);
+    x.assign(std::size_t(ns), 0), y.assign(std::size_t(ns), 0), z.assign(std::size_t(ns), 0), v.assign(std::size_t(ns), 0);
+    if (rank == 0) {
+      const auto X = solids->positions();
+      const auto& hex = solids->mesh().hex;
+      for (std::size_t s = 0; s < vs_w.size(); ++s) {
+        const std::int64_t* e = &hex[8 * std::size_t(vs_elem[s])];
+        const double r[3] = {vs_r[3 * s], vs_r[3 * s + 1], vs_r[3 * s + 2]};
+        double J[3][3] = {};
+        double px = 0, py = 0, pz = 0;
+        for (int a = 0; a < 8; ++a) {
+          const std::size_t q = std::size_t(e[a]);
+          const double f0 = 1 + kSign[a][0] * r[0], f1 = 1 + kSign[a][1] * r[1], f2 = 1 + kSign[a][2] * r[2];
+          const double N = 0.125 * f0 * f1 * f2;
+          const double dN[3] = {0.125 * kSign[a][0] * f1 * f2, 0.125 * kSign[a][1] * f0 * f2, 0.125 * kSign[a][2] * f0 * f1};
+          const double xa[3] = {X.x[q], X.y[q], X.z[q]};
+          px += N * xa[0], py += N * xa[1], pz += N * xa[2];
+          for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) J[i][j] += xa[i] * dN[j];
+        }
+        const double det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
+                           J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
+                           J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
+        x[s] = px, y[s] = py, z[s] = pz, v[s] = std::abs(det) * vs_w[s];
+      }
+    }
+    if (ns > 0) {
+      MPI_Bcast(x.data(), int(ns), MPI_DOUBLE, 0, comm);
+      MPI_Bcast(y.data(), int(ns), MPI_DOUBLE, 0, comm);
+      MPI_Bcast(z.data(), int(ns), MPI_DOUBLE, 0, comm);
+      MPI_Bcast(v.data(), int(ns), MPI_DOUBLE, 0, comm);
+    }
+  }
+};
+
+FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water, std::shared_ptr<lagrange::Solids> solids,
+                         const FsiOptions& options)
+    : p_(std::make_unique<Impl>()) {
+  Impl& I = *p_;
+  I.comm = comm;
+  MPI_Comm_rank(comm, &I.rank);
+  I.water = std::move(water);
+  I.solids = std::move(solids);
+  I.opt = options;
+  RB_CHECK(I.opt.points_per_cell >= 2, "fsi: fewer than two coupling points per Euler cell width");
+  const EulerConfig& ec = I.water->config();
+  I.h = ec.h, I.rho0 = ec.material.rho0, I.origin = ec.origin;
+  I.K = ec.material.rho0 * ec.material.c0 * ec.material.c0;
+  I.Mc = std::max(I.opt.mass_fraction * I.rho0 * I.h * I.h * I.h, 2 * I.water->solver_params().M_min);
+  for (int a = 0; a < 3; ++a) I.n[std::size_t(a)] = ec.cells[std::size_t(a)];
+  for (int f = 0; f < 6; ++f) I.open[std::size_t(f)] = ec.boundaries[std::size_t(f)] == BoundaryKind::Open;
+
+  if (I.rank == 0) {
+    const lagrange::BlockMesh& m = I.solids->mesh();
+    // Exterior faces: element faces that appear once among the elements of their block.
+    std::map<std::array<std::int64_t, 4>, std::pair<int, std::array<std::int64_t, 4>>> seen;
+    for (std::size_t e = 0; e < m.elements(); ++e) {
+      const std::int64_t* hx = &m.hex[8 * e];
+      Vec3 ce{0, 0, 0};
+      for (int a = 0; a < 8; ++a) {
+        const std::size_t q = std::size_t(hx[a]);
+        ce[0] += m.X[q] / 8, ce[1] += m.Y[q] / 8, ce[2] += m.Z[q] / 8;
+      }
+      for (const auto& lf : kHexFace) {
+        std::array<std::int64_t, 4> nodes{hx[lf[0]], hx[lf[1]], hx[lf[2]], hx[lf[3]]};
+        const auto P = [&](int a) {
+          const std::size_t q = std::size_t(nodes[std::size_t(a)]);
+          return Vec3{m.X[q], m.Y[q], m.Z[q]};
+        };
+        const Vec3 nn = cross(sub(P(2), P(0)), sub(P(3), P(1)));
+        Vec3 fc{0, 0, 0};
+        for (int a = 0; a < 4; ++a)
+          for (int c = 0; c < 3; ++c) fc[std::size_t(c)] += P(a)[std::size_t(c)] / 4;
+        if (dot(nn, sub(fc, ce)) < 0) std::swap(nodes[1], nodes[3]);
+        std::array<std::int64_t, 4> key = nodes;
+        std::sort(key.begin(), key.end());
+        auto [it, fresh] = seen.try_emplace(key, 0, nodes);
+        it->second.first += 1;
+      }
+    }
+    for (const auto& [key, v] : seen) {
+      if (v.first != 1) continue;
+      const std::int32_t fi = std::int32_t(I.face_nodes.size() / 4);
+      for (const auto q : v.second) I.face_nodes.push_back(q);
+      const auto P = [&](int a) {
+        const std::size_t q = std::size_t(v.second[std::size_t(a)]);
+        return Vec3{m.X[q], m.Y[q], m.Z[q]};
+      };
+      const double L = std::max({norm(sub(P(1), P(0))), norm(sub(P(2), P(1))), norm(sub(P(3), P(2))), norm(sub(P(0), P(3)))});
+      const long np = std::max(2L, long(std::ceil(I.opt.points_per_cell * L / I.h - 1e-9)));
+      for (long a = 0; a < np; ++a)
+        for (long b = 0; b < np; ++b) {
+          I.pt_face.push_back(fi);
+          I.pt_xi.push_back((double(a) + 0.5) / double(np));
+          I.pt_eta.push_back((double(b) + 0.5) / double(np));
+          I.point_weight.push_back(1.0 / double(np * np));
+        }
+    }
+    // Volume samples: n_s³ per element, n_s per Euler cell width as the points.
+    for (std::size_t e = 0; e < m.elements(); ++e) {
+      const std::int64_t* hx = &m.hex[8 * e];
+      double L = 0;
+      for (int a = 0; a < 8; ++a)
+        for (int b = a + 1; b < 8; ++b) {
+          const std::size_t qa = std::size_t(hx[a]), qb = std::size_t(hx[b]);
+          L = std::max(L, norm(Vec3{m.X[qa] - m.X[qb], m.Y[qa] - m.Y[qb], m.Z[qa] - m.Z[qb]}) / std::sqrt(3.0));
+        }
+      const long ns = std::max(2L, long(std::ceil(I.opt.points_per_cell * L / I.h - 1e-9)));
+      const double w = std::pow(2.0 / double(ns), 3);
+      for (long a = 0; a < ns; ++a)
+        for (long b = 0; b < ns; ++b)
+          for (long c = 0; c < ns; ++c) {
+            I.vs_elem.push_back(std::int64_t(e));
+            I.vs_r.push_back(-1 + 2 * (double(a) + 0.5) / double(ns));
+            I.vs_r.push_back(-1 + 2 * (double(b) + 0.5) / double(ns));
+            I.vs_r.push_back(-1 + 2 * (double(c) + 0.5) / double(ns));
+            I.vs_w.push_back(w);
+          }
+    }
+  }
+  long np = long(I.pt_face.size());
+  MPI_Bcast(&np, 1, MPI_LONG, 0, comm);
+  n_points_ = std::size_t(np);
+  I.d.assign(n_points_, 0.0);
+  I.geo.assign(kGeo * n_points_, 0.0);
+  I.res.assign(kRes * n_points_, 0.0);
+  const auto& b = I.water->local_box();
+  for (auto& g : I.g_face) g.assign(b.size(), 0.0);
+  // The blocks' volume is not water: remove it from the initial water.
+  std::vector<double> x, y, z, v;
+  I.volume_samples(x, y, z, v);
+  I.water->remove_initial_water(x, y, z, v);
+  if (I.rank == 0)
+    spdlog::info("fsi: {} coupling points on {} block faces (>= {} per Euler cell width), {} volume samples; "
+                 "penalty factor {}, damping ratio {}",
+                 n_points_, I.face_nodes.size() / 4, I.opt.points_per_cell, I.vs_w.size(), I.opt.penalty_factor,
+                 I.opt.damping_ratio);
+}
+
+FsiCoupling::~FsiCoupling() = default;
+
+StableStep FsiCoupling::stable_step() const {
+  if (!std::isfinite(p_->dt_bound)) return {};
+  return {p_->dt_bound, "fsi.penalty", p_->dt_where};
+}
+
+void FsiCoupling::compute_forces(const StepContext& s) {
+  Impl& I = *p_;
+  const std::size_t np = n_points_;
+  if (np == 0) return;
+  euler::FieldPtrs f = I.water->fields();
+  auto fext = I.water->external_face_force();
+  for (int d = 0; d < 3; ++d) {
+    for (const std::size_t c : I.touched[std::size_t(d)]) fext[std::size_t(d)][c] = 0, I.g_face[std::size_t(d)][c] = 0;
+    I.touched[std::size_t(d)].clear();
+  }
+  // The blocks' volume fraction of every cell of the ghosted box (euler: no free surface against it).
+  {
+    double* phi = I.water->solid_fraction();
+    for (const std::size_t c : I.phi_cells) phi[c] = 0;
+    I.phi_cells.clear();
+    I.volume_samples(I.sx, I.sy, I.sz, I.sv);
+    const euler::LocalBox& b = I.water->local_box();
+    const double V = I.h * I.h * I.h;
+    for (std::size_t q = 0; q < I.sv.size(); ++q) {
+      const long i = long(std::floor((I.sx[q] - I.origin[0]) / I.h)), j = long(std::floor((I.sy[q] - I.origin[1]) / I.h)),
+                 k = long(std::floor((I.sz[q] - I.origin[2]) / I.h));
+      if (i < b.gs[0] || i >= b.gs[0] + b.gm[0] || j < b.gs[1] || j >= b.gs[1] + b.gm[1] || k < b.gs[2] ||
+          k >= b.gs[2] + b.gm[2])
+        continue;
+      const std::size_t c = b.idx(i, j, k);
+      if (phi[c] == 0) I.phi_cells.push_back(c);
+      phi[c] += I.sv[q] / V;
+    }
+    f = I.water->fields();
+  }
+  I.gather_geometry();
+  // 1. Owners: penetration and force of their points.
+  std::fill(I.res.begin(), I.res.end(), 0.0);
+  Impl::Stencil st;
+  for (std::size_t p = 0; p < np; ++p) {
+    const double* g = &I.geo[kGeo * p];
+    const Vec3 x{g[0], g[1], g[2]};
+    if (!I.owns_cell(x) || !I.stencil(x, f, st)) continue;
+    const Vec3 nA{g[6], g[7], g[8]};
+    const double A = norm(nA);
+    if (!(A > 0)) continue;
+    const Vec3 nn{nA[0] / A, nA[1] / A, nA[2] / A};
+    bool wet = false;
+    double rel = 0;  // (v_s − u)·n over the axes with water
+    for (int dd = 0; dd < 3; ++dd) {
+      if (!(st.sum[std::size_t(dd)] > 0)) continue;
+      wet = true;
+      double u = 0;
+      for (int c = 0; c < 8; ++c)
+        if (st.w[std::size_t(dd)][std::size_t(c)] > 0)
+          u += st.w[std::size_t(dd)][std::size_t(c)] * f.u[std::size_t(dd)][st.c[std::size_t(dd)][std::size_t(c)]];
+      rel += (g[3 + dd] - u) * nn[std::size_t(dd)];
+    }
+    double* r = &I.res[kRes * p];
+    if (!wet) {
+      r[0] = 0;  // no water: the penetration is forgotten
+      continue;
+    }
+    const double dpen = std::max(0.0, I.d[p] + s.dt_prev * rel);
+    const double k = I.stiffness(A), cdamp = I.damping(k, A);
+    const double Fn = dpen > 0 ? std::max(0.0, k * dpen + cdamp * rel) : 0.0;
+    r[0] = dpen, r[1] = rel;
+    // Only the axes that have water can take the force (equal and opposite on both sides).
+    for (int dd = 0; dd < 3; ++dd) r[2 + dd] = st.sum[std::size_t(dd)] > 0 ? Fn * nn[std::size_t(dd)] : 0.0;
+  }
+  if (np > 0) MPI_Allreduce(MPI_IN_PLACE, I.res.data(), int(I.res.size()), MPI_DOUBLE, MPI_SUM, I.comm);
+  // 2. Every rank: the water's share on its own faces; the stiffness for the stable step.
+  Vec3 F_solid{0, 0, 0};
+  double pen_max = 0, stored = 0, damp_power = 0;
+  long wet = 0;
+  for (std::size_t p = 0; p < np; ++p) {
+    const double* r = &I.res[kRes * p];
+    I.d[p] = r[0];
+    const double Fx = r[2], Fy = r[3], Fz = r[4];
+    const double* g = &I.geo[kGeo * p];
+    const double A = norm(Vec3{g[6], g[7], g[8]});
+    if (r[0] > 0) {
+      ++wet;
+      pen_max = std::max(pen_max, r[0]);
+      const double k = I.stiffness(A);
+      stored += 0.5 * k * r[0] * r[0];
+      const double Fn = std::sqrt(Fx * Fx + Fy * Fy + Fz * Fz);
+      if (Fn > 0) damp_power += std::max(0.0, Fn - k * r[0]) * r[1];
+    }
+    F_solid[0] -= Fx, F_solid[1] -= Fy, F_solid[2] -= Fz;
+    if (Fx == 0 && Fy == 0 && Fz == 0) continue;
+    const Vec3 x{g[0], g[1], g[2]};
+    if (!I.stencil(x, f, st)) continue;
+    const double k = I.stiffness(A);
+    const double nsum = (std::abs(g[6]) + std::abs(g[7]) + std::abs(g[8])) / A;
+    const double F[3] = {Fx, Fy, Fz};
+    for (int dd = 0; dd < 3; ++dd)
+      for (int c = 0; c < 8; ++c) {
+        const double w = st.w[std::size_t(dd)][std::size_t(c)];
+        if (!(w > 0) || !st.own[std::size_t(dd)][std::size_t(c)]) continue;
+        const std::size_t q = st.c[std::size_t(dd)][std::size_t(c)];
+        if (I.g_face[std::size_t(dd)][q] == 0) I.touched[std::size_t(dd)].push_back(q);
+        fext[std::size_t(dd)][q] += w * F[dd];  // the water scales it to the impulse F Δt_mid
+        // ω² of the face: its acceleration per unit relative displacement, k N_f / Σ N M, both sides
+        const double M = 0.5 * (f.m[q] + f.m[q - std::size_t(I.water->local_box().stride(dd))]);
+        I.g_face[std::size_t(dd)][q] += 2 * k * (w / M) * std::abs(g[6 + dd]) / A * nsum;
+      }
+  }
+  // Stable step of the coupled faces: 2 / ω_f (√(1+ζ²) − ζ).
+  I.dt_bound = INFINITY;
+  const double zf = std::sqrt(1 + I.opt.damping_ratio * I.opt.damping_ratio) - I.opt.damping_ratio;
+  for (int dd = 0; dd < 3; ++dd)
+    for (const std::size_t q : I.touched[std::size_t(dd)]) {
+      const double dtq = 2 / std::sqrt(I.g_face[std::size_t(dd)][q]) * zf;
+      if (dtq < I.dt_bound) {
+        I.dt_bound = dtq;
+        I.dt_where = fmt::format("face of axis {} at local index {}", "xyz"[dd], q);
+      }
+    }
+  // 3. Rank 0: the opposite force on the blocks' face nodes, and their springs.
+  if (I.rank == 0) {
+    auto fe = I.solids->external_force();
+    auto gw = I.solids->gershgorin_workspace();
+    for (std::size_t p = 0; p < np; ++p) {
+      const double* r = &I.res[kRes * p];
+      if (r[2] == 0 && r[3] == 0 && r[4] == 0) continue;
+      const std::int64_t* fn = &I.face_nodes[4 * std::size_t(I.pt_face[p])];
+      const double xi = I.pt_xi[p], et = I.pt_eta[p];
+      const double N[4] = {(1 - xi) * (1 - et), xi * (1 - et), xi * et, (1 - xi) * et};
+      const double* g = &I.geo[kGeo * p];
+      const double k = I.stiffness(norm(Vec3{g[6], g[7], g[8]}));
+      for (int a = 0; a < 4; ++a) {
+        const std::size_t q = std::size_t(fn[a]);
+        fe.x[q] -= N[a] * r[2], fe.y[q] -= N[a] * r[3], fe.z[q] -= N[a] * r[4];
+        gw[q] += 2 * k * N[a];
+      }
+    }
+    I.damping_J += damp_power * s.dt_mid();
+  }
+  force_ = F_solid;
+  I.penetration_max = pen_max;
+  I.wet_points = wet;
+  I.stored_J = stored;
+}
+
+void FsiCoupling::energy(Ledger& ledger) const {
+  if (p_->rank != 0) return;
+  ledger.add("E_fsi_penalty", Ledger::Role::Stored, p_->stored_J);
+  ledger.add("D_fsi_damping", Ledger::Role::Dissipated, p_->damping_J);
+}
+
+void FsiCoupling::history(HistoryRow& row) const {
+  row.set("fsi_force_x_N", force_[0], HistoryRow::Reduce::Max);
+  row.set("fsi_force_y_N", force_[1], HistoryRow::Reduce::Max);
+  row.set("fsi_force_z_N", force_[2], HistoryRow::Reduce::Max);
+  row.set("fsi_points_wet", double(p_->wet_points), HistoryRow::Reduce::Max);
+  row.set("fsi_penetration_max_m", p_->penetration_max, HistoryRow::Reduce::Max);
+  row.set("fsi_leak_m3", leak_volume(), HistoryRow::Reduce::Max);
+}
+
+namespace {
+// Per owned cell of `water`: the block volume of the samples in it (x fastest, owned box).
+std::vector<double> solid_volume_per_cell(const euler::WaterGrid& water, const std::vector<double>& x,
+                                          const std::vector<double>& y, const std::vector<double>& z,
+                                          const std::vector<double>& v) {
+  const euler::LocalBox& b = water.local_box();
+  const EulerConfig& ec = water.config();
+  const long nx = b.oe[0] - b.os[0], ny = b.oe[1] - b.os[1], nz = b.oe[2] - b.os[2];
+  std::vector<double> out(std::size_t(nx * ny * nz), 0.0);
+  for (std::size_t q = 0; q < v.size(); ++q) {
+    const long i = long(std::floor((x[q] - ec.origin[0]) / ec.h)) - b.os[0];
+    const long j = long(std::floor((y[q] - ec.origin[1]) / ec.h)) - b.os[1];
+    const long k = long(std::floor((z[q] - ec.origin[2]) / ec.h)) - b.os[2];
+    if (i < 0 || i >= nx || j < 0 || j >= ny || k < 0 || k >= nz) continue;
+    out[std::size_t((k * ny + j) * nx + i)] += v[q];
+  }
+  return out;
+}
+}  // namespace
+
+double FsiCoupling::leak_volume() const {
+  std::vector<double> x, y, z, v;
+  p_->volume_samples(x, y, z, v);
+  const auto Vs = solid_volume_per_cell(*p_->water, x, y, z, v);
+  const euler::LocalBox& b = p_->water->local_box();
+  const euler::FieldPtrs f = p_->water->fields();
+  const double V = p_->h * p_->h * p_->h;
+  double leak = 0;
+  std::size_t o = 0;
+  for (long k = b.os[2]; k < b.oe[2]; ++k)
+    for (long j = b.os[1]; j < b.oe[1]; ++j)
+      for (long i = b.os[0]; i < b.oe[0]; ++i, ++o) {
+        if (!(Vs[o] > 0)) continue;
+        const std::size_t c = b.idx(i, j, k);
+        const double open = (f.theta ? f.theta[c] : 1.0) * V;
+        leak += std::max(0.0, f.W[c] - std::max(0.0, open - Vs[o]));
+      }
+  MPI_Allreduce(MPI_IN_PLACE, &leak, 1, MPI_DOUBLE, MPI_SUM, p_->comm);
+  return leak;
+}
+
+double FsiCoupling::wetted_solid_volume() const {
+  std::vector<double> x, y, z, v;
+  p_->volume_samples(x, y, z, v);
+  const auto Vs = solid_volume_per_cell(*p_->water, x, y, z, v);
+  const euler::LocalBox& b = p_->water->local_box();
+  const euler::FieldPtrs f = p_->water->fields();
+  double vol = 0;
+  std::size_t o = 0;
+  for (long k = b.os[2]; k < b.oe[2]; ++k)
+    for (long j = b.os[1]; j < b.oe[1]; ++j)
+      for (long i = b.os[0]; i < b.oe[0]; ++i, ++o)
+        if (Vs[o] > 0 && f.W[b.idx(i, j, k)] > 0) vol += Vs[o];
+  MPI_Allreduce(MPI_IN_PLACE, &vol, 1, MPI_DOUBLE, MPI_SUM, p_->comm);
+  return vol;
+}
+
+void FsiCoupling::save_state(StateWriter& w) const {
+  w.array("penetration_m", p_->d);
+  w.scalar("dt_bound_s", p_->dt_bound);
+  w.text("dt_where", p_->dt_where);
+  w.per_rank("damping_J", p_->damping_J);
+  w.per_rank("stored_J", p_->stored_J);
+}
+
+void FsiCoupling::load_state(StateReader& r) {
+  const std::vector<double> d = r.array("penetration_m");
+  if (d.size() != p_->d.size())
+    throw Error("fsi: the checkpoint has " + std::to_string(d.size()) + " coupling points, this case " +
+                std::to_string(p_->d.size()));
+  p_->d = d;
+  p_->dt_bound = r.scalar("dt_bound_s");
+  p_->dt_where = r.text("dt_where");
+  p_->damping_J = r.per_rank_share("damping_J");
+  p_->stored_J = r.per_rank_share("stored_J");
+}
+
+}  // namespace rb::coupling
