@@ -1,4 +1,4 @@
 # Solid contact (penalty, Coulomb friction; DESIGN.md §2.4) and, later, water–structure coupling.
 # Dependencies point one way: euler, lagrange <- coupling <- app.
-add_library(rb_coupling STATIC broad_phase.cpp contact.cpp terrain_solid.cpp)
+add_library(rb_coupling STATIC broad_phase.cpp contact.cpp contact_checkpoint.cpp terrain_solid.cpp)
 target_link_libraries(rb_coupling PUBLIC rb_euler rb_lagrange PRIVATE rb_warnings)

@@ -153,6 +153,11 @@ class Contact final : public Module {
   void history(HistoryRow& row) const override;
   /// The terrain (piece "terrain"; rank 0 holds it, the others an empty piece). Collective.
   void write_fields(FieldSink& sink) const override;
+  /// Checkpoint (coupling/contact_checkpoint.cpp, docs/checkpoint.md): the points of the last
+  /// evaluation with their history, the Verlet lists, the stable step's stiffness memory, the
+  /// excluded pairs and the ledger's sums. Collective.
+  void save_state(StateWriter& w) const override;
+  void load_state(StateReader& r) override;
 
   const ContactStats& stats() const { return stats_; }
   /// Stored penalty energy of the last evaluation, dissipations through it [J].

@@ -1,6 +1,7 @@
 // Checkpoint and restart (io/checkpoint.hpp, docs/checkpoint.md), in one process:
 //  * a run interrupted by a checkpoint and continued from it in new modules ends in exactly the
-//    state of the uninterrupted run (water and solids), on this run's rank count, and a
+//    state of the uninterrupted run (water, solids, and blocks in contact with each other and
+//    a slope, with friction), on this run's rank count, and a
 //    checkpoint of 2 ranks continued on 1 rank agrees to round-off;
 //  * a fault injected while a checkpoint is committed leaves the previous one, which restarts;
 //  * a truncated, bit-flipped or foreign file is refused with a one-line error naming it;
@@ -17,15 +18,18 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "core/case.hpp"
 #include "core/driver.hpp"
 #include "core/error.hpp"
 #include "core/stop_signal.hpp"
+#include "coupling/contact.hpp"
 #include "euler/water_grid.hpp"
 #include "io/checkpoint.hpp"
 #include "io/run_outputs.hpp"
 #include "lagrange/solids.hpp"
+#include "app/terrain_setup.hpp"
 
 namespace fs = std::filesystem;
 
@@ -79,6 +83,26 @@ lagrange:
     - {name: src, material: rock, size: [2, 2, 2], center: [0, 0, 5], rotation: [10, 20, 30], k: 1, m: 2}
 )";
 
+// Eight 0.5 m blocks (a 1 m cube cut once per axis, no cohesion) resting 2 mm deep on a 30°
+// slope, spun and pushed by CaseRun, sliding and tumbling with friction and contact damping; a
+// Verlet skin of 2 mm makes the lists rebuild often. 240 steps (the stiffness memory's hold of
+// 100 steps runs out), checkpoints every 100.
+const char* kContactCase = R"(
+case: {name: ckpt_contact}
+time: {end_time: 1.0, max_steps: 240}
+output: {history_interval: 0, field_interval: 0.0, checkpoint_step_interval: 100, checkpoint_at_end: false}
+lagrange:
+  materials:
+    - {name: rock, E: 1.0e8, nu: 0.25, rho: 2500}
+  source_rock:
+    - {name: src, material: rock, size: [1, 1, 1], center: [0.249, 0, 0.4313], rotation: [0, 30, 0], k: 1, m: 2,
+       cohesion: false}
+terrain:
+  - {type: plane, point: [0, 0, 0], normal: [0.5, 0, 0.8660254], half_length_u: 5, half_length_v: 5}
+contact: {penalty_factor: 0.1, friction_block_block: 0.3, friction_block_terrain: 0.3, restitution_block_block: 0.5,
+          restitution_block_terrain: 0.5, skin: 0.002}
+)";
+
 // One run: the case's modules, file outputs and checkpoints on `comm`.
 struct CaseRun {
   rb::CaseConfig cfg;
@@ -87,6 +111,7 @@ struct CaseRun {
   std::unique_ptr<rb::io::CheckpointFiles> store;
   std::shared_ptr<rb::euler::WaterGrid> water;
   std::shared_ptr<rb::lagrange::Solids> solids;
+  std::shared_ptr<rb::coupling::Contact> contact;
 
   CaseRun(MPI_Comm comm, const char* yaml, const std::string& out_dir, long max_steps = 60) {
     cfg = rb::parse_case(yaml, "<test>");
@@ -115,6 +140,14 @@ struct CaseRun {
       if (solids->n_nodes() > 0) solids->constrain(0, rb::lagrange::kFixZ, {0, 0, 0});
       solids->evaluate_state();
       driver->add(solids);
+      if (cfg.contact) {  // as src/app/main.cpp builds it
+        std::vector<rb::lagrange::StVenantKirchhoff> laws;
+        for (const auto& m : cfg.lagrange->materials)
+          laws.push_back(rb::lagrange::StVenantKirchhoff::from_young_poisson(m.E, m.nu, m.rho));
+        contact = std::make_shared<rb::coupling::Contact>(comm, solids, std::move(laws), rb::build_terrain(cfg),
+                                                          rb::coupling::contact_options(&*cfg.contact));
+        driver->add(contact);
+      }
     }
     store = std::make_unique<rb::io::CheckpointFiles>(comm, cfg, "riverblock run --restart");
     driver->set_checkpoints(store.get());
@@ -138,6 +171,12 @@ std::vector<std::vector<double>> state_of(const CaseRun& r) {
     const rb::lagrange::Solids& solids = *r.solids;
     const rb::lagrange::ConstVec3Spans x = solids.positions(), v = solids.velocities();
     for (auto sp : {x.x, x.y, x.z, v.x, v.y, v.z}) s.emplace_back(sp.begin(), sp.end());
+  }
+  if (r.contact) {
+    const rb::coupling::Contact& c = *r.contact;
+    const rb::coupling::ContactStats& st = c.stats();
+    s.push_back({c.penalty_energy(), c.friction_dissipation(), c.damping_dissipation(), double(st.points),
+                 double(st.points_block_block), double(st.rebuilds), st.max_depth_m, st.area_block_terrain_m2});
   }
   return s;
 }
@@ -165,11 +204,13 @@ std::vector<double> read_dataset(const std::string& file, const std::string& pat
 // Continue `yaml` from the checkpoint `file` in `out_dir` and compare with the uninterrupted
 // run `ref`: bitwise, every array of every module, the history and the frame collection.
 void expect_bitwise_continuation(const char* yaml, const CaseRun& ref, const std::string& file,
-                                 const std::string& out_dir) {
-  CaseRun c(MPI_COMM_WORLD, yaml, out_dir);
+                                 const std::string& out_dir, long steps = 60,
+                                 const std::function<void(const CaseRun&)>& after_restart = {}) {
+  CaseRun c(MPI_COMM_WORLD, yaml, out_dir, steps);
   c.restart(MPI_COMM_WORLD, file);
+  if (after_restart) after_restart(c);
   const rb::RunSummary s = c.driver->run();
-  EXPECT_EQ(s.steps, 60);
+  EXPECT_EQ(s.steps, steps);
   const auto a = state_of(ref), b = state_of(c);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -207,6 +248,31 @@ TEST(Checkpoint, SolidsRunContinuesBitwiseFromACheckpoint) {
   CaseRun a(MPI_COMM_WORLD, kSolidsCase, dir("solids_a"));
   ASSERT_EQ(a.driver->run().steps, 60);
   expect_bitwise_continuation(kSolidsCase, a, a.store->prev_path(), dir("solids_b"));
+}
+
+TEST(Checkpoint, ContactRunContinuesBitwiseFromACheckpoint) {
+  CaseRun a(MPI_COMM_WORLD, kContactCase, dir("contact_a"), 240);
+  ASSERT_EQ(a.driver->run().steps, 240);
+  if (rank_of(MPI_COMM_WORLD) == 0) {
+    rb::io::CheckpointHeader h;
+    ASSERT_EQ(rb::io::verify_checkpoint(a.store->prev_path(), &h), "");
+    EXPECT_EQ(h.step, 100);
+  }
+  // The checkpoint of step 100 holds live block–block and block–terrain points with friction
+  // history, and the Verlet lists are rebuilt after it.
+  std::size_t rebuilds_at_restart = 0;
+  expect_bitwise_continuation(kContactCase, a, a.store->prev_path(), dir("contact_b"), 240, [&](const CaseRun& c) {
+    if (rank_of(MPI_COMM_WORLD) != 0) return;
+    const rb::coupling::ContactStats& st = c.contact->stats();
+    EXPECT_GT(st.points_block_block, 0u);
+    EXPECT_GT(st.points_block_terrain, 0u);
+    EXPECT_GT(c.contact->friction_dissipation(), 0.0);
+    EXPECT_GT(c.contact->damping_dissipation(), 0.0);
+    rebuilds_at_restart = st.rebuilds;
+  });
+  if (rank_of(MPI_COMM_WORLD) == 0) {
+    EXPECT_GT(a.contact->stats().rebuilds, rebuilds_at_restart);
+  }
 }
 
 TEST(Checkpoint, ACheckpointOfThisRankCountContinuesOnOneRankToRoundOff) {
