@@ -83,6 +83,17 @@ foreach(mode kill9 sigterm)
                    ${RB_CKPT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_${mode}_np2 2 ${RB_MPIEXEC})
   set_tests_properties(cli.checkpoint.${mode}.np2 PROPERTIES PROCESSORS 2)
 endforeach()
+# The same kill -9 and SIGTERM restarts for a dry case with block-block and block-terrain contact.
+set(RB_CKPT_CONTACT_CASE ${CMAKE_CURRENT_SOURCE_DIR}/data/checkpoint/blocks_slope_small.yaml)
+foreach(mode kill9 sigterm)
+  add_test(NAME cli.checkpoint.contact_${mode}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh ${mode} $<TARGET_FILE:riverblock>
+                   ${RB_CKPT_CONTACT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_contact_${mode})
+endforeach()
+add_test(NAME cli.checkpoint.contact_kill9.np2
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh kill9 $<TARGET_FILE:riverblock>
+                 ${RB_CKPT_CONTACT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_contact_kill9_np2 2 ${RB_MPIEXEC})
+set_tests_properties(cli.checkpoint.contact_kill9.np2 PROPERTIES PROCESSORS 2)
 # The case-file reference in docs/ is generated from the schema: it must never drift.
 add_test(NAME docs.case_reference_current
          COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> -DDOC=${RB_SOURCE_DIR}/docs/case-reference.md

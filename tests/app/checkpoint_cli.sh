@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Checkpoint/restart from the command line (docs/checkpoint.md), against an uninterrupted run:
 #   kill9    `kill -9` a run after its first checkpoint, restart it with --restart: the final
-#            state.h5 is bitwise the uninterrupted one, history.csv and water.pvd byte for byte;
+#            state.h5 is bitwise the uninterrupted one, history.csv and the .pvd files (water,
+#            blocks) byte for byte (CASE: a dam break, or blocks in contact on a slope);
 #   sigterm  SIGTERM a run: it writes a checkpoint, exits with code 4 and logs the command that
 #            resumes it; that command finishes the run with the same results (sigint: SIGINT);
 #   refuse   a truncated / bit-flipped checkpoint and one of another case are refused with exit
@@ -23,7 +24,10 @@ ref="$out/ref" run="$out/run"
 compare() {
   "$py" "$here/compare_h5.py" "$ref/state.h5" "$run/state.h5" || fail "state.h5 differs from the uninterrupted run"
   cmp "$ref/history.csv" "$run/history.csv" || fail "history.csv differs from the uninterrupted run"
-  cmp "$ref/water.pvd" "$run/water.pvd" || fail "water.pvd differs from the uninterrupted run"
+  for pvd in water.pvd blocks.pvd; do
+    [ -f "$ref/$pvd" ] || continue
+    cmp "$ref/$pvd" "$run/$pvd" || fail "$pvd differs from the uninterrupted run"
+  done
 }
 
 # Start the run in the background and wait for its first checkpoint (at most 60 s).
