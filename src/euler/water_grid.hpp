@@ -87,6 +87,8 @@ class WaterGrid final : public Module {
   void set_face_velocity(const std::function<double(const Vec3&, int)>& u_of_x);
   /// Number of active tiles on this rank and the cells they hold (ghost layers included).
   std::size_t active_tiles() const { return tile_active_.size(); }
+  /// Number of tiles on this rank, active or not.
+  std::size_t tiles() const { return tile_box_.size(); }
   std::size_t active_cells() const;
   /// Mass that left through open boundaries on this rank since t = 0 [kg].
   double local_outflow_mass() const { return outflow_mass_; }

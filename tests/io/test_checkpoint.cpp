@@ -244,6 +244,22 @@ TEST(Checkpoint, WaterRunContinuesBitwiseFromACheckpoint) {
   expect_bitwise_continuation(kWaterCase, a, a.store->prev_path(), dir("water_b"));
 }
 
+// The active tiles (docs/euler.md) are not in the checkpoint: they are a function of the saved
+// fields (a tile is active when it or one of its 26 neighbours holds water, m != 0 or W != 0;
+// inactive tiles are exact void), rebuilt on loading. Here the dam break sits in the first of
+// four tiles along x, so the checkpoint of step 25 has inactive ones.
+TEST(Checkpoint, WaterRunWithInactiveTilesContinuesBitwise) {
+  std::string wide = kWaterCase;
+  wide.replace(wide.find("[16, 4, 16]"), 11, "[64, 4, 16]");
+  CaseRun a(MPI_COMM_WORLD, wide.c_str(), dir("tiles_a"));
+  ASSERT_EQ(a.driver->run().steps, 60);
+  expect_bitwise_continuation(wide.c_str(), a, a.store->prev_path(), dir("tiles_b"), 60, [](const CaseRun& c) {
+    unsigned long tiles[2] = {c.water->active_tiles(), c.water->tiles()};
+    MPI_Allreduce(MPI_IN_PLACE, tiles, 2, MPI_UNSIGNED_LONG, MPI_SUM, MPI_COMM_WORLD);
+    EXPECT_LT(tiles[0], tiles[1]) << "every tile is active: the test does not cover inactive ones";
+  });
+}
+
 TEST(Checkpoint, SolidsRunContinuesBitwiseFromACheckpoint) {
   CaseRun a(MPI_COMM_WORLD, kSolidsCase, dir("solids_a"));
   ASSERT_EQ(a.driver->run().steps, 60);
