@@ -50,6 +50,7 @@ struct RestartOptions {
   std::string checkpoint;  ///< --restart FILE ("" : start from t = 0)
   bool force = false;      ///< --force: restart even if the case differs from the checkpoint's
   std::string case_arg;    ///< the CASE argument as given ("" : the embedded default case)
+  std::string inject_unstable_step;  ///< hidden test option "STEP:FACTOR" (Driver::inject_unstable_step)
 };
 
 // The command that resumes this run from a checkpoint (for the log line after a signal).
@@ -177,6 +178,22 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
 
   rb::io::CheckpointFiles checkpoints(comm, cfg, resume_prefix(ro, cfg.output.dir, size));
   driver.set_checkpoints(&checkpoints);
+  if (!ro.inject_unstable_step.empty()) {
+    const std::string& v = ro.inject_unstable_step;
+    const auto colon = v.find(':');
+    long from = -1;
+    double factor = 0;
+    try {
+      from = colon == std::string::npos ? -1 : std::stol(v.substr(0, colon));
+      factor = colon == std::string::npos ? 0 : std::stod(v.substr(colon + 1));
+    } catch (const std::exception&) {
+      from = -1;
+    }
+    if (from < 0 || !(factor > 0)) throw rb::InputError("--inject-unstable-step", "", "expected STEP:FACTOR, got '" + v + "'");
+    spdlog::warn("fault injection: from step {} on every step is {} x the stable one (--inject-unstable-step)", from,
+                 factor);
+    driver.inject_unstable_step(from, factor);
+  }
   if (ckpt) {
     driver.restart(*ckpt, ro.checkpoint);
     ckpt.reset();  // closed before this run may replace the file
@@ -215,6 +232,8 @@ int main(int argc, char** argv) {
           ->check(CLI::ExistingFile);
   run->add_flag("--force", restart.force, "with --restart: accept a checkpoint written for a different case")
       ->needs(restart_opt);
+  // Fault injection for the numerical-fault tests (docs/robustness.md); not in --help.
+  run->add_option("--inject-unstable-step", restart.inject_unstable_step, "STEP:FACTOR")->group("");
   auto* check = app.add_subcommand("check", "validate a case and print a summary");
   check->add_option("case", check_case_file, "case file (YAML)")->required();
   auto* schema = app.add_subcommand("schema", "print the case-file reference (Markdown)");

@@ -86,7 +86,10 @@ void Driver::check_health(const StepContext& s) {
   out_.end_fault_frame();
   out_.flush();
   const std::string good = out_.last_good_state();
-  throw NumericalError(msg + (good.empty() ? "" : "; last good state: " + good));
+  if (!good.empty()) msg += "; last good state: " + good;
+  if (!last_checkpoint_path_.empty())
+    msg += fmt::format("; last checkpoint: {} (step {})", last_checkpoint_path_, last_checkpoint_step_);
+  throw NumericalError(msg);
 }
 
 void Driver::write_history(const StepContext& s) {
@@ -187,6 +190,7 @@ void Driver::restart(StateReader& r, const std::string& from) {
   restarted_ = true;
   restart_from_ = from;
   last_checkpoint_step_ = start_.step;  // that state is on disk already
+  last_checkpoint_path_ = from;
 }
 
 bool Driver::checkpoint(const StepContext& s, RunSummary& summary) {
@@ -223,6 +227,7 @@ bool Driver::checkpoint(const StepContext& s, RunSummary& summary) {
   }
   const CheckpointRecord rec = store_->commit();
   last_checkpoint_step_ = s.step;
+  last_checkpoint_path_ = rec.path;
   last_checkpoint_wall_ = MPI_Wtime();
   summary.checkpoint = rec.path;
   spdlog::info("checkpoint at step {} t = {:.9g} s: {} ({:.3g} MB in {:.3g} s)", s.step, s.t, rec.path, rec.bytes / 1e6,
@@ -303,6 +308,10 @@ RunSummary Driver::run() {
         s.dt = dt = dt_after;
         limit = after;
       }
+    }
+    if (inject_factor_ > 0 && s.step >= inject_from_) {
+      s.dt = dt = inject_factor_ * dt;  // fault injection (tests): a step beyond the stable bound
+      limit.who = "injected unstable step";
     }
     for (const auto& m : modules_) m->advance(s);
     s.t += dt;

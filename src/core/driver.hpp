@@ -101,6 +101,12 @@ class Driver {
   /// The reduced stable step and its origin (collective), before the factor f.
   StableStep global_stable_step() const;
 
+  /// Fault injection for tests (docs/robustness.md, "Numerical faults"; `riverblock run
+  /// --inject-unstable-step STEP:FACTOR`): from step `from_step` on (the step that leaves the
+  /// state of that step count), every step is `factor` times the one the driver chose, i.e.
+  /// beyond every stable bound for a factor well above 1. factor <= 0 turns it off.
+  void inject_unstable_step(long from_step, double factor) { inject_from_ = from_step, inject_factor_ = factor; }
+
  private:
   void write_history(const StepContext& s);
   void write_frame(const StepContext& s);
@@ -126,6 +132,9 @@ class Driver {
   long last_checkpoint_step_ = -1;
   double wall_start_ = 0, last_log_wall_ = -1e30, last_tty_wall_ = -1e30;
   bool tty_ = false;
+  std::string last_checkpoint_path_;  ///< the last checkpoint committed (or restarted from) by this run
+  long inject_from_ = 0;
+  double inject_factor_ = 0;
 };
 
 }  // namespace rb
