@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <map>
 
 #include "core/error.hpp"
@@ -354,6 +355,45 @@ void Cohesive::write_fields(FieldSink& sink) const {
 }
 
 // ---- checkpoint ------------------------------------------------------------------------------------
+
+std::optional<HealthFault> Cohesive::check_health() const {
+  const std::size_t np = D_.size();
+  // Branch-free scan first (NaN and ±Inf fail |v| <= max), then locate.
+  const double big = std::numeric_limits<double>::max();
+  bool bad = false;
+  for (std::size_t p = 0; p < np; ++p)
+    bad |= !(std::abs(D_[p]) <= big) | !(std::abs(sp1_[p]) <= big) | !(std::abs(sp2_[p]) <= big) |
+           !(std::abs(an_[p]) <= big) | !(std::abs(a1_[p]) <= big) | !(std::abs(a2_[p]) <= big) |
+           !(std::abs(tn_[p]) <= big) | !(std::abs(t1_[p]) <= big) | !(std::abs(t2_[p]) <= big);
+  const auto x = solids_->positions();
+  auto fault = [&](std::size_t p, const std::string& what, double value) {
+    const std::size_t fc = p / 4;
+    const auto& [A, B] = pairs_[std::size_t(face_pair_[fc])];
+    const auto a = std::size_t(node_a_[p]), b = std::size_t(node_b_[p]);
+    return HealthFault{what,
+                       fmt::format("interface point {} (face {}, blocks {} and {}, nodes {} and {}), mid-point", p, fc,
+                                   A, B, a, b),
+                       {0.5 * (x.x[a] + x.x[b]), 0.5 * (x.y[a] + x.y[b]), 0.5 * (x.z[a] + x.z[b])},
+                       value};
+  };
+  if (bad)
+    for (std::size_t p = 0; p < np; ++p) {
+      const std::pair<const char*, double> v[] = {{"damage", D_[p]},        {"slip", sp1_[p]},    {"slip", sp2_[p]},
+                                                  {"separation", an_[p]},   {"separation", a1_[p]},
+                                                  {"separation", a2_[p]},   {"traction", tn_[p]}, {"traction", t1_[p]},
+                                                  {"traction", t2_[p]}};
+      for (const auto& [what, value] : v)
+        if (!std::isfinite(value)) return fault(p, std::string("NaN/Inf in interface ") + what, value);
+    }
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::size_t fc = p / 4;
+    if (pair_released_[std::size_t(face_pair_[fc])] || !(tn_[p] < 0)) continue;
+    const double depth = -tn_[p] / laws_[std::size_t(face_set_[fc])].K_Pa_m;
+    if (depth > 0.5 * face_side_[fc])
+      return fault(p, "bonded faces pressed into each other, depth / face side", depth / face_side_[fc]);
+  }
+  return std::nullopt;
+}
 
 void Cohesive::save_state(StateWriter& w) const {
   const std::pair<const char*, const std::vector<double>*> arrays[] = {

@@ -125,6 +125,11 @@ class Cohesive final : public Module {
   bool has_dynamics() const override { return false; }
   /// Tractions at x(n) into solids.external_force(), 2 K A into its Gershgorin sums; damage.
   void compute_forces(const StepContext& s) override;
+  /// Faults (docs/robustness.md, "Numerical faults"): a non-finite damage, slip, separation or
+  /// traction of a point, and bonded faces pressed into each other by more than half the face's
+  /// side (−t_n / K > ½ side: the interface's compression spring failed to keep the blocks
+  /// apart, as a blow-up does). Named by point, face, block pair and the mid-point of its nodes.
+  std::optional<HealthFault> check_health() const override;
   void energy(Ledger& ledger) const override;
   /// Columns: cohesive_points_damaged, cohesive_points_failed, interfaces_broken (element face
   /// pairs failed), interface_pairs_released, cohesive_max_damage. Collective.
