@@ -42,7 +42,9 @@ rb_test(test_terrain_files SOURCES io/test_terrain_files.cpp LIBS rb_io VTK::IOX
 rb_test(test_checkpoint SOURCES io/test_checkpoint.cpp LIBS rb_app rb_io rb_coupling rb_euler rb_lagrange RANKS 2)
 rb_test(test_contact SOURCES coupling/test_contact.cpp LIBS rb_coupling RANKS 2)
 rb_test(test_cohesive SOURCES lagrange/test_cohesive.cpp LIBS rb_coupling rb_io RANKS 2)
-vtk_module_autoinit(TARGETS test_outputs test_terrain_files test_checkpoint test_cohesive MODULES ${VTK_LIBRARIES})
+rb_test(test_numerical_faults SOURCES coupling/test_numerical_faults.cpp LIBS rb_app rb_coupling rb_io RANKS 2)
+vtk_module_autoinit(TARGETS test_outputs test_terrain_files test_checkpoint test_cohesive test_numerical_faults
+                    MODULES ${VTK_LIBRARIES})
 
 # The command line: every shipped case passes `riverblock check`; every broken case in the
 # corpus fails with exit code 2 and its expected one-line message; run works under mpirun.
@@ -94,6 +96,20 @@ add_test(NAME cli.checkpoint.contact_kill9.np2
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh kill9 $<TARGET_FILE:riverblock>
                  ${RB_CKPT_CONTACT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_contact_kill9_np2 2 ${RB_MPIEXEC})
 set_tests_properties(cli.checkpoint.contact_kill9.np2 PROPERTIES PROCESSORS 2)
+# Numerical faults from the command line (tests/app/fault_cli.sh, docs/robustness.md): a step
+# forced beyond the stable bound (--inject-unstable-step) blows up the water and inverts an
+# element of the blocks; a block pressed through another stops the contact. Each run exits with 3
+# and a one-line diagnostic naming the module, where and when; its last checkpoint restarts.
+add_test(NAME cli.fault.euler_unstable_step
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fault_cli.sh inject $<TARGET_FILE:riverblock> ${RB_CKPT_CASE}
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_fault_euler euler 120:10)
+add_test(NAME cli.fault.lagrange_unstable_step
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fault_cli.sh inject $<TARGET_FILE:riverblock>
+                 ${RB_CKPT_CONTACT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_fault_lagrange lagrange 500:10)
+add_test(NAME cli.fault.contact_penetration
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fault_cli.sh physical $<TARGET_FILE:riverblock>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/faults/block_into_block.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_fault_contact contact)
 # The case-file reference in docs/ is generated from the schema: it must never drift.
 add_test(NAME docs.case_reference_current
          COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> -DDOC=${RB_SOURCE_DIR}/docs/case-reference.md
