@@ -210,9 +210,8 @@ TEST(NumericalFaults, ANonFiniteCohesiveDamageIsReportedWithItsInterfacePoint) {
   });
   const std::string msg = first_fault(cfg, {solids, cohesive});
   if (rank_of() == 0) std::printf("[cohesive damage] %s\n", msg.c_str());
+  if (rank_of() != 0) return;  // the blocks, and the message's reference, are rank 0's
   const auto a = std::size_t(cohesive->node_a()[p]), b = std::size_t(cohesive->node_b()[p]);
-  const auto& [A, B] = cohesive->block_pairs()[0];
-  (void)A, (void)B;
   EXPECT_TRUE(std::regex_search(
       msg, std::regex("^numerical blow-up at step 0, t = 0 s: cohesive: NaN/Inf in interface damage = -?nan at "
                       "interface point 13 \\(face 3, blocks [0-9]+ and [0-9]+, nodes " +
