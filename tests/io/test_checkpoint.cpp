@@ -1,7 +1,7 @@
 // Checkpoint and restart (io/checkpoint.hpp, docs/checkpoint.md), in one process:
 //  * a run interrupted by a checkpoint and continued from it in new modules ends in exactly the
-//    state of the uninterrupted run (water, solids, and blocks in contact with each other and
-//    a slope, with friction), on this run's rank count, and a
+//    state of the uninterrupted run (water, solids, blocks in contact with each other and a
+//    slope, with friction, and bonded blocks breaking into contact), on this run's rank count, and a
 //    checkpoint of 2 ranks continued on 1 rank agrees to round-off;
 //  * a fault injected while a checkpoint is committed leaves the previous one, which restarts;
 //  * a truncated, bit-flipped or foreign file is refused with a one-line error naming it;
@@ -24,10 +24,12 @@
 #include "core/driver.hpp"
 #include "core/error.hpp"
 #include "core/stop_signal.hpp"
+#include "coupling/cohesive_contact.hpp"
 #include "coupling/contact.hpp"
 #include "euler/water_grid.hpp"
 #include "io/checkpoint.hpp"
 #include "io/run_outputs.hpp"
+#include "lagrange/cohesive.hpp"
 #include "lagrange/solids.hpp"
 #include "app/terrain_setup.hpp"
 
@@ -111,6 +113,7 @@ struct CaseRun {
   std::unique_ptr<rb::io::CheckpointFiles> store;
   std::shared_ptr<rb::euler::WaterGrid> water;
   std::shared_ptr<rb::lagrange::Solids> solids;
+  std::shared_ptr<rb::lagrange::Cohesive> cohesive;
   std::shared_ptr<rb::coupling::Contact> contact;
 
   CaseRun(MPI_Comm comm, const char* yaml, const std::string& out_dir, long max_steps = 60) {
@@ -140,12 +143,23 @@ struct CaseRun {
       if (solids->n_nodes() > 0) solids->constrain(0, rb::lagrange::kFixZ, {0, 0, 0});
       solids->evaluate_state();
       driver->add(solids);
+      bool bonded = false;
+      for (const auto& r : cfg.lagrange->source_rocks) bonded = bonded || (r.cohesion && r.k > 0);
+      if (bonded) {  // as src/app/main.cpp builds it
+        std::vector<rb::lagrange::CohesiveLaw> laws;
+        const double mu = cfg.contact ? cfg.contact->friction_block_block : 0.2;
+        for (const auto& r : cfg.lagrange->source_rocks)
+          laws.push_back(rb::lagrange::cohesive_law(r, cfg.lagrange->materials[std::size_t(r.material)], mu));
+        cohesive = std::make_shared<rb::lagrange::Cohesive>(comm, solids, std::move(laws));
+        driver->add(cohesive);
+      }
       if (cfg.contact) {  // as src/app/main.cpp builds it
         std::vector<rb::lagrange::StVenantKirchhoff> laws;
         for (const auto& m : cfg.lagrange->materials)
           laws.push_back(rb::lagrange::StVenantKirchhoff::from_young_poisson(m.E, m.nu, m.rho));
         contact = std::make_shared<rb::coupling::Contact>(comm, solids, std::move(laws), rb::build_terrain(cfg),
                                                           rb::coupling::contact_options(&*cfg.contact));
+        if (cohesive) rb::coupling::link_cohesive_contact(*cohesive, contact);
         driver->add(contact);
       }
     }
@@ -171,6 +185,12 @@ std::vector<std::vector<double>> state_of(const CaseRun& r) {
     const rb::lagrange::Solids& solids = *r.solids;
     const rb::lagrange::ConstVec3Spans x = solids.positions(), v = solids.velocities();
     for (auto sp : {x.x, x.y, x.z, v.x, v.y, v.z}) s.emplace_back(sp.begin(), sp.end());
+  }
+  if (r.cohesive) {
+    const rb::lagrange::Cohesive& c = *r.cohesive;
+    s.emplace_back(c.damage().begin(), c.damage().end());
+    s.emplace_back(c.traction_n().begin(), c.traction_n().end());
+    s.push_back({double(c.stats().pairs_released), c.stats().damage_J, c.stats().stored_J});
   }
   if (r.contact) {
     const rb::coupling::Contact& c = *r.contact;
@@ -288,6 +308,28 @@ TEST(Checkpoint, ContactRunContinuesBitwiseFromACheckpoint) {
   });
   if (rank_of(MPI_COMM_WORLD) == 0) {
     EXPECT_GT(a.contact->stats().rebuilds, rebuilds_at_restart);
+  }
+}
+
+// The same blocks joined by weak cohesive planes: the spin breaks them, and the released pairs
+// pass from the cohesive interfaces to contact (coupling/cohesive_contact.hpp) before and after
+// the checkpoint, so the contact's excluded pairs and the release hook are part of the restart.
+TEST(Checkpoint, BondedBlocksBreakingIntoContactContinueBitwiseFromACheckpoint) {
+  std::string bonded = kContactCase;
+  bonded.replace(bonded.find("cohesion: false"), 15, "cohesion: true, tensile_strength: 2.0e3, shear_strength: 2.0e3");
+  CaseRun a(MPI_COMM_WORLD, bonded.c_str(), dir("bonded_a"), 240);
+  ASSERT_EQ(a.driver->run().steps, 240);
+  std::int64_t released_at_restart = -1;
+  expect_bitwise_continuation(bonded.c_str(), a, a.store->prev_path(), dir("bonded_b"), 240, [&](const CaseRun& c) {
+    released_at_restart = c.cohesive->stats().pairs_released;
+  });
+  if (rank_of(MPI_COMM_WORLD) == 0) {
+    std::printf("[bonded] pairs released: %lld at step 100, %lld of %zu at step 240\n",
+                (long long)released_at_restart, (long long)a.cohesive->stats().pairs_released,
+                a.cohesive->block_pairs().size());
+    EXPECT_GT(released_at_restart, 0);
+    EXPECT_GT(a.cohesive->stats().pairs_released, released_at_restart);
+    EXPECT_LT(a.cohesive->stats().pairs_released, std::int64_t(a.cohesive->block_pairs().size()));
   }
 }
 
