@@ -189,7 +189,8 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
     } catch (const std::exception&) {
       from = -1;
     }
-    if (from < 0 || !(factor > 0)) throw rb::InputError("--inject-unstable-step", "", "expected STEP:FACTOR, got '" + v + "'");
+    if (from < 0 || !(factor > 0))
+      throw rb::InputError("--inject-unstable-step", "", "expected STEP:FACTOR, got '" + v + "'");
     spdlog::warn("fault injection: from step {} on every step is {} x the stable one (--inject-unstable-step)", from,
                  factor);
     driver.inject_unstable_step(from, factor);
