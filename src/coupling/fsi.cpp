@@ -75,6 +75,8 @@ struct FsiCoupling::Impl {
   double dt_bound = INFINITY;
   std::string dt_where;
   std::vector<std::size_t> phi_cells;          // cells with φ > 0 (local indices)
+  std::vector<double> area;                     // per local cell: Σ A_p of the points in it (owners)
+  std::vector<std::size_t> area_cells, pt_cell; // cells with area > 0; each point's cell (owners)
   std::vector<double> sx, sy, sz, sv;           // volume samples of this step
   double damping_J = 0;  // cumulative (rank 0)
   double stored_J = 0;   // Σ ½ k d² at the last evaluation (rank 0)
@@ -163,8 +165,8 @@ struct FsiCoupling::Impl {
     return true;
   }
 
-  double stiffness(double area) const { return opt.penalty_factor * K * area * area / (h * h * h); }
-  double damping(double k, double area) const { return 2 * opt.damping_ratio * std::sqrt(k * rho0 * area * h); }
+  double stiffness(double a) const { return opt.penalty_factor * K * a * a / (h * h * h); }
+  double damping(double k, double a) const { return 2 * opt.damping_ratio * std::sqrt(k * rho0 * a * h); }
 
   /// Rank 0: the current geometry of every point into geo (then broadcast).
   void gather_geometry() {
@@ -300,7 +302,7 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
           I.point_weight.push_back(1.0 / double(np * np));
         }
     }
-    // Volume samples: n_s³ per element, n_s per Euler cell width as the points.
+    // Volume samples: n_s³ per element, volume_samples_per_cell per Euler cell width.
     for (std::size_t e = 0; e < m.elements(); ++e) {
       const std::int64_t* hx = &m.hex[8 * e];
       double L = 0;
@@ -309,7 +311,7 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
           const std::size_t qa = std::size_t(hx[a]), qb = std::size_t(hx[b]);
           L = std::max(L, norm(Vec3{m.X[qa] - m.X[qb], m.Y[qa] - m.Y[qb], m.Z[qa] - m.Z[qb]}) / std::sqrt(3.0));
         }
-      const long ns = std::max(2L, long(std::ceil(I.opt.points_per_cell * L / I.h - 1e-9)));
+      const long ns = std::max(2L, long(std::ceil(I.opt.volume_samples_per_cell * L / I.h - 1e-9)));
       const double w = std::pow(2.0 / double(ns), 3);
       for (long a = 0; a < ns; ++a)
         for (long b = 0; b < ns; ++b)
@@ -330,6 +332,7 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
   I.res.assign(kRes * n_points_, 0.0);
   const auto& b = I.water->local_box();
   for (auto& g : I.g_face) g.assign(b.size(), 0.0);
+  I.area.assign(b.size(), 0.0);
   // The blocks' volume is not water: remove it from the initial water.
   std::vector<double> x, y, z, v;
   I.volume_samples(x, y, z, v);
@@ -382,6 +385,30 @@ void FsiCoupling::compute_forces(const StepContext& s) {
   // 1. Owners: penetration and force of their points.
   std::fill(I.res.begin(), I.res.end(), 0.0);
   Impl::Stencil st;
+  // Leakage control: the water a cell holds beyond its open volume, W − (θ − φ) V, spread over the
+  // block surface in the cell as a further penetration d_leak = excess / Σ A_p of its points.
+  const euler::LocalBox& lb = I.water->local_box();
+  const double Vcell = I.h * I.h * I.h;
+  for (const std::size_t c : I.area_cells) I.area[c] = 0;
+  I.area_cells.clear();
+  I.pt_cell.assign(np, SIZE_MAX);
+  for (std::size_t p = 0; p < np; ++p) {
+    const double* g = &I.geo[kGeo * p];
+    const Vec3 x{g[0], g[1], g[2]};
+    if (!I.owns_cell(x)) continue;
+    const std::size_t c = lb.idx(std::clamp(long(std::floor((x[0] - I.origin[0]) / I.h)), 0L, I.n[0] - 1),
+                                 std::clamp(long(std::floor((x[1] - I.origin[1]) / I.h)), 0L, I.n[1] - 1),
+                                 std::clamp(long(std::floor((x[2] - I.origin[2]) / I.h)), 0L, I.n[2] - 1));
+    I.pt_cell[p] = c;
+    if (I.area[c] == 0) I.area_cells.push_back(c);
+    I.area[c] += norm(Vec3{g[6], g[7], g[8]});
+  }
+  const auto d_leak = [&](std::size_t p) {
+    const std::size_t c = I.pt_cell[p];
+    if (c == SIZE_MAX || !(I.area[c] > 0) || !(I.opt.leak_control)) return 0.0;
+    const double open = std::max(0.0, (f.theta ? f.theta[c] : 1.0) - f.phi[c]) * Vcell;
+    return std::max(0.0, f.W[c] - open) / I.area[c];
+  };
   for (std::size_t p = 0; p < np; ++p) {
     const double* g = &I.geo[kGeo * p];
     const Vec3 x{g[0], g[1], g[2]};
@@ -408,7 +435,8 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     }
     const double dpen = std::max(0.0, I.d[p] + s.dt_prev * rel);
     const double k = I.stiffness(A), cdamp = I.damping(k, A);
-    const double Fn = dpen > 0 ? std::max(0.0, k * dpen + cdamp * rel) : 0.0;
+    const double dtot = dpen + d_leak(p);
+    const double Fn = dtot > 0 ? std::max(0.0, k * dtot + cdamp * rel) : 0.0;
     r[0] = dpen, r[1] = rel;
     // Only the axes that have water can take the force (equal and opposite on both sides).
     for (int dd = 0; dd < 3; ++dd) r[2 + dd] = st.sum[std::size_t(dd)] > 0 ? Fn * nn[std::size_t(dd)] : 0.0;

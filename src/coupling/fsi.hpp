@@ -11,7 +11,9 @@
 //                                      water (M_f > M_c) and can take a force (not walls, not closed)
 //   ḋ_p = (v_p − u_p)·n_p             rate at which the solid advances into the water
 //   d_p ← max(0, d_p + Δt(n) ḋ_p)     penetration, accumulated while water is present (else 0)
-//   F_p = A-scaled penalty  (k_p d_p + c_p ḋ_p) n_p,  only pushing (F_p·n_p ≥ 0)
+//   d_leak = max(0, W_c − (θ_c − φ_c) V) / Σ_(q in c) A_q   leakage control: the water the point's cell
+//                                      holds beyond its open volume, as a further penetration
+//   F_p = (k_p (d_p + d_leak) + c_p ḋ_p) n_p,  only pushing (F_p·n_p ≥ 0)
 //   k_p = f K A_p² / h³ (K = ρ0 c0² the water's bulk modulus), c_p = 2 ζ √(k_p ρ0 A_p h)
 // The water receives F_p on the faces of its stencil with the same normalised weights (per axis:
 // F_p,d w_f / Σ w), the block −F_p on its face nodes with the weights N_a: the forces are equal and
@@ -53,6 +55,8 @@ struct FsiOptions {
   double damping_ratio = 0.5;    ///< ζ, of the critical damping of the point's spring with ρ0 A_p h of water
   double points_per_cell = 2;    ///< coupling points per Euler cell width on every face (≥ 2)
   double mass_fraction = 1e-3;   ///< M_c = this × ρ0 h³: lighter faces are not coupled
+  double volume_samples_per_cell = 4;  ///< block volume samples per Euler cell width, per axis (φ, leak)
+  bool leak_control = true;      ///< add the water beyond a cell's open volume to its points' penetration
 };
 
 FsiOptions fsi_options(const CouplingConfig* cfg);

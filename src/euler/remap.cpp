@@ -22,6 +22,7 @@ inline double van_leer(double d1, double d2) { return d1 * d2 > 0 ? 2.0 * d1 * d
 
 // Open volume fraction of cell c and effective aperture of face (d, c): 1 without a static solid.
 inline double theta_of(const FieldPtrs& f, std::size_t c) { return f.theta ? f.theta[c] : 1.0; }
+
 inline double ap_of(const FieldPtrs& f, int d, std::size_t c) {
   const double* a = f.ap[std::size_t(d)];
   return a ? a[c] : 1.0;

@@ -186,3 +186,39 @@ TEST(Fsi, TheBlocksVolumeIsNotWaterAtTheStart) {
     EXPECT_EQ(fsi->points(), 6u * 4u * 16u);
   }
 }
+
+// Issue #6: a fixed submerged block feels ρ g V within 2 %, and the water inside it stays below
+// 0.5 % of its volume. NOT MET in this version (docs/coupling.md, "Open problems"): with the
+// leakage control the mean force over 0.5–1 s is 97 N against 78.5 N and the leak 0.35 % of V;
+// without it, 54 N and 33 %. Run with --gtest_also_run_disabled_tests.
+TEST(Fsi, DISABLED_AFixedSubmergedBlockFeelsTheArchimedesBuoyancy) {
+  // A 0.2 m cube held fixed, across cell boundaries, in a 0.8 × 0.8 × 1 m tank of still water
+  // 0.8 m deep; h = 5 cm, c0 = 200 m/s.
+  const double h = 0.05;
+  auto e = rb::test::water_grid_config({16, 16, 20}, h, 200, 4);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.8});
+  const Vec3 g{0, 0, -kG};
+  auto water = std::make_shared<rb::euler::WaterGrid>(MPI_COMM_WORLD, e, g);
+  auto s = block({0.31, 0.33, 0.27}, {0.51, 0.53, 0.47}, 2, 2600, g);
+  if (rank() == 0)
+    for (Index q = 0; q < s->n_nodes(); ++q) s->constrain(q, rb::lagrange::kFixAll);
+  auto fsi = std::make_shared<rb::coupling::FsiCoupling>(MPI_COMM_WORLD, water, s);
+  double fsum = 0, tsum = 0, leak_max = 0;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext& ctx) {
+    if (ctx.t < 0.5) return;
+    fsum += fsi->force_on_solids()[2] * ctx.dt, tsum += ctx.dt;
+  };
+  rb::test::MemoryOutputs out;
+  const CaseConfig cfg = config("buoyancy", 1.0);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(water), d.add(s), d.add(fsi), d.add(w);
+  const RunSummary sum = d.run();
+  leak_max = fsi->leak_volume();
+  const double V = 0.008, B = 1000 * kG * V, fz = fsum / tsum;
+  if (rank() == 0)
+    std::printf("[buoyancy] %ld steps; mean force over 0.5-1 s %.3f N vs rho g V = %.3f N (%.1f %%); leak %.3g m3 "
+                "(%.2f %% of V)\n", sum.steps, fz, B, 100 * (fz / B - 1), leak_max, 100 * leak_max / V);
+  EXPECT_NEAR(fz, B, 0.02 * B);
+  EXPECT_LT(leak_max, 0.005 * V);
+}
