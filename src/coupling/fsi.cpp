@@ -590,10 +590,10 @@ double FsiCoupling::wetted_solid_volume() const {
 
 void FsiCoupling::save_state(StateWriter& w) const {
   w.array("penetration_m", p_->d);
-  w.scalar("dt_bound_s", p_->dt_bound);
-  w.text("dt_where", p_->dt_where);
+  w.per_rank("dt_bound_s", p_->dt_bound);  // this rank's faces (its "where" text is not kept)
   w.per_rank("damping_J", p_->damping_J);
   w.per_rank("stored_J", p_->stored_J);
+  w.array("force_on_solids_N", std::vector<double>{force_[0], force_[1], force_[2]});
 }
 
 void FsiCoupling::load_state(StateReader& r) {
@@ -602,10 +602,12 @@ void FsiCoupling::load_state(StateReader& r) {
     throw Error("fsi: the checkpoint has " + std::to_string(d.size()) + " coupling points, this case " +
                 std::to_string(p_->d.size()));
   p_->d = d;
-  p_->dt_bound = r.scalar("dt_bound_s");
-  p_->dt_where = r.text("dt_where");
+  p_->dt_bound = r.per_rank_share("dt_bound_s");
+  p_->dt_where = "faces of this rank (restart)";
   p_->damping_J = r.per_rank_share("damping_J");
   p_->stored_J = r.per_rank_share("stored_J");
+  const std::vector<double> F = r.array("force_on_solids_N");
+  if (F.size() == 3) force_ = {F[0], F[1], F[2]};
 }
 
 }  // namespace rb::coupling

@@ -26,6 +26,7 @@
 #include "core/stop_signal.hpp"
 #include "coupling/cohesive_contact.hpp"
 #include "coupling/contact.hpp"
+#include "coupling/fsi.hpp"
 #include "euler/water_grid.hpp"
 #include "io/checkpoint.hpp"
 #include "io/run_outputs.hpp"
@@ -105,6 +106,27 @@ contact: {penalty_factor: 0.1, friction_block_block: 0.3, friction_block_terrain
           restitution_block_terrain: 0.5, skin: 0.002}
 )";
 
+// A 6 cm block (2 x 2 x 2 elements), spun and pushed by CaseRun, half in the water of a small
+// tank: the water-block coupling (coupling/fsi.hpp) is active at the checkpoint.
+const char* kFsiCase = R"(
+case: {name: ckpt_fsi}
+time: {end_time: 1.0, max_steps: 60}
+output: {history_interval: 0, field_interval: 0.0, checkpoint_step_interval: 25, checkpoint_at_end: false}
+euler:
+  origin: [0, 0, 0]
+  cells: [16, 4, 16]
+  h: 0.025
+  material: {c0: 30}
+  boundaries: {z_max: open}
+  water:
+    - {type: box, min: [0, 0, 0], max: [0.4, 0.1, 0.2]}
+lagrange:
+  materials:
+    - {name: rock, E: 1.0e8, nu: 0.25, rho: 2500}
+  source_rock:
+    - {name: src, material: rock, size: [0.06, 0.06, 0.06], center: [0.21, 0.052, 0.2], rotation: [5, 10, 0], k: 0, m: 2}
+)";
+
 // One run: the case's modules, file outputs and checkpoints on `comm`.
 struct CaseRun {
   rb::CaseConfig cfg;
@@ -115,6 +137,7 @@ struct CaseRun {
   std::shared_ptr<rb::lagrange::Solids> solids;
   std::shared_ptr<rb::lagrange::Cohesive> cohesive;
   std::shared_ptr<rb::coupling::Contact> contact;
+  std::shared_ptr<rb::coupling::FsiCoupling> fsi;
 
   CaseRun(MPI_Comm comm, const char* yaml, const std::string& out_dir, long max_steps = 60) {
     cfg = rb::parse_case(yaml, "<test>");
@@ -162,6 +185,10 @@ struct CaseRun {
         if (cohesive) rb::coupling::link_cohesive_contact(*cohesive, contact);
         driver->add(contact);
       }
+      if (cfg.coupling && water) {  // as src/app/main.cpp builds it
+        fsi = std::make_shared<rb::coupling::FsiCoupling>(comm, water, solids, rb::coupling::fsi_options(&*cfg.coupling));
+        driver->add(fsi);
+      }
     }
     store = std::make_unique<rb::io::CheckpointFiles>(comm, cfg, "riverblock run --restart");
     driver->set_checkpoints(store.get());
@@ -191,6 +218,10 @@ std::vector<std::vector<double>> state_of(const CaseRun& r) {
     s.emplace_back(c.damage().begin(), c.damage().end());
     s.emplace_back(c.traction_n().begin(), c.traction_n().end());
     s.push_back({double(c.stats().pairs_released), c.stats().damage_J, c.stats().stored_J});
+  }
+  if (r.fsi) {
+    const rb::Vec3 F = r.fsi->force_on_solids();
+    s.push_back({F[0], F[1], F[2], r.fsi->leak_volume()});
   }
   if (r.contact) {
     const rb::coupling::Contact& c = *r.contact;
@@ -309,6 +340,16 @@ TEST(Checkpoint, ContactRunContinuesBitwiseFromACheckpoint) {
   if (rank_of(MPI_COMM_WORLD) == 0) {
     EXPECT_GT(a.contact->stats().rebuilds, rebuilds_at_restart);
   }
+}
+
+TEST(Checkpoint, WaterBlockCouplingRunContinuesBitwiseFromACheckpoint) {
+  CaseRun a(MPI_COMM_WORLD, kFsiCase, dir("fsi_a"));
+  ASSERT_EQ(a.driver->run().steps, 60);
+  expect_bitwise_continuation(kFsiCase, a, a.store->prev_path(), dir("fsi_b"), 60, [&](const CaseRun& c) {
+    // The coupling is pushing at the checkpoint.
+    const rb::Vec3 F = c.fsi->force_on_solids();
+    EXPECT_GT(std::abs(F[0]) + std::abs(F[1]) + std::abs(F[2]), 0.0);
+  });
 }
 
 // The same blocks joined by weak cohesive planes: the spin breaks them, and the released pairs
