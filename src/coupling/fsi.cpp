@@ -138,7 +138,7 @@ struct FsiCoupling::Impl {
         if (!(0.5 * (f.m[c - sd] + f.m[c]) > Mc)) continue;
         if (f.ap[std::size_t(ax)] && !(f.ap[std::size_t(ax)][c] > 0)) continue;
         s.c[std::size_t(ax)][std::size_t(corner)] = c;
-        wc = w * 0.5 * (f.m[c - sd] + f.m[c]);  // mass-weighted: a light face takes a small share
+        wc = w;  // trilinear (not mass-weighted: fsi.hpp)
         sum += wc;
         bool own = true;
         for (int a = 0; a < 3; ++a) {

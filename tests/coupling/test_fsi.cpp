@@ -188,9 +188,9 @@ TEST(Fsi, TheBlocksVolumeIsNotWaterAtTheStart) {
 }
 
 // Issue #6: a fixed submerged block feels ρ g V within 2 %, and the water inside it stays below
-// 0.5 % of its volume. NOT MET in this version (docs/coupling.md, "Open problems"): with the
-// leakage control the mean force over 0.5–1 s is 97 N against 78.5 N and the leak 0.35 % of V;
-// without it, 54 N and 33 %. Run with --gtest_also_run_disabled_tests.
+// 0.5 % of its volume. NOT MET in this version (docs/coupling.md, "Open problems"): the mean force
+// over 0.5–1 s is 82.7 N against 78.5 N (+5.4 %), the leak 0.43 % of V. Run with
+// --gtest_also_run_disabled_tests.
 TEST(Fsi, DISABLED_AFixedSubmergedBlockFeelsTheArchimedesBuoyancy) {
   // A 0.2 m cube held fixed, across cell boundaries, in a 0.8 × 0.8 × 1 m tank of still water
   // 0.8 m deep; h = 5 cm, c0 = 200 m/s.
