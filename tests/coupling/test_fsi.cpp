@@ -222,3 +222,47 @@ TEST(Fsi, DISABLED_AFixedSubmergedBlockFeelsTheArchimedesBuoyancy) {
   EXPECT_NEAR(fz, B, 0.02 * B);
   EXPECT_LT(leak_max, 0.005 * V);
 }
+
+// Issue #6: NOT MET in this version (docs/coupling.md): the draft over 1.5–2 s is 0.0904 m
+// (−9.6 %; the block still heaves by ±5 mm with a period of about 1.2 s); the mean force equals
+// the weight (39.28 vs 39.24 N). 85 s: too slow for the suite anyway.
+TEST(Fsi, DISABLED_AFloatingBlockSettlesAtTheArchimedesDraft) {
+  // A 0.2 m cube of density 500 released at rest 2 cm above its Archimedes draft (0.1 m) in still
+  // water 0.8 m deep (h = 5 cm, c0 = 100 m/s): after settling, its bottom sits at 0.8 − 0.1 m
+  // within 3 % of the draft, and the water's force on it is its weight within 5 %.
+  const double h = 0.05;
+  auto e = rb::test::water_grid_config({16, 16, 20}, h, 100, 4);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.8});
+  const Vec3 g{0, 0, -kG};
+  auto water = std::make_shared<rb::euler::WaterGrid>(MPI_COMM_WORLD, e, g);
+  const double z0 = 0.72;  // bottom of the cube at release
+  auto s = block({0.31, 0.33, z0}, {0.51, 0.53, z0 + 0.2}, 2, 500, g);
+  auto fsi = std::make_shared<rb::coupling::FsiCoupling>(MPI_COMM_WORLD, water, s);
+  const double W = 500 * kG * 0.008;
+  double zsum = 0, fsum = 0, tsum = 0;
+  long nst = 0;
+  auto bottom = [&] {
+    double zmin = 1e9;
+    for (const double z : s->positions().z) zmin = std::min(zmin, z);
+    return -rb::test::max_all(-zmin);
+  };
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext& ctx) {
+    const double zb = bottom();
+    if (getenv("RB_VERBOSE") && nst++ % 200 == 0 && rank() == 0)
+      std::printf("t %.3f bottom %.5f force %.3f (weight %.3f)\n", ctx.t, zb, fsi->force_on_solids()[2], W);
+    if (ctx.t < 1.5) return;
+    zsum += zb * ctx.dt, fsum += fsi->force_on_solids()[2] * ctx.dt, tsum += ctx.dt;
+  };
+  rb::test::MemoryOutputs out;
+  const CaseConfig cfg = config("float", 2.0);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(water), d.add(s), d.add(fsi), d.add(w);
+  d.run();
+  const double zb = zsum / tsum, F = fsum / tsum;
+  if (rank() == 0)
+    std::printf("[float] bottom over 1.5-2 s %.5f m (Archimedes 0.70000): draft %.5f m vs 0.1 (%.2f %%); force %.3f N vs "
+                "weight %.3f N\n", zb, 0.8 - zb, 100 * ((0.8 - zb) / 0.1 - 1), F, W);
+  EXPECT_NEAR(0.8 - zb, 0.1, 0.003);
+  EXPECT_NEAR(F, W, 0.05 * W);
+}
