@@ -516,6 +516,32 @@ void FsiCoupling::compute_forces(const StepContext& s) {
   I.stored_J = stored;
 }
 
+std::optional<HealthFault> FsiCoupling::check_health() const {
+  const Impl& I = *p_;
+  if (I.rank != 0) return std::nullopt;  // the penetrations are replicated: rank 0 reports
+  for (std::size_t p = 0; p < I.d.size(); ++p) {
+    const double d = I.d[p];
+    const bool bad = !std::isfinite(d);
+    if (!bad && !(d > I.h)) continue;
+    const std::int64_t* fn = &I.face_nodes[4 * std::size_t(I.pt_face[p])];
+    const auto X = I.solids->positions();
+    const double xi = I.pt_xi[p], et = I.pt_eta[p];
+    const double N[4] = {(1 - xi) * (1 - et), xi * (1 - et), xi * et, (1 - xi) * et};
+    Vec3 x{0, 0, 0};
+    for (int a = 0; a < 4; ++a) {
+      const std::size_t q = std::size_t(fn[a]);
+      x[0] += N[a] * X.x[q], x[1] += N[a] * X.y[q], x[2] += N[a] * X.z[q];
+    }
+    HealthFault f;
+    f.quantity = bad ? "NaN/Inf in coupling penetration" : "coupling penetration deeper than one Euler cell";
+    f.where = fmt::format("coupling point {} (block face nodes {}, {}, {}, {})", p, fn[0], fn[1], fn[2], fn[3]);
+    f.position = x;
+    f.value = d;
+    return f;
+  }
+  return std::nullopt;
+}
+
 void FsiCoupling::energy(Ledger& ledger) const {
   if (p_->rank != 0) return;
   ledger.add("E_fsi_penalty", Ledger::Role::Stored, p_->stored_J);

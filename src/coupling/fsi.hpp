@@ -74,6 +74,9 @@ class FsiCoupling final : public Module {
   bool has_dynamics() const override { return true; }
   StableStep stable_step() const override;
   void compute_forces(const StepContext& s) override;
+  /// NaN/Inf in a coupling point's penetration, or a penetration deeper than one Euler cell (the
+  /// water has passed through the block's face): the point, its block face nodes and position.
+  std::optional<HealthFault> check_health() const override;
   void energy(Ledger& ledger) const override;
   /// Columns: fsi_force_{x,y,z}_N (the water's force on the blocks), fsi_points_wet (points in
   /// contact), fsi_penetration_max_m, fsi_leak_m3 (water inside the blocks, see leak_volume()).

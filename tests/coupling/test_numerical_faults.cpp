@@ -20,6 +20,7 @@
 #include "core/case.hpp"
 #include "core/driver.hpp"
 #include "core/error.hpp"
+#include "coupling/fsi.hpp"
 #include "coupling/terrain_solid.hpp"
 #include "euler/water_grid.hpp"
 #include "lagrange/cohesive.hpp"
@@ -218,6 +219,46 @@ TEST(NumericalFaults, ANonFiniteCohesiveDamageIsReportedWithItsInterfacePoint) {
                       std::to_string(a) + " and " + std::to_string(b) + "\\), mid-point \\(x = " + kNum + ", " + kNum +
                       ", " + kNum + " m\\) \\(rank 0\\)$")))
       << msg;
+}
+
+// A 0.1 m block half in the water of a small tank (the water-block coupling, coupling/fsi.hpp).
+const char* kFsiCase = R"(
+case: {name: fault_fsi}
+time: {end_time: 1.0}
+euler:
+  origin: [0, 0, 0]
+  cells: [8, 4, 8]
+  h: 0.05
+  material: {c0: 30}
+  water:
+    - {type: box, min: [0, 0, 0], max: [0.4, 0.2, 0.2]}
+lagrange:
+  materials:
+    - {name: rock, E: 1.0e8, nu: 0.25, rho: 2500}
+  source_rock:
+    - {name: src, material: rock, size: [0.1, 0.1, 0.1], center: [0.2, 0.1, 0.2], k: 0, m: 1}
+)";
+
+TEST(NumericalFaults, ANonFiniteOrTooDeepCouplingPenetrationIsReported) {
+  const rb::CaseConfig cfg = case_of(kFsiCase);
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), 0.06}) {
+    auto water = std::make_shared<rb::euler::WaterGrid>(MPI_COMM_WORLD, *cfg.euler, cfg.gravity);
+    auto solids = std::make_shared<rb::lagrange::Solids>(MPI_COMM_WORLD, *cfg.lagrange, rb::lagrange::solids_options(cfg));
+    auto fsi = std::make_shared<rb::coupling::FsiCoupling>(MPI_COMM_WORLD, water, solids,
+                                                           rb::coupling::fsi_options(&*cfg.coupling));
+    ASSERT_FALSE(fsi->check_health());
+    // Point 5 is on the block's first exterior face, the bottom (smallest node ids), at the
+    // centre of its (1, 1) sub-square of a 4 x 4 split: 3/8 of the way along both edges from
+    // the corner (0.15, 0.05, 0.15) m, so at (0.1875, 0.0875, 0.15) m.
+    edit_state(*fsi, [&](Loopback& lb) { lb.reals.at("fsi/penetration_m").at(5) = bad; });
+    const std::string msg = first_fault(cfg, {water, solids, fsi});
+    if (rank_of() == 0) std::printf("[fsi penetration] %s\n", msg.c_str());
+    const std::string what = std::isnan(bad) ? "NaN/Inf in coupling penetration = -?nan"
+                                             : "coupling penetration deeper than one Euler cell = 0.06";
+    EXPECT_TRUE(std::regex_search(msg, std::regex("^numerical blow-up at step 0, t = 0 s: fsi: " + what +
+                                                  " at coupling point 5 \\(block face nodes [0-9, ]+\\) \\(x = 0.1875, 0.0875, 0.15 m\\) \\(rank 0\\)$")))
+        << msg;
+  }
 }
 
 TEST(NumericalFaults, BondedFacesPressedIntoEachOtherAreReported) {
