@@ -155,13 +155,23 @@ struct FsiCoupling::Impl {
     return true;
   }
 
+  /// Global cell indices of the cell holding x (may lie outside the grid).
+  std::array<long, 3> cell_of(const Vec3& x) const {
+    std::array<long, 3> c{};
+    for (std::size_t a = 0; a < 3; ++a) c[a] = long(std::floor((x[a] - origin[a]) / h));
+    return c;
+  }
+  /// The same, clamped into the grid (a point on the upper boundary: the last cell).
+  std::array<long, 3> grid_cell_of(const Vec3& x) const {
+    std::array<long, 3> c = cell_of(x);
+    for (std::size_t a = 0; a < 3; ++a) c[a] = std::clamp(c[a], 0L, n[a] - 1);
+    return c;
+  }
   bool owns_cell(const Vec3& x) const {
     const euler::LocalBox& b = water->local_box();
-    for (int a = 0; a < 3; ++a) {
-      long i = long(std::floor((x[std::size_t(a)] - origin[std::size_t(a)]) / h));
-      i = std::clamp(i, 0L, n[std::size_t(a)] - 1);  // a point on the upper boundary: the last cell
-      if (i < b.os[std::size_t(a)] || i >= b.oe[std::size_t(a)]) return false;
-    }
+    const std::array<long, 3> c = grid_cell_of(x);
+    for (std::size_t a = 0; a < 3; ++a)
+      if (c[a] < b.os[a] || c[a] >= b.oe[a]) return false;
     return true;
   }
 
@@ -370,8 +380,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     const euler::LocalBox& b = I.water->local_box();
     const double V = I.h * I.h * I.h;
     for (std::size_t q = 0; q < I.sv.size(); ++q) {
-      const long i = long(std::floor((I.sx[q] - I.origin[0]) / I.h)), j = long(std::floor((I.sy[q] - I.origin[1]) / I.h)),
-                 k = long(std::floor((I.sz[q] - I.origin[2]) / I.h));
+      const auto [i, j, k] = I.cell_of({I.sx[q], I.sy[q], I.sz[q]});
       if (i < b.gs[0] || i >= b.gs[0] + b.gm[0] || j < b.gs[1] || j >= b.gs[1] + b.gm[1] || k < b.gs[2] ||
           k >= b.gs[2] + b.gm[2])
         continue;
@@ -396,9 +405,8 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     const double* g = &I.geo[kGeo * p];
     const Vec3 x{g[0], g[1], g[2]};
     if (!I.owns_cell(x)) continue;
-    const std::size_t c = lb.idx(std::clamp(long(std::floor((x[0] - I.origin[0]) / I.h)), 0L, I.n[0] - 1),
-                                 std::clamp(long(std::floor((x[1] - I.origin[1]) / I.h)), 0L, I.n[1] - 1),
-                                 std::clamp(long(std::floor((x[2] - I.origin[2]) / I.h)), 0L, I.n[2] - 1));
+    const auto [ci, cj, ck] = I.grid_cell_of(x);
+    const std::size_t c = lb.idx(ci, cj, ck);
     I.pt_cell[p] = c;
     if (I.area[c] == 0) I.area_cells.push_back(c);
     I.area[c] += norm(Vec3{g[6], g[7], g[8]});
@@ -557,31 +565,19 @@ void FsiCoupling::history(HistoryRow& row) const {
   row.set("fsi_leak_m3", leak_volume(), HistoryRow::Reduce::Max);
 }
 
-namespace {
-// Per owned cell of `water`: the block volume of the samples in it (x fastest, owned box).
-std::vector<double> solid_volume_per_cell(const euler::WaterGrid& water, const std::vector<double>& x,
-                                          const std::vector<double>& y, const std::vector<double>& z,
-                                          const std::vector<double>& v) {
-  const euler::LocalBox& b = water.local_box();
-  const EulerConfig& ec = water.config();
-  const long nx = b.oe[0] - b.os[0], ny = b.oe[1] - b.os[1], nz = b.oe[2] - b.os[2];
-  std::vector<double> out(std::size_t(nx * ny * nz), 0.0);
-  for (std::size_t q = 0; q < v.size(); ++q) {
-    const long i = long(std::floor((x[q] - ec.origin[0]) / ec.h)) - b.os[0];
-    const long j = long(std::floor((y[q] - ec.origin[1]) / ec.h)) - b.os[1];
-    const long k = long(std::floor((z[q] - ec.origin[2]) / ec.h)) - b.os[2];
-    if (i < 0 || i >= nx || j < 0 || j >= ny || k < 0 || k >= nz) continue;
-    out[std::size_t((k * ny + j) * nx + i)] += v[q];
-  }
-  return out;
-}
-}  // namespace
-
 double FsiCoupling::leak_volume() const {
   std::vector<double> x, y, z, v;
   p_->volume_samples(x, y, z, v);
-  const auto Vs = solid_volume_per_cell(*p_->water, x, y, z, v);
   const euler::LocalBox& b = p_->water->local_box();
+  // The block volume of the samples in each owned cell (x fastest).
+  const long nx = b.oe[0] - b.os[0], ny = b.oe[1] - b.os[1], nz = b.oe[2] - b.os[2];
+  std::vector<double> Vs(std::size_t(nx * ny * nz), 0.0);
+  for (std::size_t q = 0; q < v.size(); ++q) {
+    const auto [ci, cj, ck] = p_->cell_of({x[q], y[q], z[q]});
+    const long i = ci - b.os[0], j = cj - b.os[1], k = ck - b.os[2];
+    if (i < 0 || i >= nx || j < 0 || j >= ny || k < 0 || k >= nz) continue;
+    Vs[std::size_t((k * ny + j) * nx + i)] += v[q];
+  }
   const euler::FieldPtrs f = p_->water->fields();
   const double V = p_->h * p_->h * p_->h;
   double leak = 0;
@@ -596,22 +592,6 @@ double FsiCoupling::leak_volume() const {
       }
   MPI_Allreduce(MPI_IN_PLACE, &leak, 1, MPI_DOUBLE, MPI_SUM, p_->comm);
   return leak;
-}
-
-double FsiCoupling::wetted_solid_volume() const {
-  std::vector<double> x, y, z, v;
-  p_->volume_samples(x, y, z, v);
-  const auto Vs = solid_volume_per_cell(*p_->water, x, y, z, v);
-  const euler::LocalBox& b = p_->water->local_box();
-  const euler::FieldPtrs f = p_->water->fields();
-  double vol = 0;
-  std::size_t o = 0;
-  for (long k = b.os[2]; k < b.oe[2]; ++k)
-    for (long j = b.os[1]; j < b.oe[1]; ++j)
-      for (long i = b.os[0]; i < b.oe[0]; ++i, ++o)
-        if (Vs[o] > 0 && f.W[b.idx(i, j, k)] > 0) vol += Vs[o];
-  MPI_Allreduce(MPI_IN_PLACE, &vol, 1, MPI_DOUBLE, MPI_SUM, p_->comm);
-  return vol;
 }
 
 void FsiCoupling::save_state(StateWriter& w) const {

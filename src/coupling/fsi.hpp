@@ -90,9 +90,6 @@ class FsiCoupling final : public Module {
   /// Water volume inside the blocks [m³] (every rank): Σ_c max(0, W_c − (θ_c V − V_s,c)) over the
   /// cells holding block volume V_s,c (sampled, as the initial exclusion). Collective.
   double leak_volume() const;
-  /// Volume of the blocks below the water's cells that hold water, Σ V_s,c over cells with W > 0
-  /// (the submerged solid volume the leak is measured against). Collective.
-  double wetted_solid_volume() const;
 
  private:
   struct Impl;
