@@ -116,3 +116,17 @@ add_test(NAME docs.case_reference_current
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/app/check_reference_doc.cmake)
 rb_test(test_terrain_cells SOURCES coupling/test_terrain_cells.cpp LIBS rb_coupling RANKS 2)
 rb_test(test_fsi SOURCES coupling/test_fsi.cpp LIBS rb_coupling RANKS 2)
+# The parameter sweep (scripts/sweep, docs/sweep.md) on a tiny dry case over k = 0, 1
+# (tests/app/sweep_cli.sh): the runs, their effective k and the summary table; resume after the
+# sweep is killed with kill -9 or stopped by SIGTERM while the second case runs; the emitted
+# mpirun loop (2 ranks) and one Slurm array task give runs the sweep then skips.
+set(RB_SWEEP_CASE ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep/blocks_slope_tiny.yaml)
+foreach(mode basic kill9 sigterm)
+  add_test(NAME cli.sweep.${mode}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sweep_cli.sh ${mode} $<TARGET_FILE:riverblock>
+                   ${RB_SOURCE_DIR}/scripts/sweep ${RB_SWEEP_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_sweep_${mode})
+endforeach()
+add_test(NAME cli.sweep.loop.np2
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sweep_cli.sh loop $<TARGET_FILE:riverblock>
+                 ${RB_SOURCE_DIR}/scripts/sweep ${RB_SWEEP_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_sweep_loop 2 ${RB_MPIEXEC})
+set_tests_properties(cli.sweep.loop.np2 PROPERTIES PROCESSORS 2)
