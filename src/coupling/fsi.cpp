@@ -30,7 +30,7 @@ FsiOptions fsi_options(const CouplingConfig* cfg) {
 namespace {
 
 constexpr int kGeo = 9;  // per point: x, y, z, v (3), n A (3)
-constexpr int kRes = 5;  // per point: d, ḋ, F (3)
+constexpr int kRes = 7;  // per point: d, ḋ, F (3, on the axes with water), |F|, F_leak (its leak part)
 
 // Hexahedron faces (lagrange/block_mesh.hpp node order), each in a cyclic order.
 constexpr int kHexFace[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
@@ -75,10 +75,9 @@ struct FsiCoupling::Impl {
   double dt_bound = INFINITY;
   std::string dt_where;
   std::vector<std::size_t> phi_cells;          // cells with φ > 0 (local indices)
-  std::vector<double> area;                     // per local cell: Σ A_p of the points in it (owners)
-  std::vector<std::size_t> area_cells, pt_cell; // cells with area > 0; each point's cell (owners)
   std::vector<double> sx, sy, sz, sv;           // volume samples of this step
   double damping_J = 0;  // cumulative (rank 0)
+  double leak_work_J = 0;  // cumulative work of the leakage control's forces (rank 0)
   double stored_J = 0;   // Σ ½ k d² at the last evaluation (rank 0)
   double penetration_max = 0;
   long wet_points = 0;
@@ -166,6 +165,29 @@ struct FsiCoupling::Impl {
     std::array<long, 3> c = cell_of(x);
     for (std::size_t a = 0; a < 3; ++a) c[a] = std::clamp(c[a], 0L, n[a] - 1);
     return c;
+  }
+  /// Splits the volume sample at x of volume v over the cells it overlaps: the sample is a cube
+  /// of side δ = v^⅓ (at most h) centred at x, and each cell gets the volume of its overlap
+  /// (a tensor product of the 1-D overlaps). φ is then a continuous, piecewise-linear function
+  /// of the block's position — binning whole samples into the cell of their centre made it jump
+  /// by v/V whenever a sample crossed a cell face, and the leakage control with it.
+  /// fn(i, j, k, dv) gets global cell indices (possibly outside the grid).
+  template <class Fn>
+  void deposit(const Vec3& x, double v, Fn&& fn) const {
+    const double delta = std::min(std::cbrt(v), h);
+    std::array<long, 3> lo{};
+    std::array<std::array<double, 2>, 3> fr{};
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double s0 = (x[a] - 0.5 * delta - origin[a]) / h, s1 = (x[a] + 0.5 * delta - origin[a]) / h;
+      lo[a] = long(std::floor(s0));
+      const double split = std::clamp((double(lo[a] + 1) - s0) / (s1 - s0), 0.0, 1.0);
+      fr[a] = {split, 1.0 - split};
+    }
+    for (int c = 0; c < 8; ++c) {
+      const int ui = c & 1, uj = (c >> 1) & 1, uk = (c >> 2) & 1;
+      const double w = fr[0][std::size_t(ui)] * fr[1][std::size_t(uj)] * fr[2][std::size_t(uk)];
+      if (w > 0) fn(lo[0] + ui, lo[1] + uj, lo[2] + uk, w * v);
+    }
   }
   bool owns_cell(const Vec3& x) const {
     const euler::LocalBox& b = water->local_box();
@@ -342,11 +364,19 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
   I.res.assign(kRes * n_points_, 0.0);
   const auto& b = I.water->local_box();
   for (auto& g : I.g_face) g.assign(b.size(), 0.0);
-  I.area.assign(b.size(), 0.0);
   // The blocks' volume is not water: remove it from the initial water.
-  std::vector<double> x, y, z, v;
+  // The samples are split over the cells they overlap, as for φ (Impl::deposit): each piece is
+  // passed at the centre of its cell.
+  std::vector<double> x, y, z, v, px, py, pz, pv;
   I.volume_samples(x, y, z, v);
-  I.water->remove_initial_water(x, y, z, v);
+  for (std::size_t q = 0; q < v.size(); ++q)
+    I.deposit({x[q], y[q], z[q]}, v[q], [&](long i, long j, long k, double dv) {
+      px.push_back(I.origin[0] + (double(i) + 0.5) * I.h);
+      py.push_back(I.origin[1] + (double(j) + 0.5) * I.h);
+      pz.push_back(I.origin[2] + (double(k) + 0.5) * I.h);
+      pv.push_back(dv);
+    });
+  I.water->remove_initial_water(px, py, pz, pv);
   if (I.rank == 0)
     spdlog::info("fsi: {} coupling points on {} block faces (>= {} per Euler cell width), {} volume samples; "
                  "penalty factor {}, damping ratio {}",
@@ -379,43 +409,53 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     I.volume_samples(I.sx, I.sy, I.sz, I.sv);
     const euler::LocalBox& b = I.water->local_box();
     const double V = I.h * I.h * I.h;
-    for (std::size_t q = 0; q < I.sv.size(); ++q) {
-      const auto [i, j, k] = I.cell_of({I.sx[q], I.sy[q], I.sz[q]});
-      if (i < b.gs[0] || i >= b.gs[0] + b.gm[0] || j < b.gs[1] || j >= b.gs[1] + b.gm[1] || k < b.gs[2] ||
-          k >= b.gs[2] + b.gm[2])
-        continue;
-      const std::size_t c = b.idx(i, j, k);
-      if (phi[c] == 0) I.phi_cells.push_back(c);
-      phi[c] += I.sv[q] / V;
-    }
+    for (std::size_t q = 0; q < I.sv.size(); ++q)
+      I.deposit({I.sx[q], I.sy[q], I.sz[q]}, I.sv[q], [&](long i, long j, long k, double dv) {
+        if (i < b.gs[0] || i >= b.gs[0] + b.gm[0] || j < b.gs[1] || j >= b.gs[1] + b.gm[1] || k < b.gs[2] ||
+            k >= b.gs[2] + b.gm[2])
+          return;
+        const std::size_t c = b.idx(i, j, k);
+        if (phi[c] == 0) I.phi_cells.push_back(c);
+        phi[c] += dv / V;
+      });
     f = I.water->fields();
   }
   I.gather_geometry();
   // 1. Owners: penetration and force of their points.
   std::fill(I.res.begin(), I.res.end(), 0.0);
   Impl::Stencil st;
-  // Leakage control: the water a cell holds beyond its open volume, W − (θ − φ) V, spread over the
-  // block surface in the cell as a further penetration d_leak = excess / Σ A_p of its points.
+  // Leakage control: the water a cell holds beyond its open volume, W − (θ − φ) V, is a volumetric
+  // strain of the water that the block compresses into its own volume. It acts as the pressure
+  // p_leak = f K (W − (θ − φ) V)⁺ / V on the block's surface, interpolated trilinearly from the
+  // cell centres to each point (continuous in the point's position and, with the deposit of φ,
+  // in the block's), and on the water with the opposite sign through the same stencil.
   const euler::LocalBox& lb = I.water->local_box();
   const double Vcell = I.h * I.h * I.h;
-  for (const std::size_t c : I.area_cells) I.area[c] = 0;
-  I.area_cells.clear();
-  I.pt_cell.assign(np, SIZE_MAX);
-  for (std::size_t p = 0; p < np; ++p) {
-    const double* g = &I.geo[kGeo * p];
-    const Vec3 x{g[0], g[1], g[2]};
-    if (!I.owns_cell(x)) continue;
-    const auto [ci, cj, ck] = I.grid_cell_of(x);
-    const std::size_t c = lb.idx(ci, cj, ck);
-    I.pt_cell[p] = c;
-    if (I.area[c] == 0) I.area_cells.push_back(c);
-    I.area[c] += norm(Vec3{g[6], g[7], g[8]});
-  }
-  const auto d_leak = [&](std::size_t p) {
-    const std::size_t c = I.pt_cell[p];
-    if (c == SIZE_MAX || !(I.area[c] > 0) || !(I.opt.leak_control)) return 0.0;
+  const auto p_leak_cell = [&](long i, long j, long k) {
+    if (i < lb.gs[0] || i >= lb.gs[0] + lb.gm[0] || j < lb.gs[1] || j >= lb.gs[1] + lb.gm[1] || k < lb.gs[2] ||
+        k >= lb.gs[2] + lb.gm[2])
+      return 0.0;
+    const std::size_t c = lb.idx(i, j, k);
+    if (!(f.phi[c] > 0)) return 0.0;
     const double open = std::max(0.0, (f.theta ? f.theta[c] : 1.0) - f.phi[c]) * Vcell;
-    return std::max(0.0, f.W[c] - open) / I.area[c];
+    return I.opt.penalty_factor * I.K * std::max(0.0, f.W[c] - open) / Vcell;
+  };
+  const auto p_leak = [&](const Vec3& x) {
+    if (!I.opt.leak_control) return 0.0;
+    std::array<long, 3> base{};
+    std::array<double, 3> fr{};
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double sc = (x[a] - I.origin[a]) / I.h - 0.5;
+      base[a] = long(std::floor(sc));
+      fr[a] = sc - double(base[a]);
+    }
+    double p = 0;
+    for (int c = 0; c < 8; ++c) {
+      const int ui = c & 1, uj = (c >> 1) & 1, uk = (c >> 2) & 1;
+      const double w = (ui ? fr[0] : 1 - fr[0]) * (uj ? fr[1] : 1 - fr[1]) * (uk ? fr[2] : 1 - fr[2]);
+      if (w > 0) p += w * p_leak_cell(base[0] + ui, base[1] + uj, base[2] + uk);
+    }
+    return p;
   };
   for (std::size_t p = 0; p < np; ++p) {
     const double* g = &I.geo[kGeo * p];
@@ -441,18 +481,31 @@ void FsiCoupling::compute_forces(const StepContext& s) {
       r[0] = 0;  // no water: the penetration is forgotten
       continue;
     }
-    const double dpen = std::max(0.0, I.d[p] + s.dt_prev * rel);
+    // In contact only where the water is at the face: the cell half a cell out along the normal is
+    // filled to at least wet_fraction of its open volume (LS-DYNA's FRCMIN). The stencil reaches a
+    // cell beyond the point, so without this a face approaching the free surface would build up
+    // penetration against water still up to a cell away, and hit it with that spring.
+    const bool contact = [&] {
+      const auto [ci, cj, ck] = I.cell_of({x[0] + 0.5 * I.h * nn[0], x[1] + 0.5 * I.h * nn[1], x[2] + 0.5 * I.h * nn[2]});
+      if (ci < lb.gs[0] || ci >= lb.gs[0] + lb.gm[0] || cj < lb.gs[1] || cj >= lb.gs[1] + lb.gm[1] || ck < lb.gs[2] ||
+          ck >= lb.gs[2] + lb.gm[2])
+        return false;
+      const std::size_t c = lb.idx(ci, cj, ck);
+      const double open = ((f.theta ? f.theta[c] : 1.0) - (f.phi ? f.phi[c] : 0.0)) * Vcell;
+      return open > 1e-3 * Vcell && f.W[c] >= I.opt.wet_fraction * open;
+    }();
+    const double dpen = contact ? std::max(0.0, I.d[p] + s.dt_prev * rel) : 0.0;
     const double k = I.stiffness(A), cdamp = I.damping(k, A);
-    const double dtot = dpen + d_leak(p);
-    const double Fn = dtot > 0 ? std::max(0.0, k * dtot + cdamp * rel) : 0.0;
-    r[0] = dpen, r[1] = rel;
+    const double Fleak = p_leak(x) * A;
+    const double Fn = dpen > 0 || Fleak > 0 ? std::max(0.0, k * dpen + Fleak + cdamp * rel) : 0.0;
+    r[0] = dpen, r[1] = rel, r[5] = Fn, r[6] = Fn > 0 ? Fleak : 0.0;
     // Only the axes that have water can take the force (equal and opposite on both sides).
     for (int dd = 0; dd < 3; ++dd) r[2 + dd] = st.sum[std::size_t(dd)] > 0 ? Fn * nn[std::size_t(dd)] : 0.0;
   }
   if (np > 0) MPI_Allreduce(MPI_IN_PLACE, I.res.data(), int(I.res.size()), MPI_DOUBLE, MPI_SUM, I.comm);
   // 2. Every rank: the water's share on its own faces; the stiffness for the stable step.
   Vec3 F_solid{0, 0, 0};
-  double pen_max = 0, stored = 0, damp_power = 0;
+  double pen_max = 0, stored = 0, damp_power = 0, leak_power = 0;
   long wet = 0;
   for (std::size_t p = 0; p < np; ++p) {
     const double* r = &I.res[kRes * p];
@@ -460,13 +513,17 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     const double Fx = r[2], Fy = r[3], Fz = r[4];
     const double* g = &I.geo[kGeo * p];
     const double A = norm(Vec3{g[6], g[7], g[8]});
-    if (r[0] > 0) {
+    const double Fn = r[5];
+    if (r[0] > 0 || Fn > 0) {
       ++wet;
       pen_max = std::max(pen_max, r[0]);
       const double k = I.stiffness(A);
       stored += 0.5 * k * r[0] * r[0];
-      const double Fn = std::sqrt(Fx * Fx + Fy * Fy + Fz * Fz);
-      if (Fn > 0) damp_power += std::max(0.0, Fn - k * r[0]) * r[1];
+      // The force's power on the relative motion is |F| ḋ (the axes without water carry neither
+      // force nor ḋ). |F| = k d + F_leak + c ḋ: the spring's part changes the stored ½ k d², the
+      // rest is the damper's (c ḋ² ≥ 0) and the leak force's. Where the clamp F ≥ 0 holds (|F| = 0)
+      // the spring's energy change −k d ḋ > 0 is dissipated: the same formula.
+      damp_power += (Fn - k * r[0] - r[6]) * r[1], leak_power += r[6] * r[1];
     }
     F_solid[0] -= Fx, F_solid[1] -= Fy, F_solid[2] -= Fz;
     if (Fx == 0 && Fy == 0 && Fz == 0) continue;
@@ -517,6 +574,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
       }
     }
     I.damping_J += damp_power * s.dt_mid();
+    I.leak_work_J += leak_power * s.dt_mid();
   }
   force_ = F_solid;
   I.penetration_max = pen_max;
@@ -554,6 +612,10 @@ void FsiCoupling::energy(Ledger& ledger) const {
   if (p_->rank != 0) return;
   ledger.add("E_fsi_penalty", Ledger::Role::Stored, p_->stored_J);
   ledger.add("D_fsi_damping", Ledger::Role::Dissipated, p_->damping_J);
+  // The net work the leakage-control pressure took from water and blocks, Σ ∫ F_leak ḋ dt: it is
+  // booked as absorbed (it is not the derivative of a stored energy the ledger could evaluate);
+  // negative if it gave energy back. docs/coupling.md.
+  if (p_->opt.leak_control) ledger.add("W_fsi_leak", Ledger::Role::Dissipated, p_->leak_work_J);
 }
 
 void FsiCoupling::history(HistoryRow& row) const {
@@ -566,30 +628,20 @@ void FsiCoupling::history(HistoryRow& row) const {
 }
 
 double FsiCoupling::leak_volume() const {
-  std::vector<double> x, y, z, v;
-  p_->volume_samples(x, y, z, v);
+  // φ of the last force evaluation (compute_forces deposits the samples, Impl::deposit).
   const euler::LocalBox& b = p_->water->local_box();
-  // The block volume of the samples in each owned cell (x fastest).
-  const long nx = b.oe[0] - b.os[0], ny = b.oe[1] - b.os[1], nz = b.oe[2] - b.os[2];
-  std::vector<double> Vs(std::size_t(nx * ny * nz), 0.0);
-  for (std::size_t q = 0; q < v.size(); ++q) {
-    const auto [ci, cj, ck] = p_->cell_of({x[q], y[q], z[q]});
-    const long i = ci - b.os[0], j = cj - b.os[1], k = ck - b.os[2];
-    if (i < 0 || i >= nx || j < 0 || j >= ny || k < 0 || k >= nz) continue;
-    Vs[std::size_t((k * ny + j) * nx + i)] += v[q];
-  }
   const euler::FieldPtrs f = p_->water->fields();
   const double V = p_->h * p_->h * p_->h;
   double leak = 0;
-  std::size_t o = 0;
-  for (long k = b.os[2]; k < b.oe[2]; ++k)
-    for (long j = b.os[1]; j < b.oe[1]; ++j)
-      for (long i = b.os[0]; i < b.oe[0]; ++i, ++o) {
-        if (!(Vs[o] > 0)) continue;
-        const std::size_t c = b.idx(i, j, k);
-        const double open = (f.theta ? f.theta[c] : 1.0) * V;
-        leak += std::max(0.0, f.W[c] - std::max(0.0, open - Vs[o]));
-      }
+  if (f.phi)
+    for (long k = b.os[2]; k < b.oe[2]; ++k)
+      for (long j = b.os[1]; j < b.oe[1]; ++j)
+        for (long i = b.os[0]; i < b.oe[0]; ++i) {
+          const std::size_t c = b.idx(i, j, k);
+          if (!(f.phi[c] > 0)) continue;
+          const double open = (f.theta ? f.theta[c] : 1.0) * V;
+          leak += std::max(0.0, f.W[c] - std::max(0.0, open - f.phi[c] * V));
+        }
   MPI_Allreduce(MPI_IN_PLACE, &leak, 1, MPI_DOUBLE, MPI_SUM, p_->comm);
   return leak;
 }
@@ -599,6 +651,7 @@ void FsiCoupling::save_state(StateWriter& w) const {
   w.per_rank("dt_bound_s", p_->dt_bound);  // this rank's faces (its "where" text is not kept)
   w.per_rank("damping_J", p_->damping_J);
   w.per_rank("stored_J", p_->stored_J);
+  w.per_rank("leak_work_J", p_->leak_work_J);
   w.array("force_on_solids_N", std::vector<double>{force_[0], force_[1], force_[2]});
 }
 
@@ -612,6 +665,7 @@ void FsiCoupling::load_state(StateReader& r) {
   p_->dt_where = "faces of this rank (restart)";
   p_->damping_J = r.per_rank_share("damping_J");
   p_->stored_J = r.per_rank_share("stored_J");
+  p_->leak_work_J = r.per_rank_share("leak_work_J");
   const std::vector<double> F = r.array("force_on_solids_N");
   if (F.size() == 3) force_ = {F[0], F[1], F[2]};
 }

@@ -54,9 +54,11 @@ struct FsiOptions {
   double penalty_factor = 0.1;   ///< f in k_p = f K A_p² / h³
   double damping_ratio = 0.5;    ///< ζ, of the critical damping of the point's spring with ρ0 A_p h of water
   double points_per_cell = 2;    ///< coupling points per Euler cell width on every face (≥ 2)
-  double mass_fraction = 1e-3;   ///< M_c = this × ρ0 h³: lighter faces are not coupled
+  double mass_fraction = 2e-2;   ///< M_c = this × ρ0 h³: lighter faces are not coupled (traces that leaked
+                                 ///< into a block were flung at 10³ m/s with 1e-3: docs/coupling.md)
   double volume_samples_per_cell = 4;  ///< block volume samples per Euler cell width, per axis (φ, leak)
-  bool leak_control = true;      ///< add the water beyond a cell's open volume to its points' penetration
+  double wet_fraction = 0.5;     ///< a point is in contact where the water fills this much of the cell outside it (LS-DYNA FRCMIN)
+  bool leak_control = true;      ///< the water beyond a cell's open volume pushes its points: p = f K excess / V
 };
 
 FsiOptions fsi_options(const CouplingConfig* cfg);

@@ -144,9 +144,9 @@ TEST(Fsi, ABlockMovingThroughWaterConservesTheMomentumOfWaterAndBlock) {
   EXPECT_LT(pb, 0.9 * M * v0[0]);
   if (rank() == 0) std::printf("[momentum] largest change of one step over the first 15: %.2e kg m/s\n", step_worst);
   EXPECT_LT(step_worst, 1e-12 * scale);  // round-off of sums over 6.4e4 faces
-  // Over the 49 steps, measured 2.5e-10 relative (issue #6 asks 1e-10): from the water scheme in
-  // the wake (the per-step balance above is exact), docs/coupling.md.
-  for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(p1[std::size_t(a)] - p0[std::size_t(a)]), 1e-9 * scale) << "axis " << a;
+  // Over the 49 steps: 1.2e-11 relative measured (issue #6 asks 1e-10; the per-step balance above
+  // is exact, the rest is the water scheme in the wake), docs/coupling.md.
+  for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(p1[std::size_t(a)] - p0[std::size_t(a)]), 1e-10 * scale) << "axis " << a;
 }
 
 TEST(Fsi, TheBlocksVolumeIsNotWaterAtTheStart) {
@@ -185,6 +185,77 @@ TEST(Fsi, TheBlocksVolumeIsNotWaterAtTheStart) {
     // 6 faces × 4 elements × (2 · 0.1 / 0.05)² points: at least two per cell width.
     EXPECT_EQ(fsi->points(), 6u * 4u * 16u);
   }
+}
+
+TEST(Fsi, TheBlocksVolumeFractionIsItsExactOverlapWithEachCell) {
+  // A 0.2 m cube at an arbitrary offset in a full tank, its 2 × 2 × 2 elements axis-aligned: each
+  // volume sample is a cube of side v^(1/3) that tiles its element, and its volume is split over
+  // the cells by overlap (fsi.cpp, Impl::deposit). So the water removed from every cell is the
+  // exact overlap volume of the cube with that cell, Π_a |[lo_a, hi_a] ∩ cell_a| (computed here
+  // by hand), to round-off — continuous in the cube's position. (Binning whole samples into the
+  // cell of their centre missed this by up to one sample, v/V = 1/64, and jumped as the cube moved.)
+  const double h = 0.05;
+  auto e = rb::test::water_grid_config({16, 16, 16}, h, 50, 4);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.8, 0.8, 0.8}, 0});
+  for (const double shift : {0.0, 0.0031, 0.0125, 0.0377}) {
+    auto water = std::make_shared<rb::euler::WaterGrid>(MPI_COMM_WORLD, e, Vec3{0, 0, 0});
+    const std::vector<double> a0 = water->alpha();
+    const Vec3 lo{0.3113 + shift, 0.3329 + 0.5 * shift, 0.2707 - shift};
+    const Vec3 hi{lo[0] + 0.2, lo[1] + 0.2, lo[2] + 0.2};
+    auto s = block(lo, hi, 2, 2600, {0, 0, 0});
+    auto fsi = std::make_shared<rb::coupling::FsiCoupling>(MPI_COMM_WORLD, water, s);
+    const std::vector<double> a1 = water->alpha();
+    const Int3 b0 = water->begin(), b1 = water->end();
+    const auto overlap = [&](double l, double u, double c0) { return std::max(0.0, std::min(u, c0 + h) - std::max(l, c0)); };
+    double worst = 0, total = 0;
+    std::size_t c = 0;
+    for (long k = b0[2]; k < b1[2]; ++k)
+      for (long j = b0[1]; j < b1[1]; ++j)
+        for (long i = b0[0]; i < b1[0]; ++i, ++c) {
+          const double exact = overlap(lo[0], hi[0], double(i) * h) * overlap(lo[1], hi[1], double(j) * h) *
+                               overlap(lo[2], hi[2], double(k) * h) / (h * h * h);
+          worst = std::max(worst, std::abs((a0[c] - a1[c]) - exact));
+          total += a0[c] - a1[c];
+        }
+    worst = rb::test::max_all(worst), total = rb::test::sum_all(total) * h * h * h;
+    EXPECT_LT(worst, 1e-12) << "shift " << shift;
+    EXPECT_NEAR(total, 0.008, 1e-14) << "shift " << shift;
+  }
+}
+
+TEST(Fsi, AFaceApproachingTheWaterFeelsNothingUntilItReachesIt) {
+  // A cube moving down at 1 m/s (no gravity on it) towards still water whose surface lies on a
+  // cell face, z_s = 0.4 m (h = 5 cm). A point is in contact only where the cell half a cell out
+  // along its normal is at least half full (FsiOptions::wet_fraction, LS-DYNA's FRCMIN): the
+  // bottom face couples once it is below z_s + h/2, within one step's travel — not while the
+  // staggered stencil around it (a cell wide) merely reaches the water, which gave a spring loaded
+  // over up to a cell and a kick (docs/coupling.md).
+  const double h = 0.05, zs = 0.4, v = 1.0;
+  auto e = rb::test::water_grid_config({16, 16, 16}, h, 50, 4);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, zs});
+  e.boundaries[5] = rb::BoundaryKind::Open;
+  auto water = std::make_shared<rb::euler::WaterGrid>(MPI_COMM_WORLD, e, Vec3{0, 0, -kG});
+  const double z0 = zs + 0.1;  // bottom of the cube, two cells above the surface
+  auto s = block({0.31, 0.33, z0}, {0.51, 0.53, z0 + 0.2}, 2, 2000, {0, 0, 0});
+  if (rank() == 0)
+    for (Index q = 0; q < s->n_nodes(); ++q) s->velocities().z[std::size_t(q)] = -v;
+  s->evaluate_state();
+  auto fsi = std::make_shared<rb::coupling::FsiCoupling>(MPI_COMM_WORLD, water, s);
+  double z_first = -1, dt_max = 0;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext& ctx) {
+    dt_max = std::max(dt_max, ctx.dt);
+    if (z_first < 0 && std::abs(fsi->force_on_solids()[2]) > 0) z_first = z0 - v * ctx.t;
+  };
+  rb::test::MemoryOutputs out;
+  const CaseConfig cfg = config("approach", 0.1);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(water), d.add(s), d.add(fsi), d.add(w);
+  d.run();
+  if (rank() == 0) std::printf("[approach] first force with the bottom at z = %.4f m (surface %.3f m + h/2 = %.3f m)\n", z_first, zs, zs + 0.5 * h);
+  ASSERT_GT(z_first, 0) << "no force at all";
+  EXPECT_LE(z_first, zs + 0.5 * h + 1e-12);
+  EXPECT_GE(z_first, zs + 0.5 * h - 2 * v * dt_max);
 }
 
 // Issue #6: a fixed submerged block feels ρ g V within 2 %, and the water inside it stays below
