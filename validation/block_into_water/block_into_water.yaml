@@ -3,7 +3,7 @@
 # water's static solid (cut cells), the cube couples to the water by penalty (docs/coupling.md)
 # and to the terrain by contact (docs/contact.md). The depth gauges give the wave's height and
 # its arrival along the pool; the far end is x = 60 m.
-# STATUS: fails, see README.md in this folder.
+# STATUS: runs; energy not yet right, see README.md in this folder.
 case:
   name: block_into_water
   description: "5 m cube down a 45 degree chute into a 10 m deep pool (issue 6)"
