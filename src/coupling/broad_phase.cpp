@@ -148,6 +148,20 @@ void TriangleGrid::query(const double lo[3], const double hi[3], std::vector<std
     query_ = 1;
   }
   const double inv = 1.0 / cell_;
+  // A box of more cells than triangles (a point far from the terrain: TerrainSolid's
+  // search box grows to its distance) is cheaper to answer by a scan of every triangle's box: the
+  // Euler set-up of a 5-million-cell grid spent minutes visiting empty cells. The scan returns
+  // every triangle whose box overlaps, a superset of the grid's answer (which also drops triangles
+  // whose plane misses the cells of the query), in triangle order.
+  double cells = 1;
+  for (int a = 0; a < 3; ++a) cells *= double(cell_of(hi[a], inv) - cell_of(lo[a], inv) + 1);
+  if (cells > double(n_triangles_)) {
+    for (std::size_t t = 0; t < n_triangles_; ++t)
+      if (tri_box_.lo_x[t] <= hi[0] && lo[0] <= tri_box_.hi_x[t] && tri_box_.lo_y[t] <= hi[1] &&
+          lo[1] <= tri_box_.hi_y[t] && tri_box_.lo_z[t] <= hi[2] && lo[2] <= tri_box_.hi_z[t])
+        out.push_back(std::int32_t(t));
+    return;
+  }
   for (std::int64_t k = cell_of(lo[2], inv); k <= cell_of(hi[2], inv); ++k)
     for (std::int64_t j = cell_of(lo[1], inv); j <= cell_of(hi[1], inv); ++j)
       for (std::int64_t i = cell_of(lo[0], inv); i <= cell_of(hi[0], inv); ++i) {

@@ -200,18 +200,58 @@ struct FsiCoupling::Impl {
   double stiffness(double a) const { return opt.penalty_factor * K * a * a / (h * h * h); }
   double damping(double k, double a) const { return 2 * opt.damping_ratio * std::sqrt(k * rho0 * a * h); }
 
-  /// Rank 0: the current geometry of every point into geo (then broadcast).
+  // Where the water can be this step: the union of every rank's active tiles, grown by one cell,
+  // as a physical box [m]. Blocks outside it are skipped (their points and volume samples): the
+  // river case's source rock starts 100 m above the river, and its million volume samples cost a
+  // third of a step while it cannot touch water.
+  Vec3 wet_lo{-INFINITY, -INFINITY, -INFINITY}, wet_hi{INFINITY, INFINITY, INFINITY};
+  void update_wet_box() {
+    const std::array<long, 6> b = water->active_cell_bounds();
+    long v[6] = {b[0], b[1], b[2], -b[3], -b[4], -b[5]};
+    MPI_Allreduce(MPI_IN_PLACE, v, 6, MPI_LONG, MPI_MIN, comm);
+    for (std::size_t a = 0; a < 3; ++a) {
+      wet_lo[a] = origin[a] + h * double(v[a] - 1);
+      wet_hi[a] = origin[a] + h * double(-v[3 + a] + 1);
+    }
+  }
+  /// True if the box [lo, hi] overlaps the wet box.
+  bool near_water(const Vec3& lo, const Vec3& hi) const {
+    for (std::size_t a = 0; a < 3; ++a)
+      if (hi[a] < wet_lo[a] || lo[a] > wet_hi[a]) return false;
+    return true;
+  }
+  template <class Nodes>
+  bool nodes_near_water(const Nodes& X, const std::int64_t* q, int nq) const {
+    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (int a = 0; a < nq; ++a) {
+      const std::size_t n = std::size_t(q[a]);
+      const double x[3] = {X.x[n], X.y[n], X.z[n]};
+      for (std::size_t c = 0; c < 3; ++c) lo[c] = std::min(lo[c], x[c]), hi[c] = std::max(hi[c], x[c]);
+    }
+    return near_water(lo, hi);
+  }
+
+  /// Rank 0: the current geometry of every point into geo (then broadcast). Points of faces away
+  /// from the water are put outside the grid (no stencil: skipped, their penetration reset).
   void gather_geometry() {
     const std::size_t np = pt_face.size();
     if (rank == 0) {
       const auto X = solids->positions();
       const auto V = solids->velocities();
+      std::int32_t face = -1;
+      bool face_near = true;
       for (std::size_t p = 0; p < np; ++p) {
         const std::int64_t* fn = &face_nodes[4 * std::size_t(pt_face[p])];
+        if (pt_face[p] != face) face = pt_face[p], face_near = nodes_near_water(X, fn, 4);
+        double* g = &geo[kGeo * p];
+        if (!face_near) {
+          for (int c = 0; c < 9; ++c) g[c] = 0;
+          for (int a = 0; a < 3; ++a) g[a] = origin[std::size_t(a)] - 10 * h;  // outside the grid
+          continue;
+        }
         const double xi = pt_xi[p], et = pt_eta[p];
         const double N[4] = {(1 - xi) * (1 - et), xi * (1 - et), xi * et, (1 - xi) * et};
         Vec3 P[4];
-        double* g = &geo[kGeo * p];
         for (int c = 0; c < 9; ++c) g[c] = 0;
         for (int a = 0; a < 4; ++a) {
           const std::size_t q = std::size_t(fn[a]);
@@ -234,14 +274,26 @@ struct FsiCoupling::Impl {
   std::vector<double> point_weight;  // rank 0
 
   /// Rank 0: positions and volumes of the volume samples at the current state, broadcast.
+  /// Rank 0: positions and volumes of the volume samples of the elements near the water at the
+  /// current state, broadcast.
   void volume_samples(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, std::vector<double>& v) {
-    long ns = long(vs_w.size());
+    long ns = 0;
+    std::vector<char> near;
+    if (rank == 0) {
+      const auto X = solids->positions();
+      const auto& hex = solids->mesh().hex;
+      near.assign(solids->mesh().elements(), 0);
+      for (std::size_t e = 0; e < near.size(); ++e) near[e] = nodes_near_water(X, &hex[8 * e], 8);
+      for (std::size_t s = 0; s < vs_w.size(); ++s) ns += near[std::size_t(vs_elem[s])];
+    }
     MPI_Bcast(&ns, 1, MPI_LONG, 0, comm);
     x.assign(std::size_t(ns), 0), y.assign(std::size_t(ns), 0), z.assign(std::size_t(ns), 0), v.assign(std::size_t(ns), 0);
     if (rank == 0) {
       const auto X = solids->positions();
       const auto& hex = solids->mesh().hex;
+      std::size_t o = 0;
       for (std::size_t s = 0; s < vs_w.size(); ++s) {
+        if (!near[std::size_t(vs_elem[s])]) continue;
         const std::int64_t* e = &hex[8 * std::size_t(vs_elem[s])];
         const double r[3] = {vs_r[3 * s], vs_r[3 * s + 1], vs_r[3 * s + 2]};
         double J[3][3] = {};
@@ -259,7 +311,8 @@ struct FsiCoupling::Impl {
         const double det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
                            J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
                            J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
-        x[s] = px, y[s] = py, z[s] = pz, v[s] = std::abs(det) * vs_w[s];
+        x[o] = px, y[o] = py, z[o] = pz, v[o] = std::abs(det) * vs_w[s];
+        ++o;
       }
     }
     if (ns > 0) {
@@ -368,6 +421,7 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
   // The samples are split over the cells they overlap, as for φ (Impl::deposit): each piece is
   // passed at the centre of its cell.
   std::vector<double> x, y, z, v, px, py, pz, pv;
+  I.update_wet_box();
   I.volume_samples(x, y, z, v);
   for (std::size_t q = 0; q < v.size(); ++q)
     I.deposit({x[q], y[q], z[q]}, v[q], [&](long i, long j, long k, double dv) {
@@ -403,6 +457,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
   }
   // The blocks' volume fraction of every cell of the ghosted box (euler: no free surface against it).
   {
+    I.update_wet_box();
     double* phi = I.water->solid_fraction();
     for (const std::size_t c : I.phi_cells) phi[c] = 0;
     I.phi_cells.clear();

@@ -48,14 +48,15 @@ TerrainSolid::TerrainSolid(const lagrange::TerrainMesh& terrain, double bin_size
     const Vec3 nn = mesh_.normal(t);
     nx_[t] = nn[0], ny_[t] = nn[1], nz_[t] = nn[2];
   }
-  const lagrange::BoundingBox bb = mesh_.bounds();
+  bounds_ = mesh_.bounds();
+  const lagrange::BoundingBox& bb = bounds_;
   reach_ = std::max({bb.hi[0] - bb.lo[0], bb.hi[1] - bb.lo[1], bb.hi[2] - bb.lo[2], bin_});
 }
 
 double TerrainSolid::closest(const Vec3& x, int& side) const {
   // Grow the search box until it holds a triangle; the nearest one then lies within the distance
   // found, so one more query of that half-width is exact.
-  const lagrange::BoundingBox bb = mesh_.bounds();
+  const lagrange::BoundingBox& bb = bounds_;
   double out = 0;  // distance from x to the terrain's bounding box
   for (int a = 0; a < 3; ++a) out = std::max({out, bb.lo[std::size_t(a)] - x[std::size_t(a)], x[std::size_t(a)] - bb.hi[std::size_t(a)]});
   double r = std::max(bin_, out + 1e-9 * bin_);

@@ -43,6 +43,7 @@ class TerrainSolid final : public euler::StaticSolid {
   TriangleGrid grid_;
   std::vector<double> nx_, ny_, nz_;  // unit normals per triangle
   double bin_ = 1, reach_ = 1;        // m; reach_: the largest search half-width needed
+  lagrange::BoundingBox bounds_;      // of the terrain (mesh_.bounds() is O(vertices))
   mutable std::vector<std::int32_t> cand_;
 };
 

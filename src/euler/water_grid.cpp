@@ -3,6 +3,7 @@
 #include <petscdmda.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <utility>
 #include <fmt/format.h>
@@ -525,6 +526,15 @@ std::size_t WaterGrid::active_cells() const {
   return n;
 }
 
+std::array<long, 6> WaterGrid::active_cell_bounds() const {
+  if (!box_.tiled)
+    return {box_.gs[0], box_.gs[1], box_.gs[2], box_.gs[0] + box_.gm[0], box_.gs[1] + box_.gm[1], box_.gs[2] + box_.gm[2]};
+  std::array<long, 6> b{LONG_MAX, LONG_MAX, LONG_MAX, LONG_MIN, LONG_MIN, LONG_MIN};
+  for (const auto& t : tile_active_)
+    for (std::size_t a = 0; a < 3; ++a) b[a] = std::min(b[a], t.lo[a]), b[3 + a] = std::max(b[3 + a], t.hi[a]);
+  return b;
+}
+
 void WaterGrid::compute_stress() {
   FieldPtrs f = acquire();
   stress_ = eos_and_stress(box_, f, eos_, params_, p_.data(), c_.data());
@@ -787,9 +797,12 @@ std::vector<double> WaterGrid::pressure() const {
 std::optional<HealthFault> WaterGrid::check_health() const {
   const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
   const double V = cfg_.h * cfg_.h * cfg_.h, tol = 1e-9;
-  for (long k = box_.os[2]; k < box_.oe[2]; ++k)
-    for (long j = box_.os[1]; j < box_.oe[1]; ++j)
-      for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
+  // Only the active tiles (for_rows): an inactive tile is exact void at rest, every field zero
+  // (update_tiles), so it cannot hold a fault; the whole box cost 11 % of a river-case step.
+  std::optional<HealthFault> fault;
+  for_rows(box_, box_.os, box_.oe, [&](long j, long k, long i0, long i1) {
+    if (fault) return;
+    for (long i = i0; i < i1; ++i) {
         const std::size_t c = box_.idx(i, j, k);
         const double a = f.W[c] / V;
         const char* what = nullptr;
@@ -803,9 +816,11 @@ std::optional<HealthFault> WaterGrid::check_health() const {
         else if (!std::isfinite(f.u[0][c]) || !std::isfinite(f.u[1][c]) || !std::isfinite(f.u[2][c]))
           what = "NaN/Inf in velocity", value = f.u[0][c] + f.u[1][c] + f.u[2][c];
         if (!what) continue;
-        return HealthFault{what, fmt::format("cell ({}, {}, {})", i, j, k), cell_center(i, j, k), value};
-      }
-  return std::nullopt;
+        fault = HealthFault{what, fmt::format("cell ({}, {}, {})", i, j, k), cell_center(i, j, k), value};
+        return;
+    }
+  });
+  return fault;
 }
 
 void WaterGrid::energy(Ledger& ledger) const {

@@ -91,6 +91,10 @@ class WaterGrid final : public Module {
   /// Number of tiles on this rank, active or not.
   std::size_t tiles() const { return tile_box_.size(); }
   std::size_t active_cells() const;
+  /// The cells [lo, hi) per axis (global indices) spanned by this rank's active tiles — the whole
+  /// ghosted box when the grid is not tiled; empty (lo > hi) when no tile is active. Where water
+  /// can be this step: the coupling skips blocks outside it.
+  std::array<long, 6> active_cell_bounds() const;
   /// Mass that left through open boundaries on this rank since t = 0 [kg].
   double local_outflow_mass() const { return outflow_mass_; }
 
