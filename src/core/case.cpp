@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -271,6 +272,39 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         throw InputError(file, yaml_line(cp), "coupling", "coupling needs both an euler and a lagrange section");
     }
     c.coupling = cc;
+  }
+
+  {
+    const YAML::Node mw = root["metrics"]["wave"];
+    WaveMetricsConfig& w = c.metrics.wave;
+    w.arrival_threshold = mw["arrival_threshold"].as<double>();
+    if (mw["still_level"].IsDefined() && !mw["still_level"].IsNull()) w.still_level = mw["still_level"].as<double>();
+    if (const YAML::Node z = mw["splash_zone"]; z.IsDefined() && !z.IsNull()) {
+      w.has_splash_zone = true;
+      w.splash_x_min = z["x_min"].as<double>(), w.splash_x_max = z["x_max"].as<double>();
+      w.splash_y_min = z["y_min"].as<double>(), w.splash_y_max = z["y_max"].as<double>();
+      if (!(w.splash_x_min < w.splash_x_max) || !(w.splash_y_min < w.splash_y_max))
+        throw InputError(file, yaml_line(z), "metrics.wave.splash_zone", "x_min must be below x_max and y_min below y_max");
+      if (!c.euler) throw InputError(file, yaml_line(z), "metrics.wave.splash_zone", "wave metrics need water: the case has no euler section");
+    }
+    if (w.still_level && !c.euler)
+      throw InputError(file, yaml_line(mw["still_level"]), "metrics.wave.still_level",
+                       "wave metrics need water: the case has no euler section");
+    if (const YAML::Node d = root["metrics"]["dam"]; d.IsDefined() && !d.IsNull()) {
+      DamMetricsConfig dc;
+      dc.x_min = d["x_min"].as<double>(), dc.x_max = d["x_max"].as<double>();
+      dc.y_min = d["y_min"].as<double>(), dc.y_max = d["y_max"].as<double>();
+      dc.bed_z = d["bed_z"].as<double>();
+      dc.bin = d["bin"].as<double>();
+      dc.samples = d["samples"].as<int>();
+      if (!(dc.x_min < dc.x_max) || !(dc.y_min < dc.y_max))
+        throw InputError(file, yaml_line(d), "metrics.dam", "x_min must be below x_max and y_min below y_max");
+      const double bins = std::ceil((dc.x_max - dc.x_min) / dc.bin) * std::ceil((dc.y_max - dc.y_min) / dc.bin);
+      if (bins > 1e8)
+        throw InputError(file, yaml_line(d["bin"]), "metrics.dam.bin", "the river region holds " + std::to_string(bins) + " bins, more than 1e8");
+      if (!c.lagrange) throw InputError(file, yaml_line(d), "metrics.dam", "the dam metrics need solids: the case has no lagrange section");
+      c.metrics.dam = dc;
+    }
   }
 
   if (!c.euler && !c.lagrange)

@@ -140,6 +140,31 @@ struct CouplingConfig {
   double points_per_cell = 2;   ///< coupling points per Euler cell width (>= 2)
 };
 
+/// Impulse-wave metrics of the water (DESIGN.md §4, docs/outputs.md "Wave metrics").
+struct WaveMetricsConfig {
+  double arrival_threshold = 0.05;  ///< m, |eta| that marks the wave's arrival at a grid end
+  /// Plan-view box [x_min, x_max] x [y_min, y_max] around the impact, excluded from
+  /// eta_max_outside_splash_m (absent: nothing excluded).
+  bool has_splash_zone = false;
+  double splash_x_min = 0, splash_x_max = 0, splash_y_min = 0, splash_y_max = 0;  ///< m
+  /// Still-water level z [m] that defines the still depth d of every column; absent: d is the
+  /// column's depth in the initial state.
+  std::optional<double> still_level;
+};
+
+/// The landslide dam at the end of a run (DESIGN.md §4, docs/outputs.md "Landslide dam").
+struct DamMetricsConfig {
+  double x_min = 0, x_max = 0, y_min = 0, y_max = 0;  ///< m, the river region in plan view
+  double bed_z = 0;   ///< m, the level heights are measured from
+  double bin = 1;     ///< m, side of the square plan-view bins
+  int samples = 4;    ///< sample points per element edge
+};
+
+struct MetricsConfig {
+  WaveMetricsConfig wave;
+  std::optional<DamMetricsConfig> dam;  ///< on when given (needs solids)
+};
+
 struct CaseConfig {
   std::string file;  ///< where it came from ("<embedded default>" for the built-in case)
   std::string name, description;
@@ -151,6 +176,7 @@ struct CaseConfig {
   std::vector<TerrainConfig> terrain;
   std::optional<ContactConfig> contact;  ///< on if given, or if the case has a terrain (defaults)
   std::optional<CouplingConfig> coupling;  ///< on if the case has both water and solids (defaults)
+  MetricsConfig metrics;
   std::string effective_yaml;  ///< the normalised case with every default filled in
 };
 

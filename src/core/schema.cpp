@@ -288,6 +288,39 @@ Spec make_schema() {
        le(ge(real("points_per_cell", "2", "-", "coupling points per Euler cell width on every block face (>= 2)"), 2.0),
           16.0)}));
 
+  // Run metrics (DESIGN.md §4, docs/outputs.md "Wave metrics" and "Landslide dam").
+  Spec still_level = real("still_level", "", "m",
+                          "z of the still water surface that defines each column's still depth d (d = the depth "
+                          "a still pool up to this level would have in the column); absent: d = the column's depth "
+                          "h x (sum of alpha) in the initial state");
+  still_level.presence = Presence::Optional;
+  Spec splash = map("splash_zone", Presence::Optional,
+                    "Plan-view box around the impact excluded from eta_max_outside_splash_m (the water columns "
+                    "whose centre lies inside it). Absent: nothing excluded.",
+                    {real("x_min", "", "m", "lower x of the box"), real("x_max", "", "m", "upper x of the box"),
+                     real("y_min", "", "m", "lower y of the box"), real("y_max", "", "m", "upper y of the box")});
+  Spec dam = map("dam", Presence::Optional,
+                 "The landslide dam at the end of the run: plan-view height map, longitudinal profile and volume "
+                 "of the blocks in the river region (files dam_height_map.csv, dam_profile.csv). Absent: off.",
+                 {real("x_min", "", "m", "river region: lower x (the water-line bank on that side)"),
+                  real("x_max", "", "m", "river region: upper x (the other water-line bank)"),
+                  real("y_min", "", "m", "river region: upstream end (y)"),
+                  real("y_max", "", "m", "river region: downstream end (y)"),
+                  real("bed_z", "0", "m", "level the deposit heights are measured from (the river bed)"),
+                  gt(real("bin", "1", "m", "side of the square plan-view bins of the height map and profile"), 0.0),
+                  le(ge(integer("samples", "4", "sample points per element edge for the deposit's volume and top"), 1),
+                     16)});
+  root.push_back(map(
+      "metrics", Presence::Defaulted, "Run metrics of the river case (DESIGN.md §4, docs/outputs.md).",
+      {map("wave", Presence::Defaulted,
+           "Impulse-wave height eta = h x (sum of alpha) - d per water column (history columns eta_*, "
+           "wave_arrival_*).",
+           {gt(real("arrival_threshold", "0.05", "m",
+                    "|eta| in a column next to the y_min or y_max end of the grid that marks the wave's arrival there"),
+               0.0),
+            still_level, splash}),
+       dam}));
+
   Spec s = map("", Presence::Required, "A riverblock case file.", std::move(root));
   return s;
 }
@@ -513,7 +546,8 @@ void markdown_fields(const std::vector<Spec>& fields, const std::string& path, s
       case Kind::IntVec: type = "[int, int, int]"; break;
       default: break;
     }
-    std::string def = f.presence == Presence::Required ? "required" : "`" + f.default_yaml + "`";
+    std::string def = f.presence == Presence::Required ? "required" :
+                      f.presence == Presence::Optional ? "absent: off" : "`" + f.default_yaml + "`";
     out += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", f.key, type, f.unit, def, range_text(f), f.doc);
   }
   (void)path;
