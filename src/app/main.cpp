@@ -36,6 +36,7 @@
 #include "coupling/fsi.hpp"
 #include "coupling/terrain_solid.hpp"
 #include "euler/water_grid.hpp"
+#include "euler/wave_metrics.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/run_outputs.hpp"
@@ -126,6 +127,8 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
       water_grid = std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity);
       driver.add(water_grid);
     }
+    // Impulse-wave heights and arrival times (DESIGN.md §4), from the water's columns.
+    driver.add(std::make_shared<rb::euler::WaveMetrics>(comm, water_grid, cfg.metrics.wave));
   }
   if (cfg.lagrange) {
     auto solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg));
