@@ -35,6 +35,7 @@ add_test(NAME test_water_solver.np4.rank_count
          COMMAND ${RB_MPIEXEC} -n 4 $<TARGET_FILE:test_water_solver> --gtest_filter=*RankCount*)
 set_tests_properties(test_water_solver.np4.rank_count PROPERTIES PROCESSORS 4)
 rb_test(test_wave_metrics SOURCES euler/test_wave_metrics.cpp LIBS rb_euler RANKS 2)
+rb_test(test_dam_metrics SOURCES lagrange/test_dam_metrics.cpp LIBS rb_lagrange RANKS 2)
 rb_test(test_hex8 SOURCES lagrange/test_hex8.cpp LIBS rb_lagrange)
 rb_test(test_block_mesh SOURCES lagrange/test_block_mesh.cpp LIBS rb_lagrange)
 rb_test(test_solids SOURCES lagrange/test_solids.cpp LIBS rb_lagrange rb_io RANKS 2)
