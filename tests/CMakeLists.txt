@@ -36,6 +36,7 @@ add_test(NAME test_water_solver.np4.rank_count
 set_tests_properties(test_water_solver.np4.rank_count PROPERTIES PROCESSORS 4)
 rb_test(test_wave_metrics SOURCES euler/test_wave_metrics.cpp LIBS rb_euler RANKS 2)
 rb_test(test_dam_metrics SOURCES lagrange/test_dam_metrics.cpp LIBS rb_lagrange RANKS 2)
+rb_test(test_run_summary SOURCES io/test_run_summary.cpp LIBS rb_io)
 rb_test(test_hex8 SOURCES lagrange/test_hex8.cpp LIBS rb_lagrange)
 rb_test(test_block_mesh SOURCES lagrange/test_block_mesh.cpp LIBS rb_lagrange)
 rb_test(test_solids SOURCES lagrange/test_solids.cpp LIBS rb_lagrange rb_io RANKS 2)
@@ -118,3 +119,11 @@ add_test(NAME docs.case_reference_current
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/app/check_reference_doc.cmake)
 rb_test(test_terrain_cells SOURCES coupling/test_terrain_cells.cpp LIBS rb_coupling RANKS 2)
 rb_test(test_fsi SOURCES coupling/test_fsi.cpp LIBS rb_coupling RANKS 2)
+# The run metrics end to end (tests/app/summary_cli.py): summary.json / summary.csv against the
+# history, the wave arrival recomputed from its columns, the dam files and their PNGs, and the wave
+# columns on 2 ranks against 1.
+add_test(NAME cli.summary_metrics
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/summary_cli.py $<TARGET_FILE:riverblock>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/metrics/wave_tank.yaml ${CMAKE_CURRENT_SOURCE_DIR}/data/metrics/blocks_dam.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_summary ${RB_MPIEXEC})
+set_tests_properties(cli.summary_metrics PROPERTIES PROCESSORS 2)

@@ -41,6 +41,7 @@
 #include "io/checkpoint.hpp"
 #include "io/run_outputs.hpp"
 #include "lagrange/cohesive.hpp"
+#include "lagrange/dam_metrics.hpp"
 #include "lagrange/solids.hpp"
 
 namespace {
@@ -130,8 +131,9 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
     // Impulse-wave heights and arrival times (DESIGN.md §4), from the water's columns.
     driver.add(std::make_shared<rb::euler::WaveMetrics>(comm, water_grid, cfg.metrics.wave));
   }
+  std::shared_ptr<rb::lagrange::Solids> solids;
   if (cfg.lagrange) {
-    auto solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg));
+    solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg));
     driver.add(solids);
     if (cfg.lagrange->gravity_ramp > 0)
       spdlog::info("equilibrium stage: gravity ramped as g (1 - cos(pi t / {0:.4g} s)) / 2 until t = {0:.4g} s{1}, then "
@@ -211,7 +213,32 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   const rb::RunSummary s = driver.run();
   spdlog::info("stopped: {} after {} steps at t = {:.6g} s ({:.2f} s wall)", s.stop_reason, s.steps, s.t, s.wall_s);
   if (s.steps > 0) spdlog::info("energy balance error at the end: {:.3e} of the largest ledger term", s.energy_error_rel);
-  spdlog::info("results in {}/ : open water.pvd / blocks.pvd / terrain.pvd in ParaView; history.csv, history.h5, state.h5",
+  // The run's summary (summary.json, summary.csv) and the landslide dam (docs/outputs.md).
+  {
+    rb::io::RunFacts facts;
+    facts.case_name = cfg.name;
+    facts.steps = s.steps;
+    facts.t_s = s.t;
+    facts.wall_s = s.wall_s;
+    facts.stop_reason = s.stop_reason;
+    facts.ranks = size;
+    const double rss = rb::io::peak_rss_bytes();
+    MPI_Reduce(&rss, &facts.peak_rss_max_bytes, 1, MPI_DOUBLE, MPI_MAX, 0, comm);
+    MPI_Reduce(&rss, &facts.peak_rss_sum_bytes, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
+    if (cfg.metrics.dam && solids) {
+      const rb::lagrange::DamMap dam = rb::lagrange::dam_map(comm, solids->mesh(), *cfg.metrics.dam);
+      if (rank == 0) {
+        rb::io::write_dam_files(cfg.output.dir, dam);
+        const rb::lagrange::DamSummary d = rb::lagrange::dam_summary(dam);
+        facts.dam = rb::io::RunFacts::Dam{d.length_m, d.width_m, d.height_m, d.volume_in_river_m3, dam.volume_blocks};
+        spdlog::info("landslide dam: length {:.4g} m, width {:.4g} m, height {:.4g} m, {:.6g} m3 of blocks in the river "
+                     "region (dam_height_map.csv, dam_profile.csv)",
+                     d.length_m, d.width_m, d.height_m, d.volume_in_river_m3);
+      }
+    }
+    outputs.write_summary(facts);
+  }
+  spdlog::info("results in {}/ : open water.pvd / blocks.pvd / terrain.pvd in ParaView; history.csv, history.h5, state.h5, summary.json",
                std::filesystem::absolute(cfg.output.dir).lexically_normal().string());
   return s.stop_signal != 0 ? kExitSignal : 0;
 }

@@ -132,6 +132,22 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
                               cfg.contact->friction_block_terrain, cfg.contact->restitution_block_block,
                               cfg.contact->restitution_block_terrain));
   }
+  if (cfg.euler) {
+    const auto& w = cfg.metrics.wave;
+    out.push_back(fmt::format(
+        "wave metrics: still depth {}; splash zone {}; arrival at the y ends when |eta| >= {:.3g} m",
+        w.still_level ? fmt::format("up to the level z = {:.6g} m", *w.still_level) : std::string("of the initial state"),
+        w.has_splash_zone ? fmt::format("[{:.6g}, {:.6g}] x [{:.6g}, {:.6g}] m", w.splash_x_min, w.splash_x_max,
+                                        w.splash_y_min, w.splash_y_max)
+                          : std::string("none"),
+        w.arrival_threshold));
+  }
+  if (cfg.metrics.dam) {
+    const auto& d = *cfg.metrics.dam;
+    out.push_back(fmt::format("landslide dam at the end: river region [{:.6g}, {:.6g}] x [{:.6g}, {:.6g}] m, bins of "
+                              "{:.4g} m, heights above z = {:.6g} m",
+                              d.x_min, d.x_max, d.y_min, d.y_max, d.bin, d.bed_z));
+  }
   if (std::isfinite(dt))
     out.push_back(fmt::format("estimated stable step: {:.4g} s x cfl {:.3g} = {:.4g} s, set by {}; about {:.3g} steps",
                               dt, cfg.time.cfl, dt * cfg.time.cfl, dt_who, cfg.time.end_time / (dt * cfg.time.cfl)));

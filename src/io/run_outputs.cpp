@@ -15,7 +15,13 @@ FileOutputs::FileOutputs(MPI_Comm comm, const CaseConfig& config)
 }
 
 void FileOutputs::history_row(const HistoryRow& row) {
-  if (history_) history_->append(row);
+  if (!history_) return;
+  history_->append(row);
+  summary_.add(row);
+}
+
+void FileOutputs::write_summary(const RunFacts& facts) const {
+  if (rank_ == 0) summary_.write(frames_.out_dir(), facts);
 }
 
 FieldSink& FileOutputs::begin_frame(int frame, double t_s, long step) {
@@ -76,6 +82,13 @@ void FileOutputs::load_state(StateReader& r) {
   std::vector<std::vector<double>> data(cols.size());
   for (std::size_t c = 0; c < cols.size(); ++c)
     data[c].assign(flat.begin() + std::ptrdiff_t(c * rows), flat.begin() + std::ptrdiff_t((c + 1) * rows));
+  // The summary tracker sees the restored rows again, in order.
+  summary_.clear();
+  for (std::size_t row = 0; row < rows; ++row) {
+    HistoryRow hr;
+    for (std::size_t c = 0; c < cols.size(); ++c) hr.set(cols[c], data[c][row]);
+    summary_.add(hr);
+  }
   history_->restore(std::move(cols), std::move(data));
   history_->flush();
 }

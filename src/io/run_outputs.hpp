@@ -3,6 +3,7 @@
 //   <piece>.pvd, fields/      VTK frames for ParaView (io/field_output.hpp)
 //   state.h5                  HDF5 field/state file of the last good frame
 //   fault.h5, fields/*_fault  the state that failed the health check, if any
+//   summary.json, summary.csv the run's metrics (rank 0, io/run_summary.hpp), by write_summary()
 #pragma once
 
 #include <mpi.h>
@@ -11,6 +12,7 @@
 
 #include "core/driver.hpp"
 #include "io/field_output.hpp"
+#include "io/run_summary.hpp"
 #include "io/time_history.hpp"
 
 namespace rb::io {
@@ -30,12 +32,17 @@ class FileOutputs final : public RunOutputs {
   /// after the checkpoint are dropped (rewritten by the continued run) and the files rewritten.
   void save_state(StateWriter& w) const override;
   void load_state(StateReader& r) override;
+  /// The summary tracker fed with every history row (rank 0; empty on the other ranks).
+  const SummaryTracker& summary() const { return summary_; }
+  /// Write summary.json and summary.csv (rank 0; a no-op elsewhere).
+  void write_summary(const RunFacts& facts) const;
 
  private:
   MPI_Comm comm_;
   int rank_ = 0;
   FrameWriter frames_;
   std::unique_ptr<TimeHistory> history_;  ///< rank 0 only
+  SummaryTracker summary_;                 ///< rank 0 only
 };
 
 }  // namespace rb::io
