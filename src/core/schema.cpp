@@ -316,7 +316,7 @@ Spec make_schema() {
            "Impulse-wave height eta = h x (sum of alpha) - d per water column (history columns eta_*, "
            "wave_arrival_*).",
            {gt(real("arrival_threshold", "0.05", "m",
-                    "|eta| in a column next to the y_min or y_max end of the grid that marks the wave's arrival there"),
+                    "abs(eta) in a column next to the y_min or y_max end of the grid that marks the wave's arrival there"),
                0.0),
             still_level, splash}),
        dam}));
