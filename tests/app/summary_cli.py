@@ -13,6 +13,7 @@ into OUT/, then checks, independently of the C++ code that wrote them:
   * the dam files: their volumes sum to the summary's volume in the river, the blocks' volume is
     the 1 m cube's, the highest bin is the dam height; plot_dam.py makes the two PNGs;
   * the arrival time against the long-wave speed sqrt(g d), and the same at both ends (symmetry);
+  * a run stopped at step 400 and restarted from its checkpoint has the same summary metrics;
   * with MPIEXEC: the wave case on 2 ranks gives the same wave columns to round-off.
 """
 import csv
@@ -166,6 +167,28 @@ def main():
     rb_dir = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     run([rb, "run", wave_case], os.path.join(out, "wave_np1"))
     c1 = check_wave(os.path.join(out, "wave_np1"), 0.02)
+    # Restart: stop at step 400 with a checkpoint, continue to the end; the summary's metrics
+    # (but the wall time, the memory and the stop reason) equal the uninterrupted run's, bitwise.
+    with open(wave_case) as f:
+        text = f.read()
+    stop_case = os.path.join(out, "wave_stop.yaml")
+    full_case = os.path.join(out, "wave_full.yaml")
+    os.makedirs(out, exist_ok=True)
+    with open(stop_case, "w") as f:
+        f.write(text.replace("  end_time: 0.8\n", "  end_time: 0.8\n  max_steps: 400\n")
+                .replace("checkpoint_at_end: false", "checkpoint_at_end: true"))
+    with open(full_case, "w") as f:
+        f.write(text.replace("checkpoint_at_end: false", "checkpoint_at_end: true"))
+    restarted = os.path.join(out, "wave_restart")
+    run([rb, "run", stop_case], restarted)
+    r = subprocess.run([rb, "run", full_case, "--out", restarted, "--restart", os.path.join(restarted, "checkpoint.h5")],
+                       capture_output=True, text=True)
+    check(r.returncode == 0, f"restart: {r.stderr}")
+    m1 = summary(os.path.join(out, "wave_np1"))["metrics"]
+    m2 = summary(restarted)["metrics"]
+    for k in m1:
+        if k not in ("wall_time_s", "peak_rss_max_rank_MB", "peak_rss_all_ranks_MB"):
+            check(m1[k] == m2[k], f"restarted run: {k} = {m2[k]}, uninterrupted {m1[k]}")
     run([rb, "run", dam_case], os.path.join(out, "dam_np1"))
     check_dam(os.path.join(out, "dam_np1"), rb_dir)
     if mpiexec:
