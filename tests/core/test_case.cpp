@@ -48,6 +48,35 @@ TEST(Case, DefaultsAreFilledFromTheSchema) {
   EXPECT_NE(c.effective_yaml.find("bulk_viscosity"), std::string::npos);
 }
 
+TEST(Case, MetricsKeysAndTheirDefaults) {
+  // Without a metrics section: the wave metrics' defaults (DESIGN.md §4, docs/outputs.md), no dam.
+  const rb::CaseConfig c = rb::parse_case(kMinimal, "min.yaml");
+  EXPECT_DOUBLE_EQ(c.metrics.wave.arrival_threshold, 0.05);
+  EXPECT_FALSE(c.metrics.wave.still_level);
+  EXPECT_FALSE(c.metrics.wave.has_splash_zone);
+  EXPECT_FALSE(c.metrics.dam);
+  const std::string with = std::string(kMinimal) + R"(
+lagrange:
+  materials: [{name: rock, E: 1.0e10, nu: 0.25, rho: 2500}]
+metrics:
+  wave: {arrival_threshold: 0.1, still_level: 0.3, splash_zone: {x_min: 0.1, x_max: 0.2, y_min: 0, y_max: 0.1}}
+  dam: {x_min: -1, x_max: 1, y_min: 0, y_max: 5}
+)";
+  const rb::CaseConfig m = rb::parse_case(with, "metrics.yaml");
+  EXPECT_DOUBLE_EQ(m.metrics.wave.arrival_threshold, 0.1);
+  ASSERT_TRUE(m.metrics.wave.still_level);
+  EXPECT_DOUBLE_EQ(*m.metrics.wave.still_level, 0.3);
+  EXPECT_TRUE(m.metrics.wave.has_splash_zone);
+  EXPECT_DOUBLE_EQ(m.metrics.wave.splash_x_max, 0.2);
+  ASSERT_TRUE(m.metrics.dam);
+  EXPECT_DOUBLE_EQ(m.metrics.dam->x_min, -1);
+  EXPECT_DOUBLE_EQ(m.metrics.dam->bin, 1.0);
+  EXPECT_DOUBLE_EQ(m.metrics.dam->bed_z, 0.0);
+  EXPECT_EQ(m.metrics.dam->samples, 4);
+  // The echo loads again to the same case.
+  EXPECT_EQ(rb::parse_case(m.effective_yaml, "echo.yaml").effective_yaml, m.effective_yaml);
+}
+
 TEST(Case, EveryDefaultInTheSchemaIsValidAgainstItsOwnRange) {
   // Walk the schema: each defaulted scalar's default must itself pass validation, i.e. a case
   // that spells out every default explicitly is accepted and yields the same configuration.
