@@ -13,7 +13,8 @@ into OUT/, then checks, independently of the C++ code that wrote them:
   * the dam files: their volumes sum to the summary's volume in the river, the blocks' volume is
     the 1 m cube's, the highest bin is the dam height; plot_dam.py makes the two PNGs;
   * the arrival time against the long-wave speed sqrt(g d), and the same at both ends (symmetry);
-  * a run stopped at step 400 and restarted from its checkpoint has the same summary metrics;
+  * a run stopped at step 400 and restarted from its checkpoint has the same summary metrics
+    (bitwise on 1 rank; to round-off when continued on 2 ranks);
   * with MPIEXEC: the wave case on 2 ranks gives the same wave columns to round-off.
 """
 import csv
@@ -200,6 +201,18 @@ def main():
                     if math.isnan(a) and math.isnan(b):
                         continue
                     close(b, a, 1e-7, f"{name} row {k}: 2 ranks vs 1")
+    if mpiexec:
+        # Restart on another rank count: stopped on 1 rank, continued on 2 (the still depths come
+        # back from the checkpoint's global array into the other layout); round-off agreement.
+        other = os.path.join(out, "wave_restart_np2")
+        run([rb, "run", stop_case], other)
+        r = subprocess.run(mpiexec + ["-n", "2", rb, "run", full_case, "--out", other, "--restart",
+                                      os.path.join(other, "checkpoint.h5")], capture_output=True, text=True)
+        check(r.returncode == 0, f"restart on 2 ranks: {r.stderr}")
+        m3 = summary(other)["metrics"]
+        for k in ("eta_max_outside_splash_m", "eta_max_outside_splash_t_s", "eta_min_m", "wave_arrival_y_min_s",
+                  "wave_arrival_y_max_s", "water_Ek_max_J", "steps"):
+            close(m3[k], m1[k], 1e-7, f"restarted on 2 ranks: {k}")
     if failures:
         sys.exit(f"{len(failures)} check(s) failed")
     print("all checks passed")
