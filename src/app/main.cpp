@@ -210,11 +210,9 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
     driver.restart(*ckpt, ro.checkpoint);
     ckpt.reset();  // closed before this run may replace the file
   }
-  const rb::RunSummary s = driver.run();
-  spdlog::info("stopped: {} after {} steps at t = {:.6g} s ({:.2f} s wall)", s.stop_reason, s.steps, s.t, s.wall_s);
-  if (s.steps > 0) spdlog::info("energy balance error at the end: {:.3e} of the largest ledger term", s.energy_error_rel);
-  // The run's summary (summary.json, summary.csv) and the landslide dam (docs/outputs.md).
-  {
+  // The run's summary (summary.json, summary.csv) and, at a regular end, the landslide dam
+  // (docs/outputs.md). Collective.
+  auto write_summary = [&](const rb::RunSummary& s, bool with_dam) {
     rb::io::RunFacts facts;
     facts.case_name = cfg.name;
     facts.steps = s.steps;
@@ -225,7 +223,7 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
     const double rss = rb::io::peak_rss_bytes();
     MPI_Reduce(&rss, &facts.peak_rss_max_bytes, 1, MPI_DOUBLE, MPI_MAX, 0, comm);
     MPI_Reduce(&rss, &facts.peak_rss_sum_bytes, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
-    if (cfg.metrics.dam && solids) {
+    if (with_dam && cfg.metrics.dam && solids) {
       const rb::lagrange::DamMap dam = rb::lagrange::dam_map(comm, solids->mesh(), *cfg.metrics.dam);
       if (rank == 0) {
         rb::io::write_dam_files(cfg.output.dir, dam);
@@ -237,7 +235,25 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
       }
     }
     outputs.write_summary(facts);
+  };
+  const double run_start = MPI_Wtime();
+  rb::RunSummary s;
+  try {
+    s = driver.run();
+  } catch (const rb::NumericalError& e) {
+    // Raised on every rank alike: the summary of the rows so far (a sweep sees why a case ended),
+    // without the dam of a faulty state; then the error goes on to main.
+    rb::RunSummary failed;
+    if (const rb::io::ColumnRecord* t = outputs.summary().column("t_s")) failed.t = t->last;
+    if (const rb::io::ColumnRecord* n = outputs.summary().column("step")) failed.steps = long(n->last);
+    failed.wall_s = MPI_Wtime() - run_start;
+    failed.stop_reason = std::string("numerical blow-up: ") + e.what();
+    write_summary(failed, false);
+    throw;
   }
+  spdlog::info("stopped: {} after {} steps at t = {:.6g} s ({:.2f} s wall)", s.stop_reason, s.steps, s.t, s.wall_s);
+  if (s.steps > 0) spdlog::info("energy balance error at the end: {:.3e} of the largest ledger term", s.energy_error_rel);
+  write_summary(s, true);
   spdlog::info("results in {}/ : open water.pvd / blocks.pvd / terrain.pvd in ParaView; history.csv, history.h5, state.h5, summary.json",
                std::filesystem::absolute(cfg.output.dir).lexically_normal().string());
   return s.stop_signal != 0 ? kExitSignal : 0;

@@ -32,6 +32,9 @@ ckpt=${BASH_REMATCH[-2]} ckpt_step=${BASH_REMATCH[-1]}
 fault_step=$(sed -E 's/.*numerical blow-up at step ([0-9]+),.*/\1/' <<< "$msg")
 [ "$ckpt_step" -lt "$fault_step" ] || fail "the last checkpoint (step $ckpt_step) is not before the fault (step $fault_step)"
 [ -f "$ckpt" ] || fail "no checkpoint $ckpt"
+# The summary of the rows before the fault (docs/outputs.md "Run summary"), whose stop reason says so.
+"$py" -c "import json, sys; s = json.load(open(sys.argv[1])); sys.exit(0 if s['stop_reason'].startswith('numerical blow-up') and s['metrics']['steps'] > 0 else 1)" \
+  "$run/summary.json" || fail "no summary.json with the blow-up as its stop reason"
 
 "$rb" run "$case" --out "$run" --restart "$ckpt" > "$out/restart.log" 2> "$out/restart.err"
 rc=$?
