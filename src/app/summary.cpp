@@ -141,6 +141,10 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
                                         w.splash_y_min, w.splash_y_max)
                           : std::string("none"),
         w.arrival_threshold));
+    if (w.splash_margin)
+      out.push_back(fmt::format("wave metrics: the splash zone also follows the blocks, {:.4g} m around the columns that "
+                                "hold block material",
+                                *w.splash_margin));
   }
   if (cfg.metrics.dam) {
     const auto& d = *cfg.metrics.dam;

@@ -287,6 +287,12 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         throw InputError(file, yaml_line(z), "metrics.wave.splash_zone", "x_min must be below x_max and y_min below y_max");
       if (!c.euler) throw InputError(file, yaml_line(z), "metrics.wave.splash_zone", "wave metrics need water: the case has no euler section");
     }
+    if (mw["splash_margin"].IsDefined() && !mw["splash_margin"].IsNull()) {
+      w.splash_margin = mw["splash_margin"].as<double>();
+      if (!c.euler)
+        throw InputError(file, yaml_line(mw["splash_margin"]), "metrics.wave.splash_margin",
+                         "wave metrics need water: the case has no euler section");
+    }
     if (w.still_level && !c.euler)
       throw InputError(file, yaml_line(mw["still_level"]), "metrics.wave.still_level",
                        "wave metrics need water: the case has no euler section");

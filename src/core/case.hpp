@@ -147,6 +147,9 @@ struct WaveMetricsConfig {
   /// eta_max_outside_splash_m (absent: nothing excluded).
   bool has_splash_zone = false;
   double splash_x_min = 0, splash_x_max = 0, splash_y_min = 0, splash_y_max = 0;  ///< m
+  /// Also splash zone: the columns within this distance [m] (in whole cells, along x and y) of a
+  /// column that holds block material (the coupling's moving-solid fraction > 0); absent: off.
+  std::optional<double> splash_margin;
   /// Still-water level z [m] that defines the still depth d of every column; absent: d is the
   /// column's depth in the initial state.
   std::optional<double> still_level;

@@ -299,6 +299,12 @@ Spec make_schema() {
                     "whose centre lies inside it). Absent: nothing excluded.",
                     {real("x_min", "", "m", "lower x of the box"), real("x_max", "", "m", "upper x of the box"),
                      real("y_min", "", "m", "lower y of the box"), real("y_max", "", "m", "upper y of the box")});
+  Spec splash_margin = ge(real("splash_margin", "", "m",
+                                "the columns within this distance (in whole cells, ceil(margin / h), along x and y) of a "
+                                "column holding block material (the water-block coupling's moving-solid fraction > 0 in "
+                                "any of its cells) count as splash zone too, at every history row; absent: off"),
+                           0.0);
+  splash_margin.presence = Presence::Optional;
   Spec dam = map("dam", Presence::Optional,
                  "The landslide dam at the end of the run: plan-view height map, longitudinal profile and volume "
                  "of the blocks in the river region (files dam_height_map.csv, dam_profile.csv). Absent: off.",
@@ -318,7 +324,7 @@ Spec make_schema() {
            {gt(real("arrival_threshold", "0.05", "m",
                     "abs(eta) in a column next to the y_min or y_max end of the grid that marks the wave's arrival there"),
                0.0),
-            still_level, splash}),
+            still_level, splash, splash_margin}),
        dam}));
 
   Spec s = map("", Presence::Required, "A riverblock case file.", std::move(root));

@@ -43,6 +43,13 @@ WaveMetrics::WaveMetrics(MPI_Comm comm, std::shared_ptr<WaterGrid> water, const 
   partial_.assign(cols, 0.0);
   full_.assign(cols, 0.0);
   arrival_[0].threshold = arrival_[1].threshold = cfg_.arrival_threshold;
+  if (cfg_.splash_margin) {
+    margin_cells_ = long(std::ceil(*cfg_.splash_margin / h_ - 1e-9));
+    phi_partial_.assign(cols, 0.0);
+    phi_full_.assign(cols, 0.0);
+    near_blocks_.assign(std::size_t(n_[0] * n_[1]), 0);
+    prefix_.assign(std::size_t((n_[0] + 1) * (n_[1] + 1)), 0);
+  }
   if (cfg_.still_level) {
     // d = h Σ_k θ_k clamp((L − z_k) / h, 0, 1), z_k the bottom of cell k.
     const std::vector<double> theta = water_->open_fraction();  // owned cells, x fastest
@@ -77,8 +84,44 @@ void WaveMetrics::column_depths(std::vector<double>& out) const {
     for (double& v : out) v *= h_;
 }
 
+void WaveMetrics::block_footprint() const {
+  // Columns holding block material: the largest φ of their cells (none without the coupling).
+  const LocalBox& b = water_->local_box();
+  const double* phi = water_->fields().phi;
+  std::fill(phi_partial_.begin(), phi_partial_.end(), 0.0);
+  const long cx = oe_[0] - os_[0];
+  if (phi)
+    for (long k = b.os[2]; k < b.oe[2]; ++k)
+      for (long j = b.os[1]; j < b.oe[1]; ++j)
+        for (long i = b.os[0]; i < b.oe[0]; ++i) {
+          double& m = phi_partial_[std::size_t((j - b.os[1]) * cx + (i - b.os[0]))];
+          m = std::max(m, phi[b.idx(i, j, k)]);
+        }
+  MPI_Reduce(phi_partial_.data(), phi_full_.data(), int(phi_partial_.size()), MPI_DOUBLE, MPI_MAX, 0, col_comm_);
+  std::fill(near_blocks_.begin(), near_blocks_.end(), 0);
+  if (col_root_)
+    for (long j = os_[1]; j < oe_[1]; ++j)
+      for (long i = os_[0]; i < oe_[0]; ++i)
+        near_blocks_[std::size_t(j * n_[0] + i)] = phi_full_[std::size_t((j - os_[1]) * cx + (i - os_[0]))] > 0;
+  MPI_Allreduce(MPI_IN_PLACE, near_blocks_.data(), int(near_blocks_.size()), MPI_UNSIGNED_CHAR, MPI_MAX, comm_);
+  if (margin_cells_ <= 0) return;
+  // Dilation by r cells along x and y (a square window): a 2-D prefix sum of the mask, then one
+  // window count per column. O(nx ny).
+  const long nx = n_[0], ny = n_[1], r = margin_cells_;
+  auto P = [&](long i, long j) -> int& { return prefix_[std::size_t(j * (nx + 1) + i)]; };
+  for (long j = 0; j < ny; ++j)
+    for (long i = 0; i < nx; ++i)
+      P(i + 1, j + 1) = P(i, j + 1) + P(i + 1, j) - P(i, j) + near_blocks_[std::size_t(j * nx + i)];
+  for (long j = 0; j < ny; ++j)
+    for (long i = 0; i < nx; ++i) {
+      const long i0 = std::max(0L, i - r), i1 = std::min(nx, i + r + 1), j0 = std::max(0L, j - r), j1 = std::min(ny, j + r + 1);
+      near_blocks_[std::size_t(j * nx + i)] = (P(i1, j1) - P(i0, j1) - P(i1, j0) + P(i0, j0)) > 0;
+    }
+}
+
 void WaveMetrics::history(HistoryRow& row) const {
   column_depths(full_);
+  if (margin_cells_ >= 0) block_footprint();
   if (!has_reference_) {
     if (col_root_) d_ = full_;
     has_reference_ = true;
@@ -104,6 +147,7 @@ void WaveMetrics::history(HistoryRow& row) const {
           const double xc = origin[0] + h_ * (double(i) + 0.5);
           inside = xc >= cfg_.splash_x_min && xc <= cfg_.splash_x_max;
         }
+        if (margin_cells_ >= 0 && near_blocks_[std::size_t(j * n_[0] + i)]) inside = true;
         if (!inside) v[1] = std::max(v[1], eta);
         if (first) v[3] = std::max(v[3], std::abs(eta));
         if (last) v[4] = std::max(v[4], std::abs(eta));

@@ -9,8 +9,11 @@
 // by both the terrain and the level. Over the "water surface" — the columns with d_ij > 0, the
 // plan-view area of the still water — each history row reports
 //   eta_max_m, eta_min_m                     max / min η_ij
-//   eta_max_outside_splash_m                 max η_ij over the columns whose centre is outside the
-//                                            case's splash-zone box (= eta_max_m without one)
+//   eta_max_outside_splash_m                 max η_ij over the columns outside the splash zone: the
+//                                            case's box (columns whose centre lies in it) and, with
+//                                            splash_margin, the columns within ceil(margin/h) cells
+//                                            (along x and y) of a column holding block material
+//                                            (moving-solid fraction φ > 0 in a cell); = eta_max_m without
 //   eta_max_running_m / _t_s (and _outside_splash_): the largest value of the rows so far and its time
 //   eta_<gauge>_m                            η of each gauge's column (euler.gauges)
 //   eta_abs_max_y_min_m, eta_abs_max_y_max_m max |η_ij| over the wet columns of the first (j = 0)
@@ -103,6 +106,9 @@ class WaveMetrics final : public Module {
  private:
   /// Σ_k α of the owned columns reduced to the column root (valid there only).
   void column_depths(std::vector<double>& out) const;
+  /// With splash_margin: the plan-view mask (global, j * nx + i) of the columns within the margin
+  /// of block material, on every rank (collective).
+  void block_footprint() const;
 
   MPI_Comm comm_;
   std::shared_ptr<WaterGrid> water_;
@@ -118,6 +124,10 @@ class WaveMetrics final : public Module {
   mutable std::vector<double> partial_, full_;     ///< scratch, one per owned column
   mutable RunningMax max_all_, max_outside_;
   mutable std::array<Arrival, 2> arrival_;         ///< y_min, y_max ends
+  long margin_cells_ = -1;                         ///< ceil(splash_margin / h), −1: off
+  mutable std::vector<double> phi_partial_, phi_full_;  ///< max φ per owned column (scratch)
+  mutable std::vector<unsigned char> near_blocks_;      ///< global mask: within the margin of blocks
+  mutable std::vector<int> prefix_;                     ///< scratch of the dilation
 };
 
 }  // namespace rb::euler

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -129,6 +130,39 @@ TEST(WaveMetrics, RaisedSurfaceOverTheStillLevel) {
     z.has_splash_zone = true;
     z.splash_x_min = 0.0, z.splash_x_max = 0.1, z.splash_y_min = 0.0, z.splash_y_max = 0.1;
     rb::euler::WaveMetrics wave(MPI_COMM_WORLD, water, z);
+    rb::HistoryRow row;
+    wave.history(row);
+    EXPECT_NEAR(column(row, "eta_max_outside_splash_m"), 0.2, 1e-13);
+  }
+}
+
+TEST(WaveMetrics, SplashZoneAroundTheBlocks) {
+  // Block material (φ = 0.3) in one cell of column (0, 0), k = 2, of the raised pool: with a margin
+  // of 0 only that column is splash zone (the other three raised columns still give 0.2 m); with a
+  // margin of one cell (0.1 m) the four raised columns are, and outside them η = 0.
+  auto water = std::make_shared<rb::euler::WaterGrid>(MPI_COMM_WORLD, pool(true), rb::Vec3{0, 0, -9.81});
+  const rb::euler::LocalBox& b = water->local_box();
+  double* phi = water->solid_fraction();
+  if (b.os[0] == 0 && b.os[1] == 0 && b.os[2] <= 2 && 2 < b.oe[2]) phi[b.idx(0, 0, 2)] = 0.3;
+  rb::WaveMetricsConfig cfg;
+  cfg.still_level = 0.85;
+  for (double margin : {0.0, 0.1}) {
+    rb::WaveMetricsConfig c = cfg;
+    c.splash_margin = margin;
+    rb::euler::WaveMetrics wave(MPI_COMM_WORLD, water, c);
+    rb::HistoryRow row;
+    wave.history(row);
+    EXPECT_NEAR(column(row, "eta_max_m"), 0.2, 1e-13) << margin;
+    EXPECT_NEAR(column(row, "eta_max_outside_splash_m"), margin == 0.0 ? 0.2 : 0.0, 1e-13) << margin;
+  }
+  {
+    // Block material in column (3, 3), far from the raised columns, with a one-cell margin: they
+    // stay outside the zone.
+    std::fill(phi, phi + b.size(), 0.0);
+    if (b.oe[0] == 4 && b.oe[1] == 4 && b.os[2] <= 2 && 2 < b.oe[2]) phi[b.idx(3, 3, 2)] = 1.0;
+    rb::WaveMetricsConfig c = cfg;
+    c.splash_margin = 0.1;
+    rb::euler::WaveMetrics wave(MPI_COMM_WORLD, water, c);
     rb::HistoryRow row;
     wave.history(row);
     EXPECT_NEAR(column(row, "eta_max_outside_splash_m"), 0.2, 1e-13);
