@@ -34,6 +34,9 @@ rb_test(test_water_solver SOURCES euler/test_water_solver.cpp LIBS rb_euler RANK
 add_test(NAME test_water_solver.np4.rank_count
          COMMAND ${RB_MPIEXEC} -n 4 $<TARGET_FILE:test_water_solver> --gtest_filter=*RankCount*)
 set_tests_properties(test_water_solver.np4.rank_count PROPERTIES PROCESSORS 4)
+rb_test(test_wave_metrics SOURCES euler/test_wave_metrics.cpp LIBS rb_euler RANKS 2)
+rb_test(test_dam_metrics SOURCES lagrange/test_dam_metrics.cpp LIBS rb_lagrange RANKS 2)
+rb_test(test_run_summary SOURCES io/test_run_summary.cpp LIBS rb_io)
 rb_test(test_hex8 SOURCES lagrange/test_hex8.cpp LIBS rb_lagrange)
 rb_test(test_block_mesh SOURCES lagrange/test_block_mesh.cpp LIBS rb_lagrange)
 rb_test(test_solids SOURCES lagrange/test_solids.cpp LIBS rb_lagrange rb_io RANKS 2)
@@ -130,3 +133,11 @@ add_test(NAME cli.sweep.loop.np2
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/sweep_cli.sh loop $<TARGET_FILE:riverblock>
                  ${RB_SOURCE_DIR}/scripts/sweep ${RB_SWEEP_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_sweep_loop 2 ${RB_MPIEXEC})
 set_tests_properties(cli.sweep.loop.np2 PROPERTIES PROCESSORS 2)
+# The run metrics end to end (tests/app/summary_cli.py): summary.json / summary.csv against the
+# history, the wave arrival recomputed from its columns, the dam files and their PNGs, and the wave
+# columns on 2 ranks against 1.
+add_test(NAME cli.summary_metrics
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/summary_cli.py $<TARGET_FILE:riverblock>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/metrics/wave_tank.yaml ${CMAKE_CURRENT_SOURCE_DIR}/data/metrics/blocks_dam.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_summary ${RB_MPIEXEC})
+set_tests_properties(cli.summary_metrics PROPERTIES PROCESSORS 2)
