@@ -1,0 +1,302 @@
+#!/usr/bin/python3
+"""Laboratory rockfall metrics (DESIGN.md §3.4 and §4, issue #7 item 4) from the final state of runs.
+
+Usage:
+    /usr/bin/python3 validation/lab_rockfall/metrics.py OUT_DIR RUN_DIR [RUN_DIR ...]
+
+Each RUN_DIR is a `riverblock run` output folder; the script reads its state.h5 (docs/outputs.md,
+"HDF5 state layout": /blocks/points_m, /blocks/point/displacement_m, /blocks/connectivity,
+/blocks/cell/block_id, /blocks/cell/material_id and the root attributes case_yaml, time_s, step),
+and, if present, history.csv (v̄ at the end) and riverblock.log (wall time). Definitions
+(docs/validation.md, "Laboratory rockfall"):
+
+* vertical = -g/|g| (the case's gravity), horizontal = the plane normal to it;
+* block centre c_b = Σ_e V_e x̄_e / Σ_e V_e over the block's hexahedra (x̄_e the mean of the 8 nodes,
+  V_e the element volume), initial centre C_b from the reference positions X = x - displacement;
+  block mass m_b = Σ_e rho_e V_e(X);
+* gravity centre G = Σ m_b c_b / Σ m_b, initially G0 (from C_b), at the end G1 (from c_b);
+* run-out of the gravity centre  L_cg = |horizontal part of (G1 - G0)|;
+  drop                           H_cg = vertical part of (G0 - G1);
+  equivalent friction coefficient mu_eq = H_cg / L_cg;
+* run-out of a cube  r_b = |horizontal part of (c_b - C_b)|, its travel;
+* face groups, from the initial assembly in the frame of the chute's slope (the slope of the first
+  `chute` terrain: downslope unit vector d = (cos θ, 0, -sin θ), outward normal n = (sin θ, 0, cos θ)):
+  a cube of side a_b = (V_b)^(1/3) is on the front face if d·C_b >= max(d·C) - a_b/2, on the rear
+  face if d·C_b <= min(d·C) + a_b/2, on the top face if n·C_b >= max(n·C) - a_b/2, on the bottom
+  face if n·C_b <= min(n·C) + a_b/2 (edge and corner cubes belong to several faces); the table
+  gives the mean r_b over each group;
+* x_break_b = d_h·(c_b - B): where the cube ended, measured horizontally downslope (d_h = horizontal
+  part of d, normalised) from the slope break B (the chute's origin + translate); < 0: on the slope.
+* off_chute: cubes whose final centre is lower than 0.5 m below the run-out level z_B (they left the
+  chute sideways or over its end and are falling); they are counted, and kept in every mean.
+
+Writes OUT_DIR/<case>_positions.csv (one row per cube), OUT_DIR/summary.csv, OUT_DIR/summary.md and,
+when matplotlib is available and there are runs, OUT_DIR/lab_rockfall.png.
+"""
+import csv
+import math
+import os
+import re
+import sys
+
+import h5py
+import numpy as np
+import yaml
+
+# The 6 tetrahedra of a hexahedron (VTK node order: 0-3 bottom, 4-7 top) around its 0-6 diagonal;
+# their volumes sum to the hexahedron's exactly when its faces are planar.
+_TETS = ((0, 1, 2, 6), (0, 2, 3, 6), (0, 3, 7, 6), (0, 7, 4, 6), (0, 4, 5, 6), (0, 5, 1, 6))
+
+
+def hex_volumes(xyz, conn):
+    """Volume [m^3] of every hexahedron (conn [cells][8] into xyz [points][3])."""
+    v = np.zeros(len(conn))
+    for a, b, c, d in _TETS:
+        pa, pb, pc, pd = (xyz[conn[:, i]] for i in (a, b, c, d))
+        v += np.einsum("ij,ij->i", pb - pa, np.cross(pc - pa, pd - pa)) / 6.0
+    return np.abs(v)
+
+
+def read_state(path):
+    """Block centres and masses of a state.h5: dict with ids, X0 [b][3], X1 [b][3], mass_kg, side_m."""
+    with h5py.File(path, "r") as f:
+        x = np.asarray(f["/blocks/points_m"], dtype=float)
+        u = np.asarray(f["/blocks/point/displacement_m"], dtype=float)
+        conn = np.asarray(f["/blocks/connectivity"], dtype=np.int64)
+        bid = np.asarray(f["/blocks/cell/block_id"]).reshape(-1).astype(np.int64)
+        mat = np.asarray(f["/blocks/cell/material_id"]).reshape(-1).astype(np.int64)
+        attrs = {k: f.attrs[k] for k in f.attrs}
+        vel = np.asarray(f["/blocks/point/velocity_m_s"], dtype=float) if "/blocks/point/velocity_m_s" in f else np.zeros_like(x)
+    case_yaml = attrs["case_yaml"]
+    if isinstance(case_yaml, bytes):
+        case_yaml = case_yaml.decode()
+    case = yaml.safe_load(case_yaml)
+    rho = np.array([float(m["rho"]) for m in case["lagrange"]["materials"]])
+    X = x - u
+    vol0 = hex_volumes(X, conn)
+    vol1 = hex_volumes(x, conn)
+    ids = np.unique(bid)
+    out = {"ids": ids, "X0": np.zeros((len(ids), 3)), "X1": np.zeros((len(ids), 3)), "mass_kg": np.zeros(len(ids)),
+           "side_m": np.zeros(len(ids)), "case": case, "t_s": float(attrs.get("time_s", math.nan)),
+           "step": int(attrs.get("step", 0)), "v_max_m_s": np.zeros(len(ids))}
+    speed = np.linalg.norm(vel, axis=1)
+    for j, b in enumerate(ids):
+        e = np.nonzero(bid == b)[0]
+        c0 = X[conn[e]].mean(axis=1)  # element centres [e][3]
+        c1 = x[conn[e]].mean(axis=1)
+        out["X0"][j] = (vol0[e, None] * c0).sum(axis=0) / vol0[e].sum()
+        out["X1"][j] = (vol1[e, None] * c1).sum(axis=0) / vol1[e].sum()
+        out["mass_kg"][j] = (rho[mat[e]] * vol0[e]).sum()
+        out["side_m"][j] = vol0[e].sum() ** (1.0 / 3.0)
+        out["v_max_m_s"][j] = speed[conn[e]].max()
+    return out
+
+
+def chute_frame(case):
+    """Downslope unit d, slope normal n and slope break B of the case's first chute terrain."""
+    for t in case.get("terrain") or []:
+        if t.get("type") == "chute":
+            th = math.radians(float(t.get("angle_deg", 35.0)))
+            origin = np.array(t.get("origin", [0, 0, 0]), dtype=float) + np.array(t.get("translate", [0, 0, 0]), dtype=float)
+            return np.array([math.cos(th), 0.0, -math.sin(th)]), np.array([math.sin(th), 0.0, math.cos(th)]), origin
+    raise SystemExit("metrics.py: the case has no terrain of type chute (needed for the slope frame)")
+
+
+def metrics(state):
+    """All metrics of one run's state (dict from read_state)."""
+    case = state["case"]
+    g = np.array(case.get("gravity", [0, 0, -9.81]), dtype=float)
+    up = -g / np.linalg.norm(g)
+    d, n, B = chute_frame(case)
+    X0, X1, m, a = state["X0"], state["X1"], state["mass_kg"], state["side_m"]
+    horiz = lambda v: v - np.outer(v @ up, up) if v.ndim == 2 else v - (v @ up) * up
+    G0 = (m[:, None] * X0).sum(axis=0) / m.sum()
+    G1 = (m[:, None] * X1).sum(axis=0) / m.sum()
+    L_cg = float(np.linalg.norm(horiz(G1 - G0)))
+    H_cg = float((G0 - G1) @ up)
+    travel = np.linalg.norm(horiz(X1 - X0), axis=1)
+    dh = horiz(d)
+    dh /= np.linalg.norm(dh)
+    x_break = (X1 - B) @ dh
+    sd, sn = X0 @ d, X0 @ n
+    groups = {
+        "front": sd >= sd.max() - 0.5 * a,
+        "rear": sd <= sd.min() + 0.5 * a,
+        "top": sn >= sn.max() - 0.5 * a,
+        "bottom": sn <= sn.min() + 0.5 * a,
+    }
+    off = (X1 - B) @ up < -0.5
+    on = ~off
+    if on.any():  # the same metrics for the cubes that stayed on the chute (initial and final of that subset)
+        G0on = (m[on, None] * X0[on]).sum(axis=0) / m[on].sum()
+        G1on = (m[on, None] * X1[on]).sum(axis=0) / m[on].sum()
+        L_on, H_on = float(np.linalg.norm(horiz(G1on - G0on))), float((G0on - G1on) @ up)
+    else:
+        L_on = H_on = math.nan
+    r = {"case": case["case"]["name"], "cubes": len(m), "mass_kg": float(m.sum()),
+         "E_Pa": float(case["lagrange"]["materials"][0]["E"]), "t_end_s": state["t_s"], "steps": state["step"],
+         "G0": G0, "G1": G1, "L_cg_m": L_cg, "H_cg_m": H_cg, "mu_eq": H_cg / L_cg if L_cg > 0 else math.nan,
+         "travel_mean_m": float(travel.mean()), "x_break_G1_m": float((G1 - B) @ dh),
+         "x_break_max_m": float(x_break.max()), "off_chute": int(off.sum()),
+         "v_node_max_end_m_s": float(state["v_max_m_s"].max()),
+         "v_max_on_chute_end_m_s": float(state["v_max_m_s"][on].max()) if on.any() else math.nan,
+         "L_cg_on_chute_m": L_on, "H_cg_on_chute_m": H_on,
+         "mu_eq_on_chute": H_on / L_on if L_on > 0 else math.nan, "travel": travel, "x_break": x_break, "groups": groups}
+    for k, sel in groups.items():
+        r[f"runout_{k}_m"] = float(travel[sel].mean())
+        r[f"n_{k}"] = int(sel.sum())
+    return r
+
+
+def run_facts(run_dir):
+    """v̄ at the end (history.csv) and the wall time (riverblock.log) of a run, NaN if absent."""
+    facts = {"v_bar_end_m_s": math.nan, "v_bar_max_m_s": math.nan, "wall_s": math.nan, "energy_error_rel_end": math.nan,
+             "energy_error_max_J": math.nan, "t_ledger_1pct_s": math.nan}
+    h = os.path.join(run_dir, "history.csv")
+    if os.path.exists(h):
+        with open(h) as f:
+            rows = list(csv.DictReader(f))
+        if rows:
+            vb = [float(r["v_bar_blocks_m_s"]) for r in rows if r.get("v_bar_blocks_m_s") not in (None, "", "nan")]
+            if vb:
+                facts["v_bar_end_m_s"], facts["v_bar_max_m_s"] = vb[-1], max(vb)
+            if rows[-1].get("energy_error_rel"):
+                facts["energy_error_rel_end"] = float(rows[-1]["energy_error_rel"])
+            err = [abs(float(r["energy_error_J"])) for r in rows if r.get("energy_error_J")]
+            if err:
+                facts["energy_error_max_J"] = max(err)
+            # first row where the balance error exceeds 1 % of the potential energy released so far
+            for r in rows:
+                if r.get("energy_error_J") and r.get("Ep_blocks_J"):
+                    e, ep = abs(float(r["energy_error_J"])), abs(float(r["Ep_blocks_J"]))
+                    if ep > 0 and e > 0.01 * ep:
+                        facts["t_ledger_1pct_s"] = float(r["t_s"])
+                        break
+    log = os.path.join(run_dir, "riverblock.log")
+    if os.path.exists(log):
+        with open(log) as f:
+            for line in f:
+                mt = re.search(r"stopped: .* after (\d+) steps at t = \S+ s \(([0-9.]+) s wall\)", line)
+                if mt:
+                    facts["wall_s"] = float(mt.group(2))
+    return facts
+
+
+COLUMNS = [  # (key, header, format)
+    ("case", "case", "{}"), ("cubes", "cubes", "{}"), ("E_Pa", "E [Pa]", "{:.3g}"), ("t_end_s", "t_end [s]", "{:.3f}"),
+    ("v_bar_end_m_s", "v̄ end [m/s]", "{:.2e}"), ("v_node_max_end_m_s", "max node speed end [m/s]", "{:.2e}"),
+    ("L_cg_m", "L_cg [m]", "{:.4f}"), ("H_cg_m", "H_cg [m]", "{:.4f}"), ("mu_eq", "mu_eq = H/L", "{:.4f}"),
+    ("x_break_G1_m", "G1 beyond break [m]", "{:.4f}"), ("x_break_max_m", "farthest cube beyond break [m]", "{:.4f}"),
+    ("travel_mean_m", "mean cube run-out [m]", "{:.4f}"),
+    ("runout_front_m", "front [m]", "{:.4f}"), ("runout_rear_m", "rear [m]", "{:.4f}"),
+    ("runout_top_m", "top [m]", "{:.4f}"), ("runout_bottom_m", "bottom [m]", "{:.4f}"),
+    ("off_chute", "off chute", "{}"), ("v_max_on_chute_end_m_s", "max speed on chute end [m/s]", "{:.2e}"),
+    ("L_cg_on_chute_m", "L_cg on chute [m]", "{:.4f}"), ("mu_eq_on_chute", "mu_eq on chute", "{:.4f}"),
+    ("steps", "steps", "{}"), ("dt_mean_s", "mean dt [s]", "{:.3e}"),
+    ("wall_s", "wall [s]", "{:.0f}"), ("energy_error_rel_end", "ledger error end", "{:.2e}"),
+    ("energy_error_max_J", "max abs ledger error [J]", "{:.3g}"),
+    ("t_ledger_1pct_s", "ledger error > 1 % of released Ep from t [s]", "{:.2f}"),
+]
+
+
+def fmt(v, f):
+    if isinstance(v, float) and math.isnan(v):
+        return "n/a"
+    return f.format(v)
+
+
+def write_positions(path, st, r):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["block_id", "mass_kg", "x0_m", "y0_m", "z0_m", "x1_m", "y1_m", "z1_m", "runout_m",
+                    "x_beyond_break_m", "front", "rear", "top", "bottom"])
+        for j, b in enumerate(st["ids"]):
+            w.writerow([int(b), "%.17g" % st["mass_kg"][j]] + ["%.17g" % v for v in st["X0"][j]] +
+                       ["%.17g" % v for v in st["X1"][j]] + ["%.17g" % r["travel"][j], "%.17g" % r["x_break"][j]] +
+                       [int(r["groups"][k][j]) for k in ("front", "rear", "top", "bottom")])
+
+
+def plot(out_dir, results):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    main = [r for r in results if r["_plan"] is not None]
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5), gridspec_kw={"width_ratios": [1.6, 1]})
+    ax = axes[0]
+    for r in main:
+        X1 = r["_plan"]
+        ax.plot(X1[:, 0], X1[:, 1], "s", ms=2.5, label=f"{r['case']} ({r['cubes']} cubes)", alpha=0.7)
+        ax.plot(r["G1"][0], r["G1"][1], "k+", ms=10)
+    # chute outline in plan view (origin at the break, the case's chute parameters)
+    t = next(t for t in results[0]["_case"]["terrain"] if t.get("type") == "chute")
+    th = math.radians(float(t.get("angle_deg", 35))); L = float(t.get("slope_length", 4))
+    Lr = float(t.get("runout_length", 10)); w0 = float(t.get("width_slope", 2)); w1 = float(t.get("width_runout_end", 6))
+    ox = float(np.add(t.get("origin", [0, 0, 0]), t.get("translate", [0, 0, 0]))[0])
+    xs = [ox - L * math.cos(th), ox, ox + Lr, ox + Lr, ox, ox - L * math.cos(th), ox - L * math.cos(th)]
+    ys = [w0 / 2, w0 / 2, w1 / 2, -w1 / 2, -w0 / 2, -w0 / 2, w0 / 2]
+    ax.plot(xs, ys, "k-", lw=0.8)
+    ax.axvline(ox, color="0.6", lw=0.6, ls="--")
+    ax.set_xlim(ox - L * math.cos(th) - 0.2, ox + max(2.0, max(r["x_break_max_m"] for r in main) + 0.5))
+    ax.set_xlabel("x [m] (slope break at x = %g m)" % ox)
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
+    ax.set_title("final cube centres (plan view), + gravity centre")
+    ax.legend(fontsize=7, loc="upper left")
+    ax = axes[1]
+    n = [r["cubes"] ** (1 / 3) for r in main]
+    for key, lab, mk in (("L_cg_m", "gravity centre L_cg", "ko-"), ("runout_front_m", "front", "v--"),
+                         ("runout_rear_m", "rear", "^--"), ("runout_top_m", "top", "s--"), ("runout_bottom_m", "bottom", "d--")):
+        ax.plot(n, [r[key] for r in main], mk, label=lab)
+    ax.set_xlabel("cubes per edge of the assembly")
+    ax.set_ylabel("horizontal run-out [m]")
+    ax2 = ax.twinx()
+    ax2.plot(n, [r["mu_eq"] for r in main], "r*:", label="mu_eq = H_cg/L_cg")
+    ax2.set_ylabel("equivalent friction coefficient", color="r")
+    ax.legend(fontsize=7, loc="upper left")
+    ax2.legend(fontsize=7, loc="lower right")
+    ax.set_title("run-out vs assembly size")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "lab_rockfall.png"), dpi=120)
+
+
+def main(argv):
+    if len(argv) < 3:
+        print(__doc__.split("\n\n")[1], file=sys.stderr)
+        return 2
+    out_dir, runs = argv[1], argv[2:]
+    os.makedirs(out_dir, exist_ok=True)
+    results = []
+    for run in runs:
+        st = read_state(os.path.join(run, "state.h5"))
+        r = metrics(st)
+        r.update(run_facts(run))
+        r["dt_mean_s"] = r["t_end_s"] / r["steps"] if r["steps"] > 0 else math.nan
+        r["_plan"], r["_case"] = st["X1"], st["case"]
+        write_positions(os.path.join(out_dir, f"{r['case']}_positions.csv"), st, r)
+        results.append(r)
+    results.sort(key=lambda r: (r["cubes"], r["case"]))
+    with open(os.path.join(out_dir, "summary.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow([k for k, _, _ in COLUMNS] + ["G0_x_m", "G0_y_m", "G0_z_m", "G1_x_m", "G1_y_m", "G1_z_m"])
+        for r in results:
+            w.writerow([r[k] if isinstance(r[k], (int, str)) else "%.17g" % r[k] for k, _, _ in COLUMNS] +
+                       ["%.17g" % v for v in r["G0"]] + ["%.17g" % v for v in r["G1"]])
+    with open(os.path.join(out_dir, "summary.md"), "w") as f:
+        f.write("| " + " | ".join(h for _, h, _ in COLUMNS) + " |\n")
+        f.write("|" + "---|" * len(COLUMNS) + "\n")
+        for r in results:
+            f.write("| " + " | ".join(fmt(r[k], fm) for k, _, fm in COLUMNS) + " |\n")
+    for r in results:
+        print(f"{r['case']}: {r['cubes']} cubes, L_cg = {r['L_cg_m']:.4f} m, H_cg = {r['H_cg_m']:.4f} m, "
+              f"mu_eq = {r['mu_eq']:.4f}; run-out front/rear/top/bottom = {r['runout_front_m']:.4f} / "
+              f"{r['runout_rear_m']:.4f} / {r['runout_top_m']:.4f} / {r['runout_bottom_m']:.4f} m; "
+              f"v̄ at the end {fmt(r['v_bar_end_m_s'], '{:.2e}')} m/s; off the chute {r['off_chute']}")
+    try:
+        plot(out_dir, results)
+    except ImportError as e:  # matplotlib missing: the tables are the result
+        print(f"metrics.py: no plot ({e})", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
