@@ -116,3 +116,13 @@ add_test(NAME docs.case_reference_current
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/app/check_reference_doc.cmake)
 rb_test(test_terrain_cells SOURCES coupling/test_terrain_cells.cpp LIBS rb_coupling RANKS 2)
 rb_test(test_fsi SOURCES coupling/test_fsi.cpp LIBS rb_coupling RANKS 2)
+# The laboratory rockfall (validation/lab_rockfall, docs/validation.md): its metrics script on a
+# synthetic state with a hand-computed answer, and one cube of the case sliding on the chute's 35°
+# slope from a case file against g (sin 35° - 0.63 cos 35°) and the script's run-out of its state.
+add_test(NAME validation.lab_rockfall.metrics_synthetic
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_lab_rockfall_metrics.py
+                 ${RB_SOURCE_DIR}/validation/lab_rockfall/metrics.py ${CMAKE_CURRENT_BINARY_DIR}/lab_rockfall_metrics)
+add_test(NAME validation.lab_rockfall.single_cube
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/lab_rockfall_single_cube.py $<TARGET_FILE:riverblock>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/lab_rockfall/single_cube_slope.yaml
+                 ${RB_SOURCE_DIR}/validation/lab_rockfall/metrics.py ${CMAKE_CURRENT_BINARY_DIR}/lab_rockfall_single_cube)
