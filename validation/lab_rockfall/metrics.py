@@ -141,7 +141,7 @@ def metrics(state):
          "v_node_max_end_m_s": float(state["v_max_m_s"].max()),
          "v_max_on_chute_end_m_s": float(state["v_max_m_s"][on].max()) if on.any() else math.nan,
          "L_cg_on_chute_m": L_on, "H_cg_on_chute_m": H_on,
-         "mu_eq_on_chute": H_on / L_on if L_on > 0 else math.nan, "travel": travel, "x_break": x_break, "groups": groups}
+         "mu_eq_on_chute": H_on / L_on if L_on > 0 else math.nan, "travel": travel, "off": off, "x_break": x_break, "groups": groups}
     for k, sel in groups.items():
         r[f"runout_{k}_m"] = float(travel[sel].mean())
         r[f"n_{k}"] = int(sel.sum())
@@ -217,44 +217,60 @@ def write_positions(path, st, r):
 
 
 def plot(out_dir, results):
+    """Left: the deposits in plan view (cubes on the chute; those off it are counted in the legend).
+    Right: run-outs and mu_eq against the cubes per edge; runs at the most common E joined by lines,
+    the others (the stiffness check) as open markers."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    main = [r for r in results if r["_plan"] is not None]
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5), gridspec_kw={"width_ratios": [1.6, 1]})
-    ax = axes[0]
-    for r in main:
-        X1 = r["_plan"]
-        ax.plot(X1[:, 0], X1[:, 1], "s", ms=2.5, label=f"{r['case']} ({r['cubes']} cubes)", alpha=0.7)
-        ax.plot(r["G1"][0], r["G1"][1], "k+", ms=10)
-    # chute outline in plan view (origin at the break, the case's chute parameters)
     t = next(t for t in results[0]["_case"]["terrain"] if t.get("type") == "chute")
     th = math.radians(float(t.get("angle_deg", 35))); L = float(t.get("slope_length", 4))
     Lr = float(t.get("runout_length", 10)); w0 = float(t.get("width_slope", 2)); w1 = float(t.get("width_runout_end", 6))
     ox = float(np.add(t.get("origin", [0, 0, 0]), t.get("translate", [0, 0, 0]))[0])
+    fig, axes = plt.subplots(1, 2, figsize=(14, 5.5), gridspec_kw={"width_ratios": [1.5, 1]})
+    ax = axes[0]
+    for r in results:
+        X1, on = r["_plan"], ~r["_off"]
+        ax.plot(X1[on, 0], X1[on, 1], "s", ms=2.5, alpha=0.7,
+                label=f"{r['case']} ({r['cubes']} cubes, {r['off_chute']} off the chute)")
+        ax.plot(r["G1"][0], r["G1"][1], "+", ms=12, color=ax.lines[-1].get_color())
     xs = [ox - L * math.cos(th), ox, ox + Lr, ox + Lr, ox, ox - L * math.cos(th), ox - L * math.cos(th)]
     ys = [w0 / 2, w0 / 2, w1 / 2, -w1 / 2, -w0 / 2, -w0 / 2, w0 / 2]
     ax.plot(xs, ys, "k-", lw=0.8)
     ax.axvline(ox, color="0.6", lw=0.6, ls="--")
-    ax.set_xlim(ox - L * math.cos(th) - 0.2, ox + max(2.0, max(r["x_break_max_m"] for r in main) + 0.5))
-    ax.set_xlabel("x [m] (slope break at x = %g m)" % ox)
+    ax.set_xlim(ox - L * math.cos(th) - 0.3, ox + Lr + 0.3)
+    ax.set_ylim(-w1 / 2 - 0.5, w1 / 2 + 1.5)
+    ax.set_xlabel("x [m] (slope break at x = %g m; the slope rises to the left)" % ox)
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal")
-    ax.set_title("final cube centres (plan view), + gravity centre")
+    ax.set_title("final cube centres on the chute (plan view); + gravity centre of all cubes")
     ax.legend(fontsize=7, loc="upper left")
     ax = axes[1]
-    n = [r["cubes"] ** (1 / 3) for r in main]
-    for key, lab, mk in (("L_cg_m", "gravity centre L_cg", "ko-"), ("runout_front_m", "front", "v--"),
-                         ("runout_rear_m", "rear", "^--"), ("runout_top_m", "top", "s--"), ("runout_bottom_m", "bottom", "d--")):
-        ax.plot(n, [r[key] for r in main], mk, label=lab)
-    ax.set_xlabel("cubes per edge of the assembly")
-    ax.set_ylabel("horizontal run-out [m]")
+    Es = [r["E_Pa"] for r in results]
+    E_main = max(set(Es), key=Es.count)
     ax2 = ax.twinx()
-    ax2.plot(n, [r["mu_eq"] for r in main], "r*:", label="mu_eq = H_cg/L_cg")
-    ax2.set_ylabel("equivalent friction coefficient", color="r")
+    series = (("L_cg_m", "gravity centre L_cg", "o", "k"), ("runout_front_m", "front", "v", "C0"),
+              ("runout_rear_m", "rear", "^", "C1"), ("runout_top_m", "top", "s", "C2"),
+              ("runout_bottom_m", "bottom", "d", "C3"))
+    main = [r for r in results if r["E_Pa"] == E_main]
+    other = [r for r in results if r["E_Pa"] != E_main]
+    edge = lambda rs: [round(r["cubes"] ** (1 / 3)) for r in rs]
+    for key, lab, mk, col in series:
+        ax.plot(edge(main), [r[key] for r in main], mk + "-", color=col, label=f"{lab}, E = {E_main / 1e9:g} GPa")
+        if other:
+            ax.plot(edge(other), [r[key] for r in other], mk, color=col, mfc="none", ms=9)
+    ax2.plot(edge(main), [r["mu_eq"] for r in main], "r*:", label="mu_eq = H_cg/L_cg (all cubes)")
+    ax2.plot(edge(main), [r["mu_eq_on_chute"] for r in main], "m*--", label="mu_eq, cubes on the chute")
+    if other:
+        ax2.plot(edge(other), [r["mu_eq_on_chute"] for r in other], "m*", mfc="none", ms=10,
+                 label="open markers: " + ", ".join(sorted({f"E = {r['E_Pa'] / 1e9:g} GPa" for r in other})))
+    ax2.axhline(math.tan(th), color="0.5", lw=0.6, ls=":")
+    ax.set_xlabel("cubes per edge of the assembly")
+    ax.set_ylabel("horizontal run-out of the cubes' centres [m]")
+    ax2.set_ylabel("equivalent friction coefficient (dotted grey: tan of the slope)", color="r")
     ax.legend(fontsize=7, loc="upper left")
-    ax2.legend(fontsize=7, loc="lower right")
-    ax.set_title("run-out vs assembly size")
+    ax2.legend(fontsize=7, loc="upper right")
+    ax.set_title("run-out and mu_eq vs assembly size")
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, "lab_rockfall.png"), dpi=120)
 
@@ -271,7 +287,7 @@ def main(argv):
         r = metrics(st)
         r.update(run_facts(run))
         r["dt_mean_s"] = r["t_end_s"] / r["steps"] if r["steps"] > 0 else math.nan
-        r["_plan"], r["_case"] = st["X1"], st["case"]
+        r["_plan"], r["_case"], r["_off"] = st["X1"], st["case"], r["off"]
         write_positions(os.path.join(out_dir, f"{r['case']}_positions.csv"), st, r)
         results.append(r)
     results.sort(key=lambda r: (r["cubes"], r["case"]))
