@@ -27,8 +27,9 @@ and, if present, history.csv (v̄ at the end) and riverblock.log (wall time). De
   gives the mean r_b over each group;
 * x_break_b = d_h·(c_b - B): where the cube ended, measured horizontally downslope (d_h = horizontal
   part of d, normalised) from the slope break B (the chute's origin + translate); < 0: on the slope.
-* off_chute: cubes whose final centre is lower than 0.5 m below the run-out level z_B (they left the
-  chute sideways or over its end and are falling); they are counted, and kept in every mean.
+* off_chute: cubes whose final centre is not inside the chute's outline (plan view) within 0.5 m of its
+  surface (they left the chute sideways or over its end, or were thrown up); they are counted and kept
+  in every mean; the gravity-centre metrics are also given for the cubes on the chute alone.
 
 Writes OUT_DIR/<case>_positions.csv (one row per cube), OUT_DIR/summary.csv, OUT_DIR/summary.md and,
 when matplotlib is available and there are runs, OUT_DIR/lab_rockfall.png.
@@ -93,13 +94,25 @@ def read_state(path):
 
 
 def chute_frame(case):
-    """Downslope unit d, slope normal n and slope break B of the case's first chute terrain."""
+    """Downslope unit d, slope normal n, slope break B and the chute's parameters (first chute terrain)."""
     for t in case.get("terrain") or []:
         if t.get("type") == "chute":
             th = math.radians(float(t.get("angle_deg", 35.0)))
             origin = np.array(t.get("origin", [0, 0, 0]), dtype=float) + np.array(t.get("translate", [0, 0, 0]), dtype=float)
-            return np.array([math.cos(th), 0.0, -math.sin(th)]), np.array([math.sin(th), 0.0, math.cos(th)]), origin
+            geo = {"theta": th, "L": float(t.get("slope_length", 4.0)), "Lr": float(t.get("runout_length", 10.0)),
+                   "w0": float(t.get("width_slope", 2.0)), "w1": float(t.get("width_runout_end", 6.0))}
+            return np.array([math.cos(th), 0.0, -math.sin(th)]), np.array([math.sin(th), 0.0, math.cos(th)]), origin, geo
     raise SystemExit("metrics.py: the case has no terrain of type chute (needed for the slope frame)")
+
+
+def on_chute(P, B, geo, tol_m=0.5):
+    """True where a point lies inside the chute's outline (plan view) within tol_m of its surface."""
+    u, y, z = P[:, 0] - B[0], P[:, 1] - B[1], P[:, 2] - B[2]
+    th, L, Lr, w0, w1 = geo["theta"], geo["L"], geo["Lr"], geo["w0"], geo["w1"]
+    on_slope = (u >= -L * math.cos(th)) & (u <= 0) & (np.abs(y) <= w0 / 2) & (np.abs(z + u * math.tan(th)) < tol_m)
+    w = w0 + (w1 - w0) * np.clip(u / Lr, 0, 1) if Lr > 0 else np.full_like(u, w0)
+    on_runout = (u > 0) & (u <= Lr) & (np.abs(y) <= w / 2) & (np.abs(z) < tol_m)
+    return on_slope | on_runout
 
 
 def metrics(state):
@@ -107,7 +120,7 @@ def metrics(state):
     case = state["case"]
     g = np.array(case.get("gravity", [0, 0, -9.81]), dtype=float)
     up = -g / np.linalg.norm(g)
-    d, n, B = chute_frame(case)
+    d, n, B, geo = chute_frame(case)
     X0, X1, m, a = state["X0"], state["X1"], state["mass_kg"], state["side_m"]
     horiz = lambda v: v - np.outer(v @ up, up) if v.ndim == 2 else v - (v @ up) * up
     G0 = (m[:, None] * X0).sum(axis=0) / m.sum()
@@ -125,7 +138,7 @@ def metrics(state):
         "top": sn >= sn.max() - 0.5 * a,
         "bottom": sn <= sn.min() + 0.5 * a,
     }
-    off = (X1 - B) @ up < -0.5
+    off = ~on_chute(X1, B, geo)
     on = ~off
     if on.any():  # the same metrics for the cubes that stayed on the chute (initial and final of that subset)
         G0on = (m[on, None] * X0[on]).sum(axis=0) / m[on].sum()
