@@ -524,7 +524,6 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
       if (s > best_e) best_e = s, best_ea = ea, best_eb = eb, best_n = n;
     }
   }
-  const double side = std::min(side_[a], side_[b]);
   const double k = std::min(kp_[a], kp_[b]), mu = opt_.friction_block_block;
   const double m_eff = mass_[a] * mass_[b] / (mass_[a] + mass_[b]);
   const auto manifold = std::int32_t(pair);
@@ -560,10 +559,22 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
       }
     }
   }
-  // An edge–edge point only when no vertex is inside a face (two edges crossing), and when the
-  // edge axis is the contact axis (the face axes' bias, Box2D's); its closest points on the edge
-  // LINES must lie on both edges (then the edges are the support features along n, depth −s_e).
-  if (cur_.size() > n_before || best_ea < 0 || !(best_e > 0.98 * best_s + 1e-4 * side)) return;
+  // The edge–edge point: only when the best edge axis is the pair's axis of least penetration
+  // (best_e >= best_s; a Minkowski edge pair far from the contact has s of the order of −side, and
+  // must not make a point), and either no vertex is inside a face (two edges crossing) or the edges
+  // cross deeper than every face point of the pair by more than the face band (kFaceTol of the
+  // side; resting faces never are). Its closest points on the edge LINES must lie on both edges
+  // (then the edges are the support features along n, depth −s_e). Before session 5 the edge axis
+  // also had to beat the face axis by Box2D's bias (2 % + 1e-4 of the side) and any face point,
+  // however shallow, suppressed it: tumbling cubes of the laboratory rockfall whose edges crossed
+  // near a vertex lying just beyond the other face's band then sank 2–6 % of their side into each
+  // other with no point at all, or with one grazing vertex point (docs/contact.md).
+  if (best_ea < 0 || !(best_e >= best_s)) return;
+  if (cur_.size() > n_before) {
+    double deepest = 0;
+    for (std::size_t i = n_before; i < cur_.size(); ++i) deepest = std::max(deepest, cur_.depth[i]);
+    if (!(-best_e > deepest + kFaceTol * std::min(side_[a], side_[b]))) return;
+  }
   const V3 pa = corner(a, kEdge[best_ea][0]), da = corner(a, kEdge[best_ea][1]) - pa;
   const V3 pb = corner(b, kEdge[best_eb][0]), db = corner(b, kEdge[best_eb][1]) - pb;
   const V3 r = pa - pb;

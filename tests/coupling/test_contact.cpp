@@ -590,6 +590,29 @@ TEST(Contact, TumblingCubeHittingCornerOrEdgeFirstStaysOutToOnePercentOfItsSide)
   }
 }
 
+// Found in the laboratory rockfall (docs/validation.md, "Laboratory rockfall"): two cubes whose
+// edges cross near the end of one of them — no vertex of either inside the other (the deep vertex of
+// A lies 1.3 % of B's side beyond B's top face, outside its 1 % band), and the edge–edge axis only
+// 2.2 % shallower than B's top-face axis. An independent 15-axis box test gives the overlap: 14.67 mm
+// along the edge axis A1 × B0, 15.0 mm along B's top face normal. Such a pair must have a contact
+// point; when the edge point also had to beat the face axis by Box2D's bias (2 % + 1e-4 of the side)
+// it had none, and tumbling cubes sank 6 % of their side into each other unseen.
+TEST(Contact, CrossedEdgesWithNoVertexInsideGetAPoint) {
+  // A: a unit cube turned 2° about x, then 45° about y, its lowest edge along y across B's top face,
+  // its deep end at (0.5, -0.013, 0.985) m; B: the unit cube [0, 1]^3 (centres from the box test's set-up).
+  auto s = std::make_shared<Solids>(
+      MPI_COMM_WORLD,
+      blocks({{{0.5121234602, 0.4692456652, 1.7042302414}, {1, 1, 1}, {2.0, 45, 0}}, {{0.5, 0.5, 0.5}}}),
+      std::vector{rock()}, gravity({0, 0, 0}));
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, ground(-10), ContactOptions{});
+  if (rank() != 0) return;
+  std::printf("[crossed edges] %zu block-block point(s), %zu edge-edge, deepest %.5f m\n", c->stats().points_block_block,
+              c->stats().edge_points, c->stats().max_depth_m);
+  ASSERT_GE(c->stats().points_block_block, 1u);
+  EXPECT_EQ(c->stats().edge_points, 1u);
+  EXPECT_NEAR(c->stats().max_depth_m, 0.014675, 0.0005);  // the edge axis overlap of the box test
+}
+
 // ---- broad phase --------------------------------------------------------------------------------------------
 
 TEST(BroadPhase, GridFindsTheBruteForcePairsWithLinearWork) {
