@@ -8,8 +8,8 @@
 # Measured with the contact of main at a8b3490 (build that commit and point RB_BUILD_DIR at it):
 # step 23000 none (1.5 mm apart), 23600 2.2 mm, 24200 6.0 mm, while contact_max_penetration_m was
 # 5e-6 m and 1.3e-6 m. The edge-edge fix of branch s5-rockfall (docs/contact.md) gives such pairs a
-# point, which changes the trajectory: with it the overlaps above 0.1 mm no longer appear at these
-# steps (the remaining band-entry events are in docs/validation.md).
+# point, which changes the trajectory: with it no overlap above 0.1 mm appears at these
+# steps (checked at 23600 and 24200; the remaining band-entry events are in docs/validation.md).
 # Usage: validation/lab_rockfall/repro_overlap.sh [STEP ...]   (about 1 min per step count here)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
