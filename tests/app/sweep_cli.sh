@@ -57,7 +57,8 @@ for k, row in zip((0, 1), rows):
     for col, want in checks.items():
         got = float(row[col])
         assert got == want, f"{name}: {col} = {got} in the summary, {want} in history.csv"
-    assert float(row["wall_s"]) > 0 and row["metrics_from"] == "history.csv", row
+    # every run writes summary.json (docs/outputs.md): its entries join the row, the figures above still agree
+    assert float(row["wall_s"]) > 0 and row["metrics_from"] in ("history.csv", "summary.json+history.csv"), row
     # k = 1 is eight blocks, k = 0 one: the run must show it.
     assert int(float(h[0]["blocks"])) == (k + 1) ** 3, f"{name}: {h[0]['blocks']} blocks"
 print("ok: 2 rows, each with its k and its history's figures")
@@ -113,6 +114,7 @@ case "$mode" in
     # A run's summary.json (issue 7 item 2) gives its row; a dam_profile.csv its dam profile.
     printf '{"Ek_blocks_max_J": 1.5, "dam": {"length_m": 12, "profile": [1, 2]}}\n' > "$out/s/runs/k_0/summary.json"
     printf 'y_m,height_m\n0,0.1\n1,0.4\n2,0.2\n' > "$out/s/runs/k_1/dam_profile.csv"
+    rm -f "$out/s/runs/k_1/summary.json"  # riverblock writes one: k_1 checks the history-only path
     "${sw[@]}" --param "$param" --summary-only > "$out/summary.log" 2>&1 || fail "--summary-only: $(cat "$out/summary.log")"
     "$py" - "$out/s" <<'EOF' || fail "summary.json is not taken into the row"
 import csv, os, sys
