@@ -59,3 +59,14 @@ coupling:
   penalty_factor: 0.1
   damping_ratio: 0.5
   points_per_cell: 2
+# Run metrics (docs/outputs.md): wave height over the still river's surface, outside the reach the
+# cube enters (y = 50–100 m) and 5 m around the blocks in the water; arrival at the river's two
+# ends; the landslide dam over the river between the water-line banks (x = -10 m and
+# x = 2.68 + 10/tan 30° = 20.0 m).
+metrics:
+  wave:
+    still_level: 10.0
+    arrival_threshold: 0.05
+    splash_zone: {x_min: -12, x_max: 22, y_min: 50, y_max: 100}
+    splash_margin: 5.0
+  dam: {x_min: -10, x_max: 20.0, y_min: 0, y_max: 150, bed_z: 0, bin: 1}
