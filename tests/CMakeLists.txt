@@ -66,6 +66,17 @@ add_test(NAME cli.version COMMAND riverblock --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^riverblock [0-9]+\\.[0-9]+\\.[0-9]+")
 add_test(NAME cli.help COMMAND riverblock --help)
 set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "run.*check")
+# Argument order: a case file after a PETSc option is an error (it once ran the embedded default
+# case silently), and -v after `run` is ours, not PETSc's (it runs the given case).
+add_test(NAME cli.run.case_after_petsc_option
+         COMMAND riverblock run -ksp_type cg ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep/blocks_slope_tiny.yaml)
+set_tests_properties(cli.run.case_after_petsc_option PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.run.case_after_petsc_option_message
+         COMMAND riverblock run -ksp_type cg ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep/blocks_slope_tiny.yaml)
+set_tests_properties(cli.run.case_after_petsc_option_message PROPERTIES PASS_REGULAR_EXPRESSION "give the case file first")
+add_test(NAME cli.run.verbose_after_run
+         COMMAND riverblock run -v ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep/blocks_slope_tiny.yaml --out ${CMAKE_CURRENT_BINARY_DIR}/cli_run_verbose)
+set_tests_properties(cli.run.verbose_after_run PROPERTIES PASS_REGULAR_EXPRESSION "case 'sweep_blocks_slope'")
 add_test(NAME cli.default_run.np2
          COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> "-DMPIEXEC=${RB_MPIEXEC}" -DNP=2
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_default_np2 -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_default.cmake)

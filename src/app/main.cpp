@@ -66,7 +66,10 @@ std::string resume_prefix(const RestartOptions& o, const std::string& out_dir, i
 // PETSc options start at the first argument that begins with a single '-' followed by a letter
 // and is not one of ours; everything from there on is handed to PetscInitialize.
 bool is_petsc_option(const std::string& a) {
-  return a.size() > 1 && a[0] == '-' && a[1] != '-' && std::isalpha(static_cast<unsigned char>(a[1])) && a != "-h";
+  // Our own short options (-h, -v) are not PETSc's: `riverblock run -v CASE` once sent CASE to
+  // PETSc and silently ran the embedded default case.
+  return a.size() > 1 && a[0] == '-' && a[1] != '-' && std::isalpha(static_cast<unsigned char>(a[1])) && a != "-h" &&
+         a != "-v";
 }
 
 int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool verbose, const RestartOptions& ro) {
@@ -292,6 +295,7 @@ int main(int argc, char** argv) {
   auto* schema = app.add_subcommand("schema", "print the case-file reference (Markdown)");
   auto* defcase = app.add_subcommand("default-case", "print the embedded default case (YAML)");
   app.require_subcommand(0, 1);
+  for (auto* sub : {run, check}) sub->fallthrough();  // -v/--verbose after the subcommand too: `riverblock run -v CASE`
 
   try {
     std::vector<std::string> rev(ours.rbegin(), ours.rend() - 1);
@@ -324,7 +328,17 @@ int main(int argc, char** argv) {
     }
   }
 
-  // run (explicitly or by default)
+  // run (explicitly or by default). A case file among the PETSc options means the options came
+  // first: say so rather than run the embedded default case.
+  if (run_case_file.empty())
+    for (std::size_t i = 1; i < petsc_argv.size(); ++i) {
+      const std::string a = petsc_argv[i];
+      if (a.size() > 5 && (a.ends_with(".yaml") || a.ends_with(".yml"))) {
+        std::fprintf(stderr, "riverblock: error: '%s' follows the PETSc option '%s': give the case file first "
+                     "(riverblock run CASE [--out DIR] [PETSc options])\n", a.c_str(), petsc_argv[1]);
+        return kExitInput;
+      }
+    }
   int pargc = int(petsc_argv.size());
   char** pargv = petsc_argv.data();
   if (PetscInitialize(&pargc, &pargv, nullptr, nullptr) != 0) {
