@@ -45,41 +45,16 @@ namespace {
 constexpr double kRho = 2500, kNu = 0.25, kG = 9.81;
 StVenantKirchhoff rock(double E = 1e9) { return StVenantKirchhoff::from_young_poisson(E, kNu, kRho); }
 
-int rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
+using rb::test::rank;
+using rb::test::Watch;
 
-CaseConfig config(const std::string& name, double end_time) {
-  CaseConfig c;
-  c.name = name;
-  c.file = "<test>";
-  c.time.end_time = end_time;
-  c.time.cfl = 0.9;
-  c.output.dir = (fs::temp_directory_path() / ("rb_test_contact_" + name)).string();
-  c.output.history_interval = 1e9;
-  c.output.field_interval = 0;
-  c.output.progress_interval = 1e9;
-  c.effective_yaml = "case: {name: " + name + "}";
-  return c;
-}
+CaseConfig config(const std::string& name, double end_time) { return rb::test::run_config("rb_test_contact_", name, end_time); }
 
 using rb::test::column;
 using rb::test::MemoryOutputs;
 using rb::test::NullSink;
 
 // Runs after the other modules' advance: x(n+1), v(n+½) at t(n+1) = s.t + s.dt.
-class Watch final : public Module {
- public:
-  std::function<void(const StepContext&)> after;
-  std::string name() const override { return "watch"; }
-  bool has_dynamics() const override { return false; }
-  void advance(const StepContext& s) override {
-    if (after) after(s);
-  }
-};
-
 SolidsOptions gravity(Vec3 g) {
   SolidsOptions o;
   o.gravity_m_s2 = g;

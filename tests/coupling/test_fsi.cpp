@@ -32,35 +32,10 @@ namespace {
 
 constexpr double kG = 9.81;
 
-int rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
+using rb::test::rank;
+using rb::test::Watch;
 
-class Watch final : public Module {
- public:
-  std::function<void(const StepContext&)> after;
-  std::string name() const override { return "watch"; }
-  bool has_dynamics() const override { return false; }
-  void advance(const StepContext& s) override {
-    if (after) after(s);
-  }
-};
-
-CaseConfig config(const std::string& name, double end_time) {
-  CaseConfig c;
-  c.name = name;
-  c.file = "<test>";
-  c.time.end_time = end_time;
-  c.time.cfl = 0.9;
-  c.output.dir = (fs::temp_directory_path() / ("rb_test_fsi_" + name)).string();
-  c.output.history_interval = 1e9;
-  c.output.field_interval = 0;
-  c.output.progress_interval = 1e9;
-  c.effective_yaml = "case: {name: " + name + "}";
-  return c;
-}
+CaseConfig config(const std::string& name, double end_time) { return rb::test::run_config("rb_test_fsi_", name, end_time); }
 
 // One block of `cells` hexahedra over [lo, hi] (built on rank 0), density rho [kg/m³].
 std::shared_ptr<Solids> block(const Vec3& lo, const Vec3& hi, long cells, double rho, const Vec3& g) {

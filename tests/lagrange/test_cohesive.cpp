@@ -42,43 +42,15 @@ namespace {
 constexpr double kRho = 2500, kNu = 0.25, kG = 9.81;
 StVenantKirchhoff rock(double E = 10e9) { return StVenantKirchhoff::from_young_poisson(E, kNu, kRho); }
 
-int rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
+using rb::test::rank;
+using rb::test::Watch;
 
-CaseConfig config(const std::string& name, double end_time) {
-  CaseConfig c;
-  c.name = name;
-  c.file = "<test>";
-  c.time.end_time = end_time;
-  c.time.cfl = 0.9;
-  c.output.dir = (fs::temp_directory_path() / ("rb_test_cohesive_" + name)).string();
-  c.output.history_interval = 1e9;
-  c.output.field_interval = 0;
-  c.output.progress_interval = 1e9;
-  c.effective_yaml = "case: {name: " + name + "}";
-  return c;
-}
+CaseConfig config(const std::string& name, double end_time) { return rb::test::run_config("rb_test_cohesive_", name, end_time); }
 
 using rb::test::MemoryOutputs;
 
 // A module with hooks in the compute_forces phase (after the modules added before it: it sees
 // x(n) and their forces) and after advance (x(n+1), v(n+½)).
-class Watch final : public Module {
- public:
-  std::function<void(const StepContext&)> forces, after;
-  std::string name() const override { return "watch"; }
-  bool has_dynamics() const override { return false; }
-  void compute_forces(const StepContext& s) override {
-    if (forces) forces(s);
-  }
-  void advance(const StepContext& s) override {
-    if (after) after(s);
-  }
-};
-
 SolidsOptions no_gravity() {
   SolidsOptions o;
   o.gravity_m_s2 = {0, 0, 0};
