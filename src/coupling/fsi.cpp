@@ -38,6 +38,11 @@ constexpr int kHexFace[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2,
 constexpr int kSign[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
                              {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
 
+// Bilinear shape functions of a face's 4 nodes at the face coordinates (ξ, η) ∈ [0, 1]².
+std::array<double, 4> face_shape(double xi, double et) {
+  return {(1 - xi) * (1 - et), xi * (1 - et), xi * et, (1 - xi) * et};
+}
+
 Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
@@ -154,6 +159,12 @@ struct FsiCoupling::Impl {
     return true;
   }
 
+  /// True if the global cell (i, j, k) lies in this rank's ghosted box.
+  bool in_ghosted(long i, long j, long k) const {
+    const euler::LocalBox& b = water->local_box();
+    return i >= b.gs[0] && i < b.gs[0] + b.gm[0] && j >= b.gs[1] && j < b.gs[1] + b.gm[1] && k >= b.gs[2] &&
+           k < b.gs[2] + b.gm[2];
+  }
   /// Global cell indices of the cell holding x (may lie outside the grid).
   std::array<long, 3> cell_of(const Vec3& x) const {
     std::array<long, 3> c{};
@@ -250,7 +261,7 @@ struct FsiCoupling::Impl {
           continue;
         }
         const double xi = pt_xi[p], et = pt_eta[p];
-        const double N[4] = {(1 - xi) * (1 - et), xi * (1 - et), xi * et, (1 - xi) * et};
+        const std::array<double, 4> N = face_shape(xi, et);
         Vec3 P[4];
         for (int c = 0; c < 9; ++c) g[c] = 0;
         for (int a = 0; a < 4; ++a) {
@@ -273,27 +284,18 @@ struct FsiCoupling::Impl {
   }
   std::vector<double> point_weight;  // rank 0
 
-  /// Rank 0: positions and volumes of the volume samples at the current state, broadcast.
   /// Rank 0: positions and volumes of the volume samples of the elements near the water at the
   /// current state, broadcast.
   void volume_samples(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, std::vector<double>& v) {
-    long ns = 0;
-    std::vector<char> near;
+    x.clear(), y.clear(), z.clear(), v.clear();
     if (rank == 0) {
       const auto X = solids->positions();
       const auto& hex = solids->mesh().hex;
-      near.assign(solids->mesh().elements(), 0);
-      for (std::size_t e = 0; e < near.size(); ++e) near[e] = nodes_near_water(X, &hex[8 * e], 8);
-      for (std::size_t s = 0; s < vs_w.size(); ++s) ns += near[std::size_t(vs_elem[s])];
-    }
-    MPI_Bcast(&ns, 1, MPI_LONG, 0, comm);
-    x.assign(std::size_t(ns), 0), y.assign(std::size_t(ns), 0), z.assign(std::size_t(ns), 0), v.assign(std::size_t(ns), 0);
-    if (rank == 0) {
-      const auto X = solids->positions();
-      const auto& hex = solids->mesh().hex;
-      std::size_t o = 0;
+      std::int64_t elem = -1;
+      bool near = false;
       for (std::size_t s = 0; s < vs_w.size(); ++s) {
-        if (!near[std::size_t(vs_elem[s])]) continue;
+        if (vs_elem[s] != elem) elem = vs_elem[s], near = nodes_near_water(X, &hex[8 * std::size_t(elem)], 8);
+        if (!near) continue;
         const std::int64_t* e = &hex[8 * std::size_t(vs_elem[s])];
         const double r[3] = {vs_r[3 * s], vs_r[3 * s + 1], vs_r[3 * s + 2]};
         double J[3][3] = {};
@@ -311,10 +313,12 @@ struct FsiCoupling::Impl {
         const double det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
                            J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
                            J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
-        x[o] = px, y[o] = py, z[o] = pz, v[o] = std::abs(det) * vs_w[s];
-        ++o;
+        x.push_back(px), y.push_back(py), z.push_back(pz), v.push_back(std::abs(det) * vs_w[s]);
       }
     }
+    long ns = long(v.size());
+    MPI_Bcast(&ns, 1, MPI_LONG, 0, comm);
+    if (rank != 0) x.assign(std::size_t(ns), 0), y.assign(std::size_t(ns), 0), z.assign(std::size_t(ns), 0), v.assign(std::size_t(ns), 0);
     if (ns > 0) {
       MPI_Bcast(x.data(), int(ns), MPI_DOUBLE, 0, comm);
       MPI_Bcast(y.data(), int(ns), MPI_DOUBLE, 0, comm);
@@ -466,9 +470,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     const double V = I.h * I.h * I.h;
     for (std::size_t q = 0; q < I.sv.size(); ++q)
       I.deposit({I.sx[q], I.sy[q], I.sz[q]}, I.sv[q], [&](long i, long j, long k, double dv) {
-        if (i < b.gs[0] || i >= b.gs[0] + b.gm[0] || j < b.gs[1] || j >= b.gs[1] + b.gm[1] || k < b.gs[2] ||
-            k >= b.gs[2] + b.gm[2])
-          return;
+        if (!I.in_ghosted(i, j, k)) return;
         const std::size_t c = b.idx(i, j, k);
         if (phi[c] == 0) I.phi_cells.push_back(c);
         phi[c] += dv / V;
@@ -487,9 +489,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
   const euler::LocalBox& lb = I.water->local_box();
   const double Vcell = I.h * I.h * I.h;
   const auto p_leak_cell = [&](long i, long j, long k) {
-    if (i < lb.gs[0] || i >= lb.gs[0] + lb.gm[0] || j < lb.gs[1] || j >= lb.gs[1] + lb.gm[1] || k < lb.gs[2] ||
-        k >= lb.gs[2] + lb.gm[2])
-      return 0.0;
+    if (!I.in_ghosted(i, j, k)) return 0.0;
     const std::size_t c = lb.idx(i, j, k);
     if (!(f.phi[c] > 0)) return 0.0;
     const double open = std::max(0.0, (f.theta ? f.theta[c] : 1.0) - f.phi[c]) * Vcell;
@@ -542,9 +542,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     // penetration against water still up to a cell away, and hit it with that spring.
     const bool contact = [&] {
       const auto [ci, cj, ck] = I.cell_of({x[0] + 0.5 * I.h * nn[0], x[1] + 0.5 * I.h * nn[1], x[2] + 0.5 * I.h * nn[2]});
-      if (ci < lb.gs[0] || ci >= lb.gs[0] + lb.gm[0] || cj < lb.gs[1] || cj >= lb.gs[1] + lb.gm[1] || ck < lb.gs[2] ||
-          ck >= lb.gs[2] + lb.gm[2])
-        return false;
+      if (!I.in_ghosted(ci, cj, ck)) return false;
       const std::size_t c = lb.idx(ci, cj, ck);
       const double open = ((f.theta ? f.theta[c] : 1.0) - (f.phi ? f.phi[c] : 0.0)) * Vcell;
       return open > 1e-3 * Vcell && f.W[c] >= I.opt.wet_fraction * open;
@@ -619,7 +617,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
       if (r[2] == 0 && r[3] == 0 && r[4] == 0) continue;
       const std::int64_t* fn = &I.face_nodes[4 * std::size_t(I.pt_face[p])];
       const double xi = I.pt_xi[p], et = I.pt_eta[p];
-      const double N[4] = {(1 - xi) * (1 - et), xi * (1 - et), xi * et, (1 - xi) * et};
+      const std::array<double, 4> N = face_shape(xi, et);
       const double* g = &I.geo[kGeo * p];
       const double k = I.stiffness(norm(Vec3{g[6], g[7], g[8]}));
       for (int a = 0; a < 4; ++a) {
@@ -647,7 +645,7 @@ std::optional<HealthFault> FsiCoupling::check_health() const {
     const std::int64_t* fn = &I.face_nodes[4 * std::size_t(I.pt_face[p])];
     const auto X = I.solids->positions();
     const double xi = I.pt_xi[p], et = I.pt_eta[p];
-    const double N[4] = {(1 - xi) * (1 - et), xi * (1 - et), xi * et, (1 - xi) * et};
+    const std::array<double, 4> N = face_shape(xi, et);
     Vec3 x{0, 0, 0};
     for (int a = 0; a < 4; ++a) {
       const std::size_t q = std::size_t(fn[a]);

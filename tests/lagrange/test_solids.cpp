@@ -72,17 +72,7 @@ SolidsOptions no_gravity(bool bulk_viscosity) {
 }
 
 CaseConfig config(const std::string& name, double end_time, long max_steps = 0) {
-  CaseConfig c;
-  c.name = name;
-  c.file = "<test>";
-  c.time.end_time = end_time;
-  c.time.max_steps = max_steps;
-  c.time.cfl = 0.9;
-  c.output.dir = (fs::temp_directory_path() / ("rb_test_solids_" + name)).string();
-  c.output.history_interval = 1e9;  // first and last rows only
-  c.output.field_interval = 0;
-  c.output.progress_interval = 1e9;
-  c.effective_yaml = "case: {name: " + name + "}";
+  CaseConfig c = rb::test::run_config("rb_test_solids_", name, end_time, max_steps);
   if (rank() == 0) fs::remove_all(c.output.dir);
   MPI_Barrier(MPI_COMM_WORLD);
   return c;
