@@ -188,6 +188,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   cx_.resize(8 * nb), cy_.resize(8 * nb), cz_.resize(8 * nb);
   fnx_.resize(6 * nb), fny_.resize(6 * nb), fnz_.resize(6 * nb), fo_.resize(6 * nb);
   fw_.resize(6 * nb), bw_.resize(nb);
+  ex_.resize(12 * nb), ey_.resize(12 * nb), ez_.resize(12 * nb);
   box_.resize(nb), vbox_.resize(nb);
   node_terrain_.assign(2 * m.nodes(), -1);
   node_k_.assign(m.nodes(), 0.0), node_c_.assign(m.nodes(), 0.0);
@@ -307,8 +308,11 @@ bool Contact::face_uv(std::size_t b, int f, const double p[3], double& u, double
     const double a11 = dot(ju, ju), a12 = dot(ju, jv), a22 = dot(jv, jv), b1 = -dot(ju, r), b2 = -dot(jv, r);
     const double det = a11 * a22 - a12 * a12;
     if (!(std::abs(det) > 0)) break;
-    u += (a22 * b1 - a12 * b2) / det;
-    v += (a11 * b2 - a12 * b1) / det;
+    const double du = (a22 * b1 - a12 * b2) / det, dv = (a11 * b2 - a12 * b1) / det;
+    u += du, v += dv;
+    // The start is exact for a parallelogram; each step cuts the error by about the face's warp
+    // over its size (≤ 1e-3 for elastic rock), so one step usually reaches round-off.
+    if (std::abs(du) + std::abs(dv) < 1e-13) break;
   }
   // A vertex up to 1 % of the face size outside the face keeps its point (bilinear extrapolation).
   // At 1e-3 the corners that neighbouring blocks of a packed lattice share with the face's edges
@@ -398,6 +402,11 @@ void Contact::update_geometry() {
       fw_[i] = w, bw = std::max(bw, w);
     }
     bw_[b] = bw;
+    for (int e = 0; e < 12; ++e) {
+      const std::size_t f1 = 6 * b + std::size_t(kEdgeFaces[e][0]), f2 = 6 * b + std::size_t(kEdgeFaces[e][1]);
+      const V3 X = cross(V3{fnx_[f2], fny_[f2], fnz_[f2]}, V3{fnx_[f1], fny_[f1], fnz_[f1]});
+      ex_[12 * b + std::size_t(e)] = X.x, ey_[12 * b + std::size_t(e)] = X.y, ez_[12 * b + std::size_t(e)] = X.z;
+    }
     double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
     for (std::int64_t s = surf_first_[b]; s < surf_first_[b + 1]; ++s) {
       const auto n = std::size_t(surf_nodes_[std::size_t(s)]);
@@ -429,6 +438,7 @@ void Contact::build_lists() {
   y_build_.assign(x.y.begin(), x.y.end());
   z_build_.assign(x.z.begin(), x.z.end());
   built_ = true;
+  ++list_epoch_;
   ++stats_.rebuilds;
 }
 
@@ -508,7 +518,27 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   for (int ea = 0; ea < 12 && best_s <= 0; ++ea) {
     const V3 pa = corner(a, kEdge[ea][0]), da = corner(a, kEdge[ea][1]) - pa;
     const V3 a1 = fnormal(a, kEdgeFaces[ea][0]), a2 = fnormal(a, kEdgeFaces[ea][1]);
+    const V3 Xa{ex_[12 * a + std::size_t(ea)], ey_[12 * a + std::size_t(ea)], ez_[12 * a + std::size_t(ea)]};
     for (int eb = 0; eb < 12; ++eb) {
+      // Pre-filter: Gregorius' Minkowski-face test (the arcs a1a2 of A and −b1−b2 of B cross on the
+      // Gauss map), four dot products against the exact test's normalised cross product and up to
+      // four arc tests below. It asks for a crossing at least ~1e-4 rad inside both arcs: edge axes
+      // closer than that to a face normal are the face axis again (same separation to 1e-4 of the
+      // extent, far inside the margin and the face band), and in a packed, aligned pile nearly every
+      // perpendicular edge pair is such a degenerate crossing, which the exact test (strict to 1e-9)
+      // accepted or not by the blocks' strain. Measured: the 1000-block avalanche's first 1.5 s,
+      // 1.41x faster for the whole step, v̄ the same to 1e-4 (docs/performance.md). (A tolerance
+      // of 1e-2 on the other side gives the exact test's results to the byte, but skips little.)
+      {
+        const std::size_t q = 12 * b + std::size_t(eb);
+        const V3 Xb{ex_[q], ey_[q], ez_[q]};
+        const double cba = -dot(a1, Xb), dba = -dot(a2, Xb);
+        const std::size_t fb1 = 6 * b + std::size_t(kEdgeFaces[eb][0]), fb2 = 6 * b + std::size_t(kEdgeFaces[eb][1]);
+        const double adc = fnx_[fb1] * Xa.x + fny_[fb1] * Xa.y + fnz_[fb1] * Xa.z;
+        const double bdc = fnx_[fb2] * Xa.x + fny_[fb2] * Xa.y + fnz_[fb2] * Xa.z;
+        constexpr double tau = 1e-4;
+        if (!(cba * dba < -tau && adc * bdc < -tau && cba * bdc > tau)) continue;
+      }
       const V3 pb = corner(b, kEdge[eb][0]), db = corner(b, kEdge[eb][1]) - pb;
       V3 n = cross(da, db);
       const double nn = dot(n, n);
@@ -699,6 +729,30 @@ void Contact::find_history() {
   Points& P = cur_;
   const Points& Q = prev_;
   const std::size_t np = Q.size();
+  // A point's history can only be in its own manifold (its keys name its block pair, or its block
+  // and terrain surface), and both steps make their points manifold by manifold in list order. While
+  // the lists are the ones prev_ was made with, each point searches its manifold's few previous
+  // points; after a rebuild (manifold ids renumbered) or a restart, all of prev_ sorted by key.
+  // Both find the same candidates (the sort cost 13 % of a step of the 1000-block avalanche).
+  if (prev_epoch_ == list_epoch_) {
+    const std::size_t nm = manifold_count_.size();
+    prev_first_.assign(nm + 1, 0);
+    for (std::size_t j = 0; j < np; ++j) ++prev_first_[std::size_t(Q.manifold[j]) + 1];
+    for (std::size_t m = 0; m < nm; ++m) prev_first_[m + 1] += prev_first_[m];
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      const std::int64_t ka = P.key_a[i], kb = P.key_b[i];
+      const auto m = std::size_t(P.manifold[i]);
+      std::size_t best = np;
+      double best_dot = 0.5;
+      for (std::size_t j = prev_first_[m]; j < prev_first_[m + 1]; ++j) {
+        if (Q.key_a[j] != ka || Q.key_b[j] != kb || prev_.matched[j]) continue;
+        const double c = Q.nx[j] * P.nx[i] + Q.ny[j] * P.ny[i] + Q.nz[j] * P.nz[i];
+        if (c > best_dot) best_dot = c, best = j;
+      }
+      if (best < np) take_history(i, best);
+    }
+    return;
+  }
   prev_order_.resize(np);
   for (std::size_t i = 0; i < np; ++i) prev_order_[i] = std::uint32_t(i);
   std::sort(prev_order_.begin(), prev_order_.end(), [&](std::uint32_t i, std::uint32_t j) {
@@ -716,18 +770,23 @@ void Contact::find_history() {
       const double c = Q.nx[*it] * P.nx[i] + Q.ny[*it] * P.ny[i] + Q.nz[*it] * P.nz[i];
       if (c > best_dot) best_dot = c, best = *it;
     }
-    if (best == np) continue;
-    prev_.matched[best] = 1;
-    // Rotate the spring with the contact frame: project on the new tangent plane, keep its length.
-    const V3 n{P.nx[i], P.ny[i], P.nz[i]};
-    V3 s{Q.sx[best], Q.sy[best], Q.sz[best]};
-    const double len = std::sqrt(dot(s, s));
-    s = s - dot(s, n) * n;
-    const double l2 = std::sqrt(dot(s, s));
-    if (l2 > 0) s = (len / l2) * s;
-    P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
-    P.ddot_prev[i] = Q.ddot[best], P.fd_prev[i] = Q.fd[best], P.has_prev[i] = 1;
+    if (best < np) take_history(i, best);
   }
+}
+
+void Contact::take_history(std::size_t i, std::size_t best) {
+  Points& P = cur_;
+  const Points& Q = prev_;
+  prev_.matched[best] = 1;
+  // Rotate the spring with the contact frame: project on the new tangent plane, keep its length.
+  const V3 n{P.nx[i], P.ny[i], P.nz[i]};
+  V3 s{Q.sx[best], Q.sy[best], Q.sz[best]};
+  const double len = std::sqrt(dot(s, s));
+  s = s - dot(s, n) * n;
+  const double l2 = std::sqrt(dot(s, s));
+  if (l2 > 0) s = (len / l2) * s;
+  P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
+  P.ddot_prev[i] = Q.ddot[best], P.fd_prev[i] = Q.fd[best], P.has_prev[i] = 1;
 }
 
 // ---- the phases -------------------------------------------------------------------------------------------
@@ -748,6 +807,7 @@ void Contact::compute_forces(const StepContext& st) {
   }
   std::swap(cur_, prev_);
   cur_.clear();
+  prev_epoch_ = cur_epoch_, cur_epoch_ = list_epoch_;
   for (const auto n : touched_nodes_) node_terrain_[2 * std::size_t(n)] = -1, node_terrain_[2 * std::size_t(n) + 1] = -1;
   touched_nodes_.clear();
   stats_.pair_evaluations = 0;
@@ -756,9 +816,9 @@ void Contact::compute_forces(const StepContext& st) {
       block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
   const std::size_t n_bb = cur_.size();
   for (const auto& [b, t] : bt_pairs_) block_terrain(b, t);
+  manifold_count_.assign(bb_pairs_.size() + nb, 0);
   find_history();
 
-  manifold_count_.assign(bb_pairs_.size() + nb, 0);
   Points& P = cur_;
   const std::size_t np = P.size();
   for (std::size_t i = 0; i < np; ++i) ++manifold_count_[std::size_t(P.manifold[i])];

@@ -218,6 +218,7 @@ class Contact final : public Module {
   void face_weights(std::size_t b, int f, double u, double v, std::int64_t nodes[4], double w[4]) const;
   double node_area(std::size_t b, std::int64_t node, int face) const;
   void find_history();
+  void take_history(std::size_t i, std::size_t best);  // point i of cur_ continues point best of prev_
 
   MPI_Comm comm_;
   std::shared_ptr<lagrange::Solids> solids_;
@@ -234,6 +235,7 @@ class Contact final : public Module {
   std::vector<double> cx_, cy_, cz_;          // 8 per block
   std::vector<double> fnx_, fny_, fnz_, fo_;  // 6 per block
   std::vector<double> fw_, bw_;               // face warp (6 per block) and its largest per block [m]
+  std::vector<double> ex_, ey_, ez_;          // per edge (12 per block): n_f2 × n_f1 of its two faces (Minkowski test)
   std::vector<double> ext_;                   // per block: longest reference edge [m]
   Boxes box_, vbox_;                          // tight, and inflated by ½ skin (Verlet)
   // terrain (constant)
@@ -251,6 +253,10 @@ class Contact final : public Module {
   // points of this step and of the previous one
   Points cur_, prev_;
   std::vector<std::uint32_t> prev_order_;
+  // find_history by manifold: the Verlet lists' epoch (bumped by build_lists and load_state), the
+  // epoch the points of cur_ / prev_ were made in, and prev_'s first point per manifold.
+  std::uint64_t list_epoch_ = 0, cur_epoch_ = ~std::uint64_t(0), prev_epoch_ = ~std::uint64_t(0);
+  std::vector<std::uint32_t> prev_first_;
   std::vector<std::int32_t> manifold_count_;
   std::vector<std::int32_t> node_terrain_;  // per node: first terrain point this step (−1), 2 slots
   std::vector<std::int64_t> touched_nodes_;

@@ -154,6 +154,7 @@ void Contact::load_state(StateReader& r) {
   r.pieces("y_build_m", std::span<double>(y_build_));
   r.pieces("z_build_m", std::span<double>(z_build_));
   built_ = built;
+  ++list_epoch_;  // the restored points' manifolds: find_history searches all of them once
 
   r.pieces("node_k_memory_N_m", std::span<double>(node_kmem_));
   r.pieces("node_c_memory_N_s_m", std::span<double>(node_cmem_));
