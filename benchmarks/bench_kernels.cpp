@@ -143,6 +143,9 @@ void BM_contact_pile(benchmark::State& state) {
   rb::coupling::Contact contact(PETSC_COMM_SELF, solids, std::vector{law}, make_plane(p));
   rb::StepContext s;
   s.dt = s.dt_prev = 1e-5;
+  // One evaluation first: it builds the Verlet lists (rebuilt only when a node has moved half the
+  // skin) and finds every point's history by the full sort; the timed steps are the steady state.
+  contact.compute_forces(s);
   double pairs = 0, points = 0;
   for (auto _ : state) {
     contact.compute_forces(s);
