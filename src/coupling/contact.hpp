@@ -9,7 +9,10 @@
 // Narrow phase, block pair (A, B) — separating-axis test with one manifold per pair:
 //   face axes   n_f of the 6 faces of A and of B:  s_f = min_(corners of the other) n_f·x − n_f·c_f
 //   edge axes   n = ±(e_A × e_B)/|…| for the 144 edge pairs that form a Minkowski face (n lies in
-//               the arc of B's two face normals at e_B and −n in A's), s_e = n·(p_A − p_B)
+//               the arc of B's two face normals at e_B and −n in A's), s_e = n·(p_A − p_B); a
+//               pre-filter (Gregorius' test on the face normals, four dot products) skips pairs
+//               whose arcs do not cross at least ~1e-4 rad inside both (degenerate axes that
+//               repeat a face axis)
 //   any s > margin: separated, margin = 1.5 kFaceTol (1e-2) × the longer block extent + both
 //   blocks' face warps (how far a bilinear face and the tolerance band reach beyond the corner
 //   hull and mean planes the axes use: within it the points decide by their own bilinear depth,

@@ -44,19 +44,6 @@ const ParentTables& parent() {
   return t;
 }
 
-Mat3 cofactor(const Mat3& F) {  // cof F = J F⁻ᵀ, defined for any F
-  Mat3 c;
-  c(0, 0) = F(1, 1) * F(2, 2) - F(1, 2) * F(2, 1);
-  c(0, 1) = F(1, 2) * F(2, 0) - F(1, 0) * F(2, 2);
-  c(0, 2) = F(1, 0) * F(2, 1) - F(1, 1) * F(2, 0);
-  c(1, 0) = F(0, 2) * F(2, 1) - F(0, 1) * F(2, 2);
-  c(1, 1) = F(0, 0) * F(2, 2) - F(0, 2) * F(2, 0);
-  c(1, 2) = F(0, 1) * F(2, 0) - F(0, 0) * F(2, 1);
-  c(2, 0) = F(0, 1) * F(1, 2) - F(0, 2) * F(1, 1);
-  c(2, 1) = F(0, 2) * F(1, 0) - F(0, 0) * F(1, 2);
-  c(2, 2) = F(0, 0) * F(1, 1) - F(0, 1) * F(1, 0);
-  return c;
-}
 
 /// Node positions of element e relative to its node 0 (translation-free: keeps F accurate for
 /// blocks far from the origin, since Σ_a ∇0N_a = 0 only up to round-off).
@@ -186,6 +173,14 @@ Hex8Reference::Hex8Reference(ConstVec3Spans X, std::span<const Index> conn) {
     }
     volume0_[static_cast<std::size_t>(e)] = V0;
   }
+  grad_jag_.resize(ne * 192);
+  for (std::size_t e = 0; e < ne; ++e)
+    for (int g = 0; g < kHex8Gauss; ++g)
+      for (int a = 0; a < kHex8Nodes; ++a) {
+        const std::size_t k = (e * kHex8Gauss + std::size_t(g)) * kHex8Nodes + std::size_t(a);
+        const std::size_t o = e * 192 + std::size_t(a) * 8 + std::size_t(g);
+        grad_jag_[o] = dN_dX_[k], grad_jag_[o + 64] = dN_dY_[k], grad_jag_[o + 128] = dN_dZ_[k];
+      }
 }
 
 // ---- internal forces --------------------------------------------------------------------
@@ -220,41 +215,107 @@ Hex8ForceResult internal_forces(const Hex8Reference& ref, std::span<const Index>
   const BulkViscosity bq = use_q ? *opt.bulk_viscosity : BulkViscosity{};
 
   Hex8ForceResult res;
+  constexpr int G = kHex8Gauss;
   for (Index e = range.begin; e < range.end; ++e) {
     const Index* nodes = conn.data() + e * kHex8Nodes;
     double xr[kHex8Nodes][3];
     gather_relative(nodes, x, xr);
-
-    double fe[kHex8Nodes][3] = {};
-    double dV_dx[kHex8Nodes][3] = {};  // ∂V/∂x_a [m²], only with bulk viscosity
-    Mat3 tau_dV0 = Mat3::Zero();       // Σ_g τ_g w_g det J0_g, τ = J σ = P Fᵀ (Kirchhoff)
-    double V = 0.0;                    // current volume [m³]
-    double energy = 0.0;
+    const double* grad = ref.gradients_jag(e);  // [(j·8 + a)·8 + g]
+    const double* w = ref.w_detJ0_all(e);
+    // Every per-Gauss-point quantity is an array over the 8 points, so that the loops over g
+    // vectorise (the points are independent); sums over the points keep the order g = 0…7.
+    alignas(64) double F[9][G];  // F_ij(ξ_g) at [3i + j][g]
+    for (int ij = 0; ij < 9; ++ij)
+      for (int g = 0; g < G; ++g) F[ij][g] = 0.0;
+    for (int a = 0; a < kHex8Nodes; ++a)
+      for (int i = 0; i < 3; ++i) {
+        const double xa = xr[a][i];
+        for (int jj = 0; jj < 3; ++jj) {
+          const double* gj = grad + (jj * 8 + a) * 8;
+          double* Fij = F[3 * i + jj];
+          for (int g = 0; g < G; ++g) Fij[g] += xa * gj[g];
+        }
+      }
+    alignas(64) double Pw[9][G], J[G], psi_w[G];
+    for (int g = 0; g < G; ++g) {
+      const double f00 = F[0][g], f01 = F[1][g], f02 = F[2][g], f10 = F[3][g], f11 = F[4][g], f12 = F[5][g],
+                   f20 = F[6][g], f21 = F[7][g], f22 = F[8][g];
+      // E = ½ (FᵀF − I), S = λ tr E I + 2 μ E (St Venant–Kirchhoff), P = F S.
+      const double e00 = 0.5 * ((f00 * f00 + f10 * f10 + f20 * f20) - 1.0);
+      const double e11 = 0.5 * ((f01 * f01 + f11 * f11 + f21 * f21) - 1.0);
+      const double e22 = 0.5 * ((f02 * f02 + f12 * f12 + f22 * f22) - 1.0);
+      const double e01 = 0.5 * (f00 * f01 + f10 * f11 + f20 * f21);
+      const double e02 = 0.5 * (f00 * f02 + f10 * f12 + f20 * f22);
+      const double e12 = 0.5 * (f01 * f02 + f11 * f12 + f21 * f22);
+      const double tr = e00 + e11 + e22;
+      const double s00 = 2.0 * mu * e00 + lambda * tr, s11 = 2.0 * mu * e11 + lambda * tr,
+                   s22 = 2.0 * mu * e22 + lambda * tr;
+      const double s01 = 2.0 * mu * e01, s02 = 2.0 * mu * e02, s12 = 2.0 * mu * e12;
+      const double wg = w[g];
+      Pw[0][g] = (f00 * s00 + f01 * s01 + f02 * s02) * wg;
+      Pw[1][g] = (f00 * s01 + f01 * s11 + f02 * s12) * wg;
+      Pw[2][g] = (f00 * s02 + f01 * s12 + f02 * s22) * wg;
+      Pw[3][g] = (f10 * s00 + f11 * s01 + f12 * s02) * wg;
+      Pw[4][g] = (f10 * s01 + f11 * s11 + f12 * s12) * wg;
+      Pw[5][g] = (f10 * s02 + f11 * s12 + f12 * s22) * wg;
+      Pw[6][g] = (f20 * s00 + f21 * s01 + f22 * s02) * wg;
+      Pw[7][g] = (f20 * s01 + f21 * s11 + f22 * s12) * wg;
+      Pw[8][g] = (f20 * s02 + f21 * s12 + f22 * s22) * wg;
+      psi_w[g] = (0.5 * lambda * tr * tr +
+                  mu * (e00 * e00 + e11 * e11 + e22 * e22 + 2.0 * (e01 * e01 + e02 * e02 + e12 * e12))) *
+                 wg;
+      J[g] = f00 * (f11 * f22 - f12 * f21) - f01 * (f10 * f22 - f12 * f20) + f02 * (f10 * f21 - f11 * f20);
+    }
+    double energy = 0.0, V = 0.0;  // J; current volume [m³]
     bool inverted = false;
-
-    for (int g = 0; g < kHex8Gauss; ++g) {
-      const auto gx = ref.dN_dX(e, g), gy = ref.dN_dY(e, g), gz = ref.dN_dZ(e, g);
-      const double w = ref.w_detJ0(e, g);
-      const Mat3 F = deformation_gradient(xr, gx, gy, gz);
-      const double J = F.determinant();
-      inverted = inverted || !(J > 0.0);
-      const Constitutive c = st_venant_kirchhoff(F, lambda, mu);
-      const Mat3 Pw = (F * c.S) * w;
-      for (int a = 0; a < kHex8Nodes; ++a)
-        for (int i = 0; i < 3; ++i) fe[a][i] += Pw(i, 0) * gx[a] + Pw(i, 1) * gy[a] + Pw(i, 2) * gz[a];
-      energy += c.psi * w;
-      V += J * w;
-      if (want_sigma) tau_dV0.noalias() += Pw * F.transpose();
-      if (use_q) {
-        const Mat3 cw = cofactor(F) * w;
-        for (int a = 0; a < kHex8Nodes; ++a)
-          for (int i = 0; i < 3; ++i) dV_dx[a][i] += cw(i, 0) * gx[a] + cw(i, 1) * gy[a] + cw(i, 2) * gz[a];
+    for (int g = 0; g < G; ++g) {
+      energy += psi_w[g];
+      V += J[g] * w[g];
+      inverted = inverted || !(J[g] > 0.0);
+    }
+    double fe[kHex8Nodes][3];
+    for (int a = 0; a < kHex8Nodes; ++a) {
+      const double* g0 = grad + (0 * 8 + a) * 8;
+      const double* g1 = grad + (1 * 8 + a) * 8;
+      const double* g2 = grad + (2 * 8 + a) * 8;
+      for (int i = 0; i < 3; ++i) {
+        alignas(64) double t[G];
+        for (int g = 0; g < G; ++g) t[g] = Pw[3 * i][g] * g0[g] + Pw[3 * i + 1][g] * g1[g] + Pw[3 * i + 2][g] * g2[g];
+        double acc = 0.0;
+        for (int g = 0; g < G; ++g) acc += t[g];
+        fe[a][i] = acc;
       }
     }
 
     if (use_q && !inverted && V > 0.0) {
+      // ∂V/∂x_a = ∫ cof F ∇0N_a dV0, V̇ = Σ_a v_a·∂V/∂x_a.
+      alignas(64) double cw[9][G];
+      for (int g = 0; g < G; ++g) {
+        const double f00 = F[0][g], f01 = F[1][g], f02 = F[2][g], f10 = F[3][g], f11 = F[4][g], f12 = F[5][g],
+                     f20 = F[6][g], f21 = F[7][g], f22 = F[8][g], wg = w[g];
+        cw[0][g] = (f11 * f22 - f12 * f21) * wg;
+        cw[1][g] = (f12 * f20 - f10 * f22) * wg;
+        cw[2][g] = (f10 * f21 - f11 * f20) * wg;
+        cw[3][g] = (f02 * f21 - f01 * f22) * wg;
+        cw[4][g] = (f00 * f22 - f02 * f20) * wg;
+        cw[5][g] = (f01 * f20 - f00 * f21) * wg;
+        cw[6][g] = (f01 * f12 - f02 * f11) * wg;
+        cw[7][g] = (f02 * f10 - f00 * f12) * wg;
+        cw[8][g] = (f00 * f11 - f01 * f10) * wg;
+      }
+      double dV_dx[kHex8Nodes][3];
       double V_dot = 0.0;  // m³/s
       for (int a = 0; a < kHex8Nodes; ++a) {
+        const double* g0 = grad + (0 * 8 + a) * 8;
+        const double* g1 = grad + (1 * 8 + a) * 8;
+        const double* g2 = grad + (2 * 8 + a) * 8;
+        for (int i = 0; i < 3; ++i) {
+          alignas(64) double t[G];
+          for (int g = 0; g < G; ++g) t[g] = cw[3 * i][g] * g0[g] + cw[3 * i + 1][g] * g1[g] + cw[3 * i + 2][g] * g2[g];
+          double acc = 0.0;
+          for (int g = 0; g < G; ++g) acc += t[g];
+          dV_dx[a][i] = acc;
+        }
         const auto n = static_cast<std::size_t>(nodes[a]);
         V_dot += opt.v.x[n] * dV_dx[a][0] + opt.v.y[n] * dV_dx[a][1] + opt.v.z[n] * dV_dx[a][2];
       }
@@ -278,15 +339,21 @@ Hex8ForceResult internal_forces(const Hex8Reference& ref, std::span<const Index>
     }
     res.strain_energy_J += energy;
     if (want_sigma) {
+      // σ = (1/V) ∫ τ dV0 with τ = P Fᵀ (Kirchhoff).
+      double tau[9] = {};
+      for (int g = 0; g < G; ++g)
+        for (int i = 0; i < 3; ++i)
+          for (int k = 0; k < 3; ++k)
+            tau[3 * i + k] += Pw[3 * i][g] * F[3 * k][g] + Pw[3 * i + 1][g] * F[3 * k + 1][g] + Pw[3 * i + 2][g] * F[3 * k + 2][g];
+      const bool ok = !inverted && V > 0.0;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
       const auto k = static_cast<std::size_t>(e);
-      const Mat3 s = (!inverted && V > 0.0) ? Mat3(tau_dV0 / V)
-                                            : Mat3::Constant(std::numeric_limits<double>::quiet_NaN());
-      opt.cauchy.xx[k] = s(0, 0);
-      opt.cauchy.yy[k] = s(1, 1);
-      opt.cauchy.zz[k] = s(2, 2);
-      opt.cauchy.xy[k] = s(0, 1);
-      opt.cauchy.yz[k] = s(1, 2);
-      opt.cauchy.zx[k] = s(2, 0);
+      opt.cauchy.xx[k] = ok ? tau[0] / V : nan;
+      opt.cauchy.yy[k] = ok ? tau[4] / V : nan;
+      opt.cauchy.zz[k] = ok ? tau[8] / V : nan;
+      opt.cauchy.xy[k] = ok ? tau[1] / V : nan;
+      opt.cauchy.yz[k] = ok ? tau[5] / V : nan;
+      opt.cauchy.zx[k] = ok ? tau[6] / V : nan;
     }
     if (inverted) {
       if (res.n_inverted == 0) res.first_inverted = e;

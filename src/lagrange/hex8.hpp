@@ -123,6 +123,16 @@ class Hex8Reference {
   Index n_elements_ = 0;
   Index n_nodes_required_ = 0;
   std::vector<double> dN_dX_, dN_dY_, dN_dZ_;  // [(e·8 + g)·8 + a]
+  std::vector<double> grad_jag_;               // the same, Gauss point fastest: [((e·3 + j)·8 + a)·8 + g]
+
+ public:
+  /// The 192 gradients of element e, Gauss point fastest: ∂N_a/∂X_j (ξ_g) at [(j·8 + a)·8 + g]
+  /// (the force kernel's layout: its loops over the 8 Gauss points vectorise).
+  const double* gradients_jag(Index e) const { return grad_jag_.data() + static_cast<std::size_t>(e) * 192; }
+  /// Gauss weight × det J0 of the 8 Gauss points of element e [m³].
+  const double* w_detJ0_all(Index e) const { return w_detJ0_.data() + static_cast<std::size_t>(e) * kHex8Gauss; }
+
+ private:
   std::vector<double> w_detJ0_;                // [e·8 + g]
   std::vector<double> volume0_;                // [e]
 };
