@@ -118,6 +118,7 @@ Cohesive::Cohesive(MPI_Comm comm, std::shared_ptr<Solids> solids, std::vector<Co
   }
   const std::size_t np = 4 * nf;
   for (auto* v : {&D_, &sp1_, &sp2_, &an_, &a1_, &a2_, &tn_, &t1_, &t2_}) v->assign(np, 0.0);
+  for (auto* v : {&break_t_, &break_x_, &break_y_, &break_z_}) v->assign(nf, std::numeric_limits<double>::quiet_NaN());
   const std::size_t npair = pairs_.size();
   for (auto* v : {&pair_released_, &pair_bonded_, &pair_pressed_, &pair_slid_}) v->assign(npair, 0);
   pair_energy_.assign(npair, 0.0);
@@ -253,7 +254,13 @@ void Cohesive::evaluate(bool update) {
         g[a] += k2, g[b] += k2;
       }
     }
-    if (face_failed_points == 4) ++faces_failed;
+    if (face_failed_points == 4) {
+      ++faces_failed;
+      if (update && std::isnan(break_t_[fc])) {
+        const V3 c = 0.25 * (mid[0] + mid[1] + mid[2] + mid[3]);
+        break_t_[fc] = t_now_, break_x_[fc] = c.x, break_y_[fc] = c.y, break_z_[fc] = c.z;
+      }
+    }
     pair_bonded_[pair] |= std::uint8_t(bonded);
     pair_pressed_[pair] |= std::uint8_t(pressed);
     pair_slid_[pair] |= std::uint8_t(slid);
@@ -303,7 +310,10 @@ void Cohesive::update_block_damage() {
 
 // ---- the phases ---------------------------------------------------------------------------------------
 
-void Cohesive::compute_forces(const StepContext&) { evaluate(true); }
+void Cohesive::compute_forces(const StepContext& s) {
+  t_now_ = s.t;
+  evaluate(true);
+}
 
 void Cohesive::energy(Ledger& ledger) const {
   ledger.add("Es_cohesive", Ledger::Role::Stored, stats_.stored_J);
@@ -318,13 +328,43 @@ void Cohesive::history(HistoryRow& row) const {
   row.set("interfaces_broken", double(stats_.faces_failed));
   row.set("interface_pairs_released", double(stats_.pairs_released));
   row.set("cohesive_max_damage", stats_.max_damage, HistoryRow::Reduce::Max);
+  // The first and the last interface face broken so far: time and centroid at its break (NaN
+  // before the first). Each rank proposes its own (time, x, y, z); the earliest / latest wins.
+  double first[4] = {INFINITY, 0, 0, 0}, last[4] = {-INFINITY, 0, 0, 0};
+  for (std::size_t fc = 0; fc < break_t_.size(); ++fc) {
+    const double t = break_t_[fc];
+    if (std::isnan(t)) continue;
+    if (t < first[0]) first[0] = t, first[1] = break_x_[fc], first[2] = break_y_[fc], first[3] = break_z_[fc];
+    if (t > last[0]) last[0] = t, last[1] = break_x_[fc], last[2] = break_y_[fc], last[3] = break_z_[fc];
+  }
+  int size = 1;
+  MPI_Comm_size(comm_, &size);
+  all_breaks_.resize(8 * std::size_t(size));
+  double mine[8] = {first[0], first[1], first[2], first[3], last[0], last[1], last[2], last[3]};
+  MPI_Allgather(mine, 8, MPI_DOUBLE, all_breaks_.data(), 8, MPI_DOUBLE, comm_);
+  for (int r = 0; r < size; ++r) {
+    const double* q = &all_breaks_[8 * std::size_t(r)];
+    if (q[0] < first[0]) std::copy(q, q + 4, first);
+    if (q[4] > last[0]) std::copy(q + 4, q + 8, last);
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const bool any = std::isfinite(first[0]);
+  const char* names[4][2] = {{"interface_first_break_t_s", "interface_last_break_t_s"},
+                             {"interface_first_break_x_m", "interface_last_break_x_m"},
+                             {"interface_first_break_y_m", "interface_last_break_y_m"},
+                             {"interface_first_break_z_m", "interface_last_break_z_m"}};
+  // Every rank holds the global values: reduce by Max (the same number on every rank).
+  for (int k = 0; k < 4; ++k) {
+    row.set(names[k][0], any ? first[k] : nan, HistoryRow::Reduce::Max);
+    row.set(names[k][1], any ? last[k] : nan, HistoryRow::Reduce::Max);
+  }
 }
 
 void Cohesive::write_fields(FieldSink& sink) const {
   const std::size_t nf = face_set_.size();
   if (tri_.size() != 6 * nf) {
     tri_.resize(6 * nf);
-    for (auto* v : {&tri_damage_, &tri_released_, &tri_block_a_, &tri_block_b_}) v->resize(2 * nf);
+    for (auto* v : {&tri_damage_, &tri_released_, &tri_block_a_, &tri_block_b_, &tri_break_t_}) v->resize(2 * nf);
     for (std::size_t fc = 0; fc < nf; ++fc) {
       const std::int64_t* a = &node_a_[4 * fc];
       const std::int64_t t[6] = {a[0], a[1], a[2], a[0], a[2], a[3]};
@@ -340,6 +380,7 @@ void Cohesive::write_fields(FieldSink& sink) const {
     const double d = rel ? 1.0 : 0.25 * (D_[4 * fc] + D_[4 * fc + 1] + D_[4 * fc + 2] + D_[4 * fc + 3]);
     tri_damage_[2 * fc] = tri_damage_[2 * fc + 1] = d;
     tri_released_[2 * fc] = tri_released_[2 * fc + 1] = rel ? 1.0 : 0.0;
+    tri_break_t_[2 * fc] = tri_break_t_[2 * fc + 1] = std::isnan(break_t_[fc]) ? -1.0 : break_t_[fc];
   }
   const auto x = solids_->positions();
   MeshPiece p;
@@ -350,7 +391,8 @@ void Cohesive::write_fields(FieldSink& sink) const {
   p.cell_data = {{"damage", {tri_damage_}},
                  {"released", {tri_released_}},
                  {"block_a", {tri_block_a_}},
-                 {"block_b", {tri_block_b_}}};
+                 {"block_b", {tri_block_b_}},
+                 {"break_time_s", {tri_break_t_}}};
   sink.mesh(p);
 }
 
@@ -407,6 +449,10 @@ void Cohesive::save_state(StateWriter& w) const {
   w.per_rank("friction_J", friction_acc_);
   w.per_rank("handover_J", handover_acc_);
   w.per_rank("stored_J", stats_.stored_J);
+  w.pieces("break_time_s", std::span<const double>(break_t_));
+  w.pieces("break_x_m", std::span<const double>(break_x_));
+  w.pieces("break_y_m", std::span<const double>(break_y_));
+  w.pieces("break_z_m", std::span<const double>(break_z_));
 }
 
 void Cohesive::load_state(StateReader& r) {
@@ -421,6 +467,12 @@ void Cohesive::load_state(StateReader& r) {
   friction_acc_ = r.per_rank_share("friction_J");
   handover_acc_ = r.per_rank_share("handover_J");
   stats_.stored_J = r.per_rank_share("stored_J");
+  if (r.has("break_time_s")) {  // checkpoints before session 6 have no breaking sequence
+    r.pieces("break_time_s", std::span<double>(break_t_));
+    r.pieces("break_x_m", std::span<double>(break_x_));
+    r.pieces("break_y_m", std::span<double>(break_y_));
+    r.pieces("break_z_m", std::span<double>(break_z_));
+  }
   std::int64_t released = 0, failed = 0, damaged = 0;
   double max_damage = 0;
   for (std::size_t q = 0; q < rel.size(); ++q) {

@@ -176,6 +176,10 @@ class Cohesive final : public Module {
   std::vector<std::int64_t> node_a_, node_b_;
   std::vector<double> area_;
   std::vector<double> D_;                   ///< damage
+  /// Per interface face: the time its 4 points had all failed [s] (NaN while not) and its
+  /// centroid then [m] (the mid-surface of the two sides) — the breaking sequence.
+  std::vector<double> break_t_, break_x_, break_y_, break_z_;
+  double t_now_ = 0;                        ///< s, the time of the state being evaluated
   std::vector<double> sp1_, sp2_;           ///< m, slip of a failed point (local components)
   std::vector<double> an_, a1_, a2_;        ///< m, the damaged part a = (⟨δn⟩, δ1, δ2) at the last evaluation
   std::vector<double> tn_, t1_, t2_;        ///< Pa, local tractions of the last evaluation
@@ -185,7 +189,8 @@ class Cohesive final : public Module {
   std::vector<double> pair_energy_;  ///< J, stored in the pair's springs at the last evaluation
   // output
   mutable std::vector<std::int64_t> tri_;
-  mutable std::vector<double> tri_damage_, tri_released_, tri_block_a_, tri_block_b_;
+  mutable std::vector<double> tri_damage_, tri_released_, tri_block_a_, tri_block_b_, tri_break_t_;
+  mutable std::vector<double> all_breaks_;  ///< history(): every rank's first and last break
   std::vector<double> block_damage_, block_area_, elem_damage_;  // elem_damage_: registered with the solids
   bool damage_changed_ = true;
 

@@ -500,6 +500,14 @@ TEST(Cohesive, ColumnHangingFromAFixedBlockBreaksAtItsTopWhenRhoGLReachesTheStre
   EXPECT_EQ(first_broken, 0);
   EXPECT_NEAR(g_break, g_true, 0.02 * g_true);
   EXPECT_GE(broken, 1.0);
+  // The breaking sequence in the history: the first break is the top interface (the plane z = 0
+  // between the fixed block and the column, centre (0.5, 0.5)), at the time the damage reached 1.
+  EXPECT_DOUBLE_EQ(rb::test::column(last, "interface_first_break_t_s"), g_break / rate);
+  EXPECT_NEAR(rb::test::column(last, "interface_first_break_x_m"), 0.5, 1e-9);
+  EXPECT_NEAR(rb::test::column(last, "interface_first_break_y_m"), 0.5, 1e-9);
+  EXPECT_NEAR(rb::test::column(last, "interface_first_break_z_m"), 0.0, 1e-3);
+  EXPECT_GE(rb::test::column(last, "interface_last_break_t_s"), g_break / rate);
+  EXPECT_TRUE(std::isnan(rb::test::column(out.rows.front(), "interface_first_break_t_s")));
 }
 
 // ---- with contact -----------------------------------------------------------------------------------------
