@@ -11,9 +11,10 @@
 //                                      water (M_f > M_c) and can take a force (not walls, not closed)
 //   ḋ_p = (v_p − u_p)·n_p             rate at which the solid advances into the water
 //   d_p ← max(0, d_p + Δt(n) ḋ_p)     penetration, accumulated while water is present (else 0)
-//   d_leak = max(0, W_c − (θ_c − φ_c) V) / Σ_(q in c) A_q   leakage control: the water the point's cell
-//                                      holds beyond its open volume, as a further penetration
-//   F_p = (k_p (d_p + d_leak) + c_p ḋ_p) n_p,  only pushing (F_p·n_p ≥ 0)
+//   F_p = (k_p d_p + c_p ḋ_p) n_p,     only pushing (F_p·n_p ≥ 0); optionally (FsiOptions::leak_control,
+//                                      off) plus the leak pressure f K max(0, W − (θ − φ) V)/V times A_p
+// The blocks' volume fraction φ_c of every cell is written to the water each step: the Euler kernels
+// treat it as a further material (euler/remap.hpp), so no force keeps the water out of the blocks.
 //   k_p = f K A_p² / h³ (K = ρ0 c0² the water's bulk modulus), c_p = 2 ζ √(k_p ρ0 A_p h)
 // The water receives F_p on the faces of its stencil with the same normalised weights (per axis:
 // F_p,d w_f / Σ w), the block −F_p on its face nodes with the weights N_a: the forces are equal and
@@ -58,7 +59,13 @@ struct FsiOptions {
                                  ///< into a block were flung at 10³ m/s with 1e-3: docs/coupling.md)
   double volume_samples_per_cell = 4;  ///< block volume samples per Euler cell width, per axis (φ, leak)
   double wet_fraction = 0.5;     ///< a point is in contact where the water fills this much of the cell outside it (LS-DYNA FRCMIN)
-  bool leak_control = true;      ///< the water beyond a cell's open volume pushes its points: p = f K excess / V
+  /// The water beyond a cell's open volume pushes its points: p = f K excess / V (session 5). Off
+  /// by default since session 6: the blocks' φ is a further material of the Euler cells (the water's
+  /// open volume is (θ − φ) V in the Lagrange phase and the remap, euler/remap.hpp), which holds the
+  /// leak to 0.00 % of a fixed block's volume without a force; this control's work was −4e8 J
+  /// against a released 4e7 J in the block-into-pool case (docs/coupling.md). Its ledger term
+  /// W_fsi_leak is booked when it is on.
+  bool leak_control = false;
 };
 
 FsiOptions fsi_options(const CouplingConfig* cfg);

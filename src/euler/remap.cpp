@@ -28,6 +28,15 @@ inline double ap_of(const FieldPtrs& f, int d, std::size_t c) {
   return a ? a[c] : 1.0;
 }
 
+// The volume the water of cell c may take in the Lagrange phase: θ V, less the moving solids'
+// φ V (they are a further material of the cell, remap.hpp) unless the open fraction θ − φ is below
+// s.open_min (a sliver left unconstrained: its water would make the cell's faces too stiff).
+inline double open_volume(const FieldPtrs& f, const SolverParams& s, std::size_t c, double V) {
+  const double th = theta_of(f, c);
+  if (!f.phi || !(f.phi[c] > 0)) return th * V;
+  return th - f.phi[c] >= s.open_min ? (th - f.phi[c]) * V : th * V;
+}
+
 // The share of a cut cell's solid volume that counts as water in its stress weight and in the
 // weight of its faces (remap.hpp, accelerate), as a function of the fill W / (θ V) of its open
 // part: all of it once the open part is at least kSolidShareFill full (a submerged cut cell, or a surface
@@ -47,7 +56,7 @@ inline bool in_domain(const LocalBox& b, long i, long j, long k) {
 // Mixed-cell closure: the change of the water volume W when the cell volume changes by dV.
 inline double water_volume_change(double W, double m, double V, double dV, const SolverParams& s) {
   if (!(m > 0)) return 0.0;
-  if (dV < 0) return std::min(0.0, dV + (V - W));  // void closes first
+  if (dV < 0) return std::min(0.0, dV + std::max(0.0, V - W));  // void closes first
   const double rho_min = V - W > s.alpha_full * V ? s.rho_free : s.rho_min;
   const double W_max = rho_min > 0 ? m / rho_min : INFINITY;
   return std::max(0.0, std::min(dV, W_max - W));   // water expands to p_min, then void opens
@@ -65,10 +74,12 @@ double cut_cell_step(const LocalBox& b, const FieldPtrs& f, const SolverParams& 
                      double q_factor, double umax) {
   const double h = s.h, A = h * h, V = h * A;
   const auto v_stiff = [&](std::size_t n) {
-    const double Vo = f.theta[n] * V, W = f.W[n];
+    const double Vo = open_volume(f, s, n, V), W = f.W[n];
     // A cell with void has no acoustic stiffness: compression closes its void first.
     if (!(W > 0) || !(Vo > 0) || W < (1.0 - s.alpha_full) * Vo) return 0.0;
-    const double aw = W / V, as = std::min(1.0 - aw, (V - Vo) * solid_share(W / Vo, f.fill0[n], f.share0[n]) / V);
+    const double Vt = theta_of(f, n) * V;  // the static solid's share counts in the stress weight
+    const double aw = W / V,
+                 as = f.theta ? std::min(1.0 - aw, (V - Vt) * solid_share(W / Vt, f.fill0[n], f.share0[n]) / V) : 0.0;
     return W / (aw + as);
   };
   const double vc = v_stiff(c);
@@ -78,7 +89,7 @@ double cut_cell_step(const LocalBox& b, const FieldPtrs& f, const SolverParams& 
     const std::size_t sd = std::size_t(b.stride(d));
     for (int side = 0; side < 2; ++side) {
       const std::size_t fc = side ? c + sd : c, n = side ? c + sd : c - sd;
-      const double a = f.ap[std::size_t(d)][fc];
+      const double a = ap_of(f, d, fc);
       const double M = 0.5 * (f.m[c] + f.m[n]);
       if (a == 0 || !(M > s.M_min)) continue;
       const double kc = a * A * std::sqrt(K / (vc * M));
@@ -102,7 +113,11 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
     for (long i = i0; i < i1; ++i) {
         const std::size_t c = b.idx(i, j, k);
         const double W = f.W[c], m = f.m[c];
-        if (!(W > 0) || !(m > 0)) {
+        // With moving solids, a round-off trace (m < 2 M_min, e.g. left in a block by the initial
+        // exclusion) carries no stress: its faces may be lighter than M_min and take no force, so
+        // its pressure would act on one face only and break the momentum balance (measured 1e-9 of
+        // the block's momentum per step).
+        if (!(W > 0) || !(m > 0) || (f.phi && m < 2.0 * s.M_min)) {
           if (!std::isfinite(W) || !std::isfinite(m)) {
             if (r.n_bad++ == 0) r.first_bad = c;
           }
@@ -127,7 +142,11 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         }
         // Predictor (dt_predict > 0): the state half a step ahead with the velocities of t(n).
         const double dVh = 0.5 * dt_predict * Vc * div;
-        const double Wh = W + water_volume_change(W, m, Vc, dVh, s);
+        // The water's own volume: less the moving solids' (a further material), capped at the open
+        // Lagrangian volume (the excess compresses the water).
+        const double Vo = open_volume(f, s, c, V);
+        double Wh = W + water_volume_change(W, m, Vo, dVh, s);
+        if (Vo < Vc && Vo + dVh > 0) Wh = std::min(Wh, Vo + dVh);
         // Fullness of the open volume, and the stress weight α: the fraction of the cell that is
         // water or solid (a static solid counts as water here, as in the weight of accelerate(), so
         // that the cut cells of a still pool carry the same stress as their uncut neighbours).
@@ -148,7 +167,8 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         const double q = div < 0 ? rho * (s.bulk_c2 * h * h * div * div - s.bulk_c1 * h * a * div) : 0.0;
         // Volume-fraction weighted (the void carries no stress); water at a free surface (a cell with
         // void) holds no tension.
-        const double p_eff = fill < 1.0 - s.alpha_full ? std::max(pt.p, 0.0) : pt.p;
+        const double fill_o = Vo < Vc ? std::min(1.0, Wh / (Vo + dVh)) : fill;  // of the open volume
+        const double p_eff = fill_o < 1.0 - s.alpha_full ? std::max(pt.p, 0.0) : pt.p;
         f.P[c] = f.theta ? alpha * (p_eff + q) + alpha_s * p_eff : alpha * (p_eff + q);
         p_out[c] = pt.p;
         c_out[c] = a;
@@ -160,7 +180,15 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
           // each cell to its 2D faces, so ω_max ≤ 2 c √D / h and Δt ≤ h / (c √D) (D: axes with more
           // than one cell; 1/√3 of h/c in 3-D, as for Yee's scheme), plus the transport speed.
           double dt = h / (std::sqrt(s.dims * (pt.c2 + 2.0 * q / rho)) + umax);
-          if (f.theta) dt = std::min(dt, cut_cell_step(b, f, s, c, rho * pt.c2, 1.0 + 2.0 * q / (rho * pt.c2), umax));
+          // Moving solids: a full cell beside a cut one has light faces (ω ~ c / (h √(θ − φ))).
+          bool near_phi = false;
+          if (f.phi)
+            for (int d = 0; d < 3 && !near_phi; ++d) {
+              const std::size_t sd = std::size_t(b.stride(d));
+              near_phi = f.phi[c] > 0 || f.phi[c - sd] > 0 || f.phi[c + sd] > 0;
+            }
+          if (f.theta || near_phi)
+            dt = std::min(dt, cut_cell_step(b, f, s, c, rho * pt.c2, 1.0 + 2.0 * q / (rho * pt.c2), umax));
           if (s.mu > 0) {
             // Explicit viscosity damps the highest acoustic mode (ω = 2 a √D / h) with the ratio
             // ζ = 2 √D ν / (h a): a damped explicit oscillator is stable to (2/ω)(√(1+ζ²) − ζ)
@@ -343,9 +371,14 @@ void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s
                            ap_of(f, 2, c + sz) * f.ub[2][c + sz] - ap_of(f, 2, c) * f.ub[2][c])
                     : dt * A *
                           (f.ub[0][c + 1] - f.ub[0][c] + f.ub[1][c + sy] - f.ub[1][c] + f.ub[2][c + sz] - f.ub[2][c]);
-        if (dV == 0) continue;
-        f.E[c] -= f.P[c] * dV;  // work of the cell's (time-centred) stress on its faces: exact exchange
-        f.W[c] += water_volume_change(f.W[c], f.m[c], V * theta_of(f, c), dV, s);
+        const double Vo = open_volume(f, s, c, V);
+        if (dV != 0) {
+          f.E[c] -= f.P[c] * dV;  // work of the cell's (time-centred) stress on its faces: exact exchange
+          f.W[c] += water_volume_change(f.W[c], f.m[c], Vo, dV, s);
+        }
+        // Moving solids: the water takes at most the open Lagrangian volume; the rest of it is
+        // compressed (its density rises, and its pressure pushes it out of the solid's share).
+        if (Vo < V * theta_of(f, c) && Vo + dV > 0 && f.W[c] > Vo + dV) f.W[c] = Vo + dV;
       }
   });
 }
@@ -379,6 +412,9 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
   std::array<long, 3> lo, hi;
   for (int e = 0; e < 3; ++e) lo[std::size_t(e)] = b.os[std::size_t(e)] - 1, hi[std::size_t(e)] = b.oe[std::size_t(e)];
   hi[std::size_t(d)] = b.oe[std::size_t(d)] + 1;
+  // Moving solids: one face more on each side, for the outflow of the acceptors at the ends of the
+  // range (their room, below); only where the donor is the cell inside.
+  if (f.phi) lo[std::size_t(d)] -= 1, hi[std::size_t(d)] += 1;
   for_rows(b, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, [&](long j, long k, long i0, long i1) {
     const std::size_t r0 = b.idx(i0, j, k), len = std::size_t(i1 - i0);
     std::fill_n(fm + r0, len, 0.0);
@@ -400,6 +436,7 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
         const double dv = f.theta ? dt * A * f.ap[std::size_t(d)][R] * f.ub[d][R] : dt * A * f.ub[d][R];
         if (dv == 0) continue;
         const bool pos = dv > 0;
+        if (f.phi && ((id == b.os[std::size_t(d)] - 2 && pos) || (id == b.oe[std::size_t(d)] + 1 && !pos))) continue;
         const std::size_t donor = pos ? L : R, down = pos ? R : L, up = pos ? L - sd : R + sd;
         const double Wd = f.W[donor], pd = pre[donor], adv = std::abs(dv);
         if (!(Wd > 0) || !(pd > 0)) continue;
@@ -477,6 +514,18 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
           const double beta = gn > 0 ? std::max(0.5, s.thinc_beta * std::abs(g[d]) / gn) : s.thinc_beta;
           dW = pd * thinc_swept_fraction(ad, nu, an > au ? 1.0 : -1.0, beta);
         }
+        // Moving solids: a donor whose open part (less the solid φ V) is full gives water at the full
+        // swept rate (its solid is not an interface with air).
+        if (f.phi && f.phi[donor] > 0) {
+          const double po = pd - f.phi[donor] * V;  // the donor's open Lagrangian volume
+          if (po > s.open_min * V && Wd >= (1.0 - eps) * po) {
+            // Never more than the donor keeps after its outflow through its other face along d.
+            const std::size_t of = pos ? L : R + sd;  // the donor's other face
+            const double vo = dt * A * (f.theta ? f.ap[std::size_t(d)][of] : 1.0) * f.ub[d][of];
+            const double out_o = pos ? std::max(0.0, -vo) : std::max(0.0, vo);
+            dW = std::min(adv * std::min(1.0, Wd / po), std::max(0.0, Wd - out_o));
+          }
+        }
         dW = std::clamp(dW, std::max(0.0, adv - (pd - Wd)), std::min(adv, Wd));
         // Density and specific energy of the water carried: donor values, van Leer-limited where the
         // three cells along the flow are full of water (smooth flow, second order).
@@ -496,6 +545,57 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
       }
   });
 
+  // Moving solids: the inflow into a cell is limited to its room after the sweep, the open volume
+  // min(V_post, θ V) − φ V less its water, W − (its outflow through its other face along d); if both its
+  // faces along d bring water, each gets the share of the room of its swept volume. The donor keeps
+  // the rest (with its mass and energy): where that is more than the donor's own volume after the
+  // sweep, its water is compressed into it (the cell update below) — the solid takes no water, the
+  // water's pressure pushes back. The fluxes stay antisymmetric: mass, momentum and energy are
+  // conserved. New water fluxes into m_old (free until the cell update), then applied with the
+  // mass and energy of the water carried scaled alike.
+  const double* apd = f.ap[std::size_t(d)];
+  const auto vflux = [&](std::size_t q) { return dt * A * (apd ? apd[q] : 1.0) * f.ub[d][q]; };
+  if (f.phi) {
+    std::array<long, 3> lo2 = lo, hi2 = hi;
+    lo2[std::size_t(d)] = b.os[std::size_t(d)] - 1, hi2[std::size_t(d)] = b.oe[std::size_t(d)] + 1;
+    for (int pass = 0; pass < 2; ++pass)
+      for_rows(b, {lo2[0], lo2[1], lo2[2]}, {hi2[0], hi2[1], hi2[2]}, [&](long j, long k, long i0, long i1) {
+        for (long i = i0; i < i1; ++i) {
+          const std::size_t R = b.idx(i, j, k), L = R - sd;
+          if (pass == 1) {
+            if (fw[R] != m_old[R]) {
+              const double r = fw[R] != 0 ? m_old[R] / fw[R] : 0.0;
+              fw[R] = m_old[R], fm[R] *= r, fe[R] *= r;
+            }
+            continue;
+          }
+          m_old[R] = fw[R];
+          if (fw[R] == 0) continue;
+          const bool pos = fw[R] > 0;
+          const std::size_t Acc = pos ? R : L, o = pos ? R + sd : L;
+          if (!(f.phi[Acc] > 0)) continue;
+          const double post = pre[Acc] - (vflux(Acc + sd) - vflux(Acc));
+          // (the fixed open volume at most: the Lagrangian volume of a cell inside a block grows with
+          // faces that no water holds, and its growth is no room)
+          // and none in a cell all but full of solid, θ − φ < 1e-3: the sampled φ of a block's interior
+          // is 1 − 1e-6 where its elements deform, and the traces that room let in drained over faces
+          // too light for their momentum, 2e-9 of the test's block momentum)
+          const double cap = theta_of(f, Acc) - f.phi[Acc] < 1e-3
+                                 ? 0.0
+                                 : std::max(0.0, std::min(post, theta_of(f, Acc) * V) - f.phi[Acc] * V);
+          const double in = std::abs(fw[R]), adv = std::abs(vflux(R)), vo = vflux(o);
+          double room = cap - f.W[Acc];
+          // The other face's direction from its swept volume (known on every rank), its water flux
+          // only where Acc is its donor (computed on every rank that holds this face).
+          if (pos ? vo < 0 : vo > 0) room *= adv / (adv + std::abs(vo));
+          else room += std::max(0.0, pos ? fw[o] : -fw[o]);  // the water leaving Acc through it
+          room = std::max(0.0, room);
+          if (in <= room) continue;
+          m_old[R] = (pos ? 1.0 : -1.0) * room;
+        }
+      });
+  }
+
   // Cell update over [os − 1, oe) (one ghost layer below, for the face masses of the momentum remap).
   for_rows(b, {b.os[0] - 1, b.os[1] - 1, b.os[2] - 1}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
     const std::size_t r0 = b.idx(i0, j, k);
@@ -506,6 +606,10 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
         f.m[c] += fm[c] - fm[c + sd];
         f.W[c] += fw[c] - fw[c + sd];
         f.E[c] += fe[c] - fe[c + sd];
+        if (f.phi) {  // the water a donor kept, compressed into its volume after the sweep
+          const double post = pre[c] - (vflux(c + sd) - vflux(c));
+          if (post > 0 && f.W[c] > post) f.W[c] = post;
+        }
       }
   });
 

@@ -118,7 +118,11 @@ struct FieldPtrs {
   const double* share0 = nullptr;
   /// Moving solids (coupling/fsi.hpp; null without them): the fraction of each cell's volume V
   /// that the blocks occupy, φ_c (sampled each step). Void there is solid, not air: a face against
-  /// it is not a free surface (the coupling's force holds the water there).
+  /// it is not a free surface (the coupling's force holds the water there). The solid is a further
+  /// material of the cell (DESIGN.md §2.4, docs/coupling.md "Session 6"): the water's open volume is
+  /// V_o = (θ − φ) V. The Lagrange phase closes only the air V_o − W ("void first") and caps the
+  /// water at the open Lagrangian volume V_o + ΔV (the rest compresses the water); the remap gives a
+  /// full open part's water at the full swept rate and limits the inflow into a cell to its room.
   const double* phi = nullptr;
 };
 
@@ -139,6 +143,10 @@ struct SolverParams {
   double alpha_full = 1e-6;            ///< α ≥ 1 − alpha_full: a full cell (it carries the EOS stress)
   double M_min = 0;                    ///< kg; faces lighter than this feel no force (water films
                                        ///< of < 1e-6 of a cell, left by round-off, do not fly off)
+  double open_min = 0.1;               ///< moving solids (FieldPtrs::phi): a cell whose open fraction
+                                       ///< θ − φ is below this is not constrained to it in the Lagrange
+                                       ///< phase (its water would make it stiff: ω ~ c/(h √(θ − φ)));
+                                       ///< the remap still keeps water out of it beyond its room
 };
 
 /// What the EOS/stress kernel found (kernels count failures, the caller reports).

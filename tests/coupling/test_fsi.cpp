@@ -234,10 +234,10 @@ TEST(Fsi, AFaceApproachingTheWaterFeelsNothingUntilItReachesIt) {
 }
 
 // Issue #6: a fixed submerged block feels ρ g V within 2 %, and the water inside it stays below
-// 0.5 % of its volume. NOT MET in this version (docs/coupling.md, "Open problems"): the mean force
-// over 0.5–1 s is 82.7 N against 78.5 N (+5.4 %), the leak 0.43 % of V. Run with
-// --gtest_also_run_disabled_tests.
-TEST(Fsi, DISABLED_AFixedSubmergedBlockFeelsTheArchimedesBuoyancy) {
+// 0.5 % of its volume. Met since session 6 (the blocks' φ a further material of the Euler cells,
+// no leakage-control force): 78.47 N against 78.48 N (−0.01 %), leak 3e-12 m³ (0.00 % of V);
+// session 5 had 82.8 N (+5.6 %) and 0.31 %. About 13 000 steps (1.5–3.5 min on a loaded machine).
+TEST(Fsi, AFixedSubmergedBlockFeelsTheArchimedesBuoyancy) {
   // A 0.2 m cube held fixed, across cell boundaries, in a 0.8 × 0.8 × 1 m tank of still water
   // 0.8 m deep; h = 5 cm, c0 = 200 m/s.
   const double h = 0.05;
@@ -295,8 +295,11 @@ TEST(Fsi, DISABLED_AFloatingBlockSettlesAtTheArchimedesDraft) {
   auto w = std::make_shared<Watch>();
   w->after = [&](const StepContext& ctx) {
     const double zb = bottom();
-    if (getenv("RB_VERBOSE") && nst++ % 200 == 0 && rank() == 0)
-      std::printf("t %.3f bottom %.5f force %.3f (weight %.3f)\n", ctx.t, zb, fsi->force_on_solids()[2], W);
+    if (getenv("RB_VERBOSE") && nst++ % 200 == 0) {
+      const double leak = fsi->leak_volume();
+      if (rank() == 0)
+        std::printf("t %.3f bottom %.5f force %.3f (weight %.3f) leak %.3g m3\n", ctx.t, zb, fsi->force_on_solids()[2], W, leak);
+    }
     if (ctx.t < 1.5) return;
     zsum += zb * ctx.dt, fsum += fsi->force_on_solids()[2] * ctx.dt, tsum += ctx.dt;
   };
@@ -305,10 +308,11 @@ TEST(Fsi, DISABLED_AFloatingBlockSettlesAtTheArchimedesDraft) {
   Driver d(MPI_COMM_WORLD, cfg, out);
   d.add(water), d.add(s), d.add(fsi), d.add(w);
   d.run();
-  const double zb = zsum / tsum, F = fsum / tsum;
+  const double zb = zsum / tsum, F = fsum / tsum, leak = fsi->leak_volume();
   if (rank() == 0)
     std::printf("[float] bottom over 1.5-2 s %.5f m (Archimedes 0.70000): draft %.5f m vs 0.1 (%.2f %%); force %.3f N vs "
-                "weight %.3f N\n", zb, 0.8 - zb, 100 * ((0.8 - zb) / 0.1 - 1), F, W);
+                "weight %.3f N; leak at 2 s %.3g m3 (%.2f %% of V)\n", zb, 0.8 - zb, 100 * ((0.8 - zb) / 0.1 - 1), F, W,
+                leak, 100 * leak / 0.008);
   EXPECT_NEAR(0.8 - zb, 0.1, 0.003);
   EXPECT_NEAR(F, W, 0.05 * W);
 }
