@@ -269,9 +269,10 @@ TEST(Fsi, AFixedSubmergedBlockFeelsTheArchimedesBuoyancy) {
   EXPECT_LT(leak_max, 0.005 * V);
 }
 
-// Issue #6: NOT MET in this version (docs/coupling.md): the draft over 1.5–2 s is 0.0904 m
-// (−9.6 %; the block still heaves by ±5 mm with a period of about 1.2 s); the mean force equals
-// the weight (39.28 vs 39.24 N). 85 s: too slow for the suite anyway.
+// Issue #6: NOT MET in this version (docs/coupling.md, "Session 6"): the draft over 1.5–2 s is
+// 0.1349 m (+34.9 %; session 5: 0.0904 m, −9.6 %); the block heaves slowly with a growing
+// amplitude while the force stays near the weight (39.71 vs 39.24 N mean). 4 min on a loaded
+// machine: too slow for the suite anyway.
 TEST(Fsi, DISABLED_AFloatingBlockSettlesAtTheArchimedesDraft) {
   // A 0.2 m cube of density 500 released at rest 2 cm above its Archimedes draft (0.1 m) in still
   // water 0.8 m deep (h = 5 cm, c0 = 100 m/s): after settling, its bottom sits at 0.8 − 0.1 m
