@@ -350,9 +350,87 @@ void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s
   });
 }
 
+// The water volume swept through a face from a mixed donor cell (eps ≤ α_d ≤ 1 − eps): PLIC or
+// THINC/SW in the donor. Out of line: the full and empty donors of the flux loop stay a short loop.
+[[gnu::noinline]] static double mixed_swept_water(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, int d,
+                                           std::size_t donor, bool pos, double pd, double ad, double nu, double adv,
+                                           double au, double an) {
+  const double V = s.h * s.h * s.h;
+  double dW;
+  if (s.interface == Interface::Plic) {
+    // PLIC: the plane with Youngs' normal (−∇α from the 3×3×3 neighbourhood, weights 1-2-1
+    // across the difference) holding the donor's α; the water in the swept slab.
+    double g[3] = {0.0, 0.0, 0.0};
+    const long st[3] = {b.stride(0), b.stride(1), b.stride(2)};
+    // The water volume seen by the normal estimates: a static solid counts as water, so that
+    // water lying on it is reconstructed against it, not against a void.
+    const auto Wn = [&](std::size_t q) { return f.theta ? f.W[q] + (1.0 - f.theta[q]) * V : f.W[q]; };
+    for (int e = 0; e < 3; ++e) {
+      const int e1 = (e + 1) % 3, e2 = (e + 2) % 3;
+      double acc = 0;
+      // Differences along e, summed in mirror-symmetric pairs across e1 and e2 (a mirrored
+      // state then gives exactly the mirrored normal).
+      const auto diff = [&](long off) {
+        return Wn(std::size_t(long(donor) + off + st[e])) - Wn(std::size_t(long(donor) + off - st[e]));
+      };
+      const auto row = [&](long o1) {
+        return (diff(o1 - st[e2]) + diff(o1 + st[e2])) + 2.0 * diff(o1);
+      };
+      acc = (row(-st[e1]) + row(st[e1])) + 2.0 * row(0);
+      g[e] = acc;
+    }
+    if (g[0] == 0 && g[1] == 0 && g[2] == 0) dW = ad * adv;
+    else {
+      std::array<double, 3> nrm{-g[0], -g[1], -g[2]};
+      if (s.normal == Normal::CentredColumns) {
+        // Centred columns (Pilliod & Puckett 2004; the CC half of Aulisa et al.'s mixed
+        // scheme): along each axis z', the water heights H of the 3-cell columns around the
+        // donor; the slopes of H by central differences give the other components, exact for
+        // a plane that the columns capture; n_z' = −sign g_z'. Of the three, the one most
+        // aligned with its own column (largest |n_z'| / |n|₁: its columns cross the interface
+        // most steeply, so they capture it). Youngs' normal where no column applies.
+        const auto l1 = [](const std::array<double, 3>& v) { return std::abs(v[0]) + std::abs(v[1]) + std::abs(v[2]); };
+        double best = -1;
+        std::array<double, 3> cc_best{};
+        for (int z = 0; z < 3; ++z) {
+          if (b.n[std::size_t(z)] < 3) continue;  // no column along a one-cell axis
+          const long sz3 = st[z];
+          const auto H = [&](long off) {
+            const long c0 = long(donor) + off;
+            return Wn(std::size_t(c0)) + (Wn(std::size_t(c0 - sz3)) + Wn(std::size_t(c0 + sz3)));
+          };
+          std::array<double, 3> cc{};
+          for (int e = 0; e < 3; ++e)
+            if (e != z) cc[std::size_t(e)] = -(H(st[e]) - H(-st[e])) / (2.0 * V);
+          cc[std::size_t(z)] = g[z] > 0 ? -1.0 : g[z] < 0 ? 1.0 : 0.0;
+          if (cc[std::size_t(z)] == 0) continue;
+          const double align = 1.0 / l1(cc);
+          if (align > best) best = align, cc_best = cc;
+        }
+        if (best > 0) nrm = cc_best;
+      }
+      dW = pd * plic_slab_fraction(nrm, ad, d, nu, pos);
+    }
+  } else if (an == au) dW = ad * adv;
+  else {
+    // THINC/SW (Xiao, Ii & Chen 2011): the steepness along the sweep scales with the interface
+    // normal's component on it, n = ∇α / |∇α| (central differences in the donor), so an
+    // interface oblique to the sweep is not squared off into a staircase.
+    double g[3];
+    for (int e = 0; e < 3; ++e) {
+      const std::size_t se = std::size_t(b.stride(e));
+      g[e] = (f.W[donor + se] - f.W[donor - se]) / V;
+    }
+    const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    const double beta = gn > 0 ? std::max(0.5, s.thinc_beta * std::abs(g[d]) / gn) : s.thinc_beta;
+    dW = pd * thinc_swept_fraction(ad, nu, an > au ? 1.0 : -1.0, beta);
+  }
+  return dW;
+}
+
 void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt, int d,
                  const std::array<bool, 3>& remaining, double* fm, double* fw, double* fe, double* m_old,
-                 double* pre) {
+                 double* pre, double* a_c, double* rho_c, double* e_c) {
   const double A = s.h * s.h, V = s.h * s.h * s.h;
   const long sd_l = b.stride(d);
   const std::size_t sd = std::size_t(sd_l);
@@ -374,118 +452,71 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
       }
   });
 
+  // Per-cell values of the pre-sweep state that the faces read three times (as donor, upstream
+  // and downstream cell): α = W / pre_vol, ρ = m / W and e = E / m (0 where undefined). The same
+  // quotients as in the flux loop, computed once per cell (bitwise the same fluxes).
+  for_rows(b, {b.gs[0], b.gs[1], b.gs[2]}, {b.gs[0] + b.gm[0] - 1, b.gs[1] + b.gm[1] - 1, b.gs[2] + b.gm[2] - 1}, [&](long j, long k, long i0, long i1) {
+    const std::size_t r0 = b.idx(i0, j, k), r1 = r0 + std::size_t(i1 - i0);
+    for (std::size_t c = r0; c < r1; ++c) {
+      const double W = f.W[c], m = f.m[c], pc = pre[c];
+      a_c[c] = pc > 0 ? W / pc : 0.0;
+      rho_c[c] = W > 0 ? m / W : 0.0;
+      e_c[c] = m > 0 ? f.E[c] / m : 0.0;
+    }
+  });
+
   // Fluxes through the faces along d: face index [os_d − 1, oe_d], other axes [os − 1, oe).
   // Every flux read later lies in this range; outside the active tiles the fluxes are zero.
   std::array<long, 3> lo, hi;
   for (int e = 0; e < 3; ++e) lo[std::size_t(e)] = b.os[std::size_t(e)] - 1, hi[std::size_t(e)] = b.oe[std::size_t(e)];
   hi[std::size_t(d)] = b.oe[std::size_t(d)] + 1;
+  const auto du = std::size_t(d);
+  const bool wall_lo = s.faces[2 * du] == Face::Wall, wall_hi = s.faces[2 * du + 1] == Face::Wall;
   for_rows(b, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, [&](long j, long k, long i0, long i1) {
     const std::size_t r0 = b.idx(i0, j, k), len = std::size_t(i1 - i0);
     std::fill_n(fm + r0, len, 0.0);
     std::fill_n(fw + r0, len, 0.0);
     std::fill_n(fe + r0, len, 0.0);
-    for (long i = i0; i < i1; ++i) {
-        const long id = d == 0 ? i : d == 1 ? j : k;
-        if (id < 0 || id > b.n[std::size_t(d)]) continue;
-        bool other_out = false;
-        for (int e = 0; e < 3; ++e) {
-          if (e == d) continue;
-          const long ie = e == 0 ? i : e == 1 ? j : k;
-          other_out = other_out || ie < 0 || ie >= b.n[std::size_t(e)];
-        }
-        if (other_out) continue;
-        const bool boundary = id == 0 || id == b.n[std::size_t(d)];
-        if (boundary && s.faces[std::size_t(2 * d + (id == 0 ? 0 : 1))] == Face::Wall) continue;
+    // The faces of this row that carry a flux: face index along d in [0, n_d] (without a wall
+    // boundary face), the other axes in the domain. Along a row only i varies.
+    long ia = std::max(i0, 0L), ib;
+    if (d == 0) {
+      if (j < 0 || j >= b.n[1] || k < 0 || k >= b.n[2]) return;
+      ib = std::min(i1, b.n[0] + 1);
+      if (wall_lo && ia == 0) ia = 1;
+      if (wall_hi && ib == b.n[0] + 1) ib = b.n[0];
+    } else {
+      const long id = d == 1 ? j : k, io = d == 1 ? k : j;
+      if (id < 0 || id > b.n[du] || io < 0 || io >= b.n[d == 1 ? 2 : 1]) return;
+      if ((id == 0 && wall_lo) || (id == b.n[du] && wall_hi)) return;
+      ib = std::min(i1, b.n[0]);
+    }
+    const double* ub = f.ub[du];
+    const double* apd = f.theta ? f.ap[du] : nullptr;
+    for (long i = ia; i < ib; ++i) {
         const std::size_t R = b.idx(i, j, k), L = R - sd;
-        const double dv = f.theta ? dt * A * f.ap[std::size_t(d)][R] * f.ub[d][R] : dt * A * f.ub[d][R];
+        const double dv = apd ? dt * A * apd[R] * ub[R] : dt * A * ub[R];
         if (dv == 0) continue;
         const bool pos = dv > 0;
         const std::size_t donor = pos ? L : R, down = pos ? R : L, up = pos ? L - sd : R + sd;
         const double Wd = f.W[donor], pd = pre[donor], adv = std::abs(dv);
         if (!(Wd > 0) || !(pd > 0)) continue;
         const double nu = std::min(1.0, adv / pd);
-        const double ad = std::clamp(Wd / pd, 0.0, 1.0);
-        const double au = pre[up] > 0 ? f.W[up] / pre[up] : 0.0, an = pre[down] > 0 ? f.W[down] / pre[down] : 0.0;
+        const double ad = std::clamp(a_c[donor], 0.0, 1.0);  // W_d / pd
+        const double au = a_c[up], an = a_c[down];
         double dW;
         if (ad < eps) dW = 0.0;
         else if (ad > 1.0 - eps) dW = adv;
-        else if (s.interface == Interface::Plic) {
-          // PLIC: the plane with Youngs' normal (−∇α from the 3×3×3 neighbourhood, weights 1-2-1
-          // across the difference) holding the donor's α; the water in the swept slab.
-          double g[3] = {0.0, 0.0, 0.0};
-          const long st[3] = {b.stride(0), b.stride(1), b.stride(2)};
-          // The water volume seen by the normal estimates: a static solid counts as water, so that
-          // water lying on it is reconstructed against it, not against a void.
-          const auto Wn = [&](std::size_t q) { return f.theta ? f.W[q] + (1.0 - f.theta[q]) * V : f.W[q]; };
-          for (int e = 0; e < 3; ++e) {
-            const int e1 = (e + 1) % 3, e2 = (e + 2) % 3;
-            double acc = 0;
-            // Differences along e, summed in mirror-symmetric pairs across e1 and e2 (a mirrored
-            // state then gives exactly the mirrored normal).
-            const auto diff = [&](long off) {
-              return Wn(std::size_t(long(donor) + off + st[e])) - Wn(std::size_t(long(donor) + off - st[e]));
-            };
-            const auto row = [&](long o1) {
-              return (diff(o1 - st[e2]) + diff(o1 + st[e2])) + 2.0 * diff(o1);
-            };
-            acc = (row(-st[e1]) + row(st[e1])) + 2.0 * row(0);
-            g[e] = acc;
-          }
-          if (g[0] == 0 && g[1] == 0 && g[2] == 0) dW = ad * adv;
-          else {
-            std::array<double, 3> nrm{-g[0], -g[1], -g[2]};
-            if (s.normal == Normal::CentredColumns) {
-              // Centred columns (Pilliod & Puckett 2004; the CC half of Aulisa et al.'s mixed
-              // scheme): along each axis z', the water heights H of the 3-cell columns around the
-              // donor; the slopes of H by central differences give the other components, exact for
-              // a plane that the columns capture; n_z' = −sign g_z'. Of the three, the one most
-              // aligned with its own column (largest |n_z'| / |n|₁: its columns cross the interface
-              // most steeply, so they capture it). Youngs' normal where no column applies.
-              const auto l1 = [](const std::array<double, 3>& v) { return std::abs(v[0]) + std::abs(v[1]) + std::abs(v[2]); };
-              double best = -1;
-              std::array<double, 3> cc_best{};
-              for (int z = 0; z < 3; ++z) {
-                if (b.n[std::size_t(z)] < 3) continue;  // no column along a one-cell axis
-                const long sz3 = st[z];
-                const auto H = [&](long off) {
-                  const long c0 = long(donor) + off;
-                  return Wn(std::size_t(c0)) + (Wn(std::size_t(c0 - sz3)) + Wn(std::size_t(c0 + sz3)));
-                };
-                std::array<double, 3> cc{};
-                for (int e = 0; e < 3; ++e)
-                  if (e != z) cc[std::size_t(e)] = -(H(st[e]) - H(-st[e])) / (2.0 * V);
-                cc[std::size_t(z)] = g[z] > 0 ? -1.0 : g[z] < 0 ? 1.0 : 0.0;
-                if (cc[std::size_t(z)] == 0) continue;
-                const double align = 1.0 / l1(cc);
-                if (align > best) best = align, cc_best = cc;
-              }
-              if (best > 0) nrm = cc_best;
-            }
-            dW = pd * plic_slab_fraction(nrm, ad, d, nu, pos);
-          }
-        } else if (an == au) dW = ad * adv;
-        else {
-          // THINC/SW (Xiao, Ii & Chen 2011): the steepness along the sweep scales with the interface
-          // normal's component on it, n = ∇α / |∇α| (central differences in the donor), so an
-          // interface oblique to the sweep is not squared off into a staircase.
-          double g[3];
-          for (int e = 0; e < 3; ++e) {
-            const std::size_t se = std::size_t(b.stride(e));
-            g[e] = (f.W[donor + se] - f.W[donor - se]) / V;
-          }
-          const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-          const double beta = gn > 0 ? std::max(0.5, s.thinc_beta * std::abs(g[d]) / gn) : s.thinc_beta;
-          dW = pd * thinc_swept_fraction(ad, nu, an > au ? 1.0 : -1.0, beta);
-        }
+        else dW = mixed_swept_water(b, f, s, d, donor, pos, pd, ad, nu, adv, au, an);
         dW = std::clamp(dW, std::max(0.0, adv - (pd - Wd)), std::min(adv, Wd));
         // Density and specific energy of the water carried: donor values, van Leer-limited where the
         // three cells along the flow are full of water (smooth flow, second order).
         const double md = f.m[donor];
-        double rho = md / Wd, en = md > 0 ? f.E[donor] / md : 0.0;
+        double rho = rho_c[donor], en = e_c[donor];
         if (ad > 1.0 - eps && au > 1.0 - eps && an > 1.0 - eps && f.W[up] > 0 && f.W[down] > 0) {
-          const double ru = f.m[up] / f.W[up], rn = f.m[down] / f.W[down];
+          const double ru = rho_c[up], rn = rho_c[down];
           rho += 0.5 * (1.0 - nu) * van_leer(rho - ru, rn - rho);
-          const double eu = f.m[up] > 0 ? f.E[up] / f.m[up] : 0.0, eN = f.m[down] > 0 ? f.E[down] / f.m[down] : 0.0;
+          const double eu = e_c[up], eN = e_c[down];
           en += 0.5 * (1.0 - nu) * van_leer(en - eu, eN - en);
         }
         const double dm = std::min(rho * dW, md);
@@ -500,9 +531,9 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
   for_rows(b, {b.os[0] - 1, b.os[1] - 1, b.os[2] - 1}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
     const std::size_t r0 = b.idx(i0, j, k);
     std::copy_n(f.m + r0, std::size_t(i1 - i0), m_old + r0);  // the masses before the sweep (face masses)
-    for (long i = i0; i < i1; ++i) {
-        if (!in_domain(b, i, j, k)) continue;
-        const std::size_t c = b.idx(i, j, k);
+    if (j < 0 || j >= b.n[1] || k < 0 || k >= b.n[2]) return;  // cells outside the domain keep their values
+    const std::size_t c0 = b.idx(std::max(i0, 0L), j, k), c1 = b.idx(std::min(i1, b.n[0]), j, k);
+    for (std::size_t c = c0; c < c1; ++c) {
         f.m[c] += fm[c] - fm[c + sd];
         f.W[c] += fw[c] - fw[c + sd];
         f.E[c] += fe[c] - fe[c + sd];
@@ -515,21 +546,19 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
     const std::size_t sc = std::size_t(b.stride(cc));
     double* u = f.u[cc];
     for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
-      for (long i = i0; i < i1; ++i) {
-          const std::size_t c = b.idx(i, j, k);
-          const long ic = cc == 0 ? i : cc == 1 ? j : k;
-          if (ic == 0) {
-            u_new[c] = u[c];
-            continue;
-          }
-          double F_lo, F_hi;  // mass fluxes through the control volume's lower and upper d-boundaries
-          if (cc == d) {
-            F_lo = 0.5 * (fm[c - sd] + fm[c]);
-            F_hi = 0.5 * (fm[c] + fm[c + sd]);
-          } else {
-            F_lo = 0.5 * (fm[c - sc] + fm[c]);
-            F_hi = 0.5 * (fm[c - sc + sd] + fm[c + sd]);
-          }
+      long ia = i0;
+      if (cc == 0 && i0 == 0) u_new[b.idx(0, j, k)] = u[b.idx(0, j, k)], ia = 1;  // the boundary face keeps its condition
+      if ((cc == 1 && j == 0) || (cc == 2 && k == 0)) {
+        std::copy_n(u + b.idx(i0, j, k), std::size_t(i1 - i0), u_new + b.idx(i0, j, k));
+        return;
+      }
+      // The control volume of face c: its boundaries along d lie at faces c − sd | c | c + sd (cc = d,
+      // the mass fluxes averaged from the cells) or at the mass faces c − sc, c (+ sd) of its two cells.
+      const std::size_t olo = cc == d ? sd : sc, ohi = cc == d ? 0 : sd - sc;  // (mod 2⁶⁴)
+      const std::size_t c0 = b.idx(ia, j, k), c1 = b.idx(i1, j, k);
+      for (std::size_t c = c0; c < c1; ++c) {
+          const double F_lo = 0.5 * (fm[c - olo] + fm[c]);
+          const double F_hi = 0.5 * (fm[c + ohi] + fm[c + sd]);
           // Upwind face velocity at each boundary, van Leer-limited: faces c − sd | c | c + sd along d.
           auto boundary_u = [&](double F, std::size_t below, std::size_t above) {
             const std::size_t U = F > 0 ? below : above;
@@ -553,10 +582,12 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
     });
     const double* apc = f.ap[std::size_t(cc)];
     for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
-      for (long i = i0; i < i1; ++i) {
-          const std::size_t c = b.idx(i, j, k);
-          u[c] = apc && apc[c] == 0 ? 0.0 : u_new[c];  // a face closed by the solid stays at rest
-        }
+      const std::size_t c0 = b.idx(i0, j, k), c1 = b.idx(i1, j, k);
+      if (!apc) {
+        std::copy(u_new + c0, u_new + c1, u + c0);
+        return;
+      }
+      for (std::size_t c = c0; c < c1; ++c) u[c] = apc[c] == 0 ? 0.0 : u_new[c];  // a face closed by the solid stays at rest
     });
   }
 }

@@ -184,10 +184,11 @@ double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverPar
 void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt);
 /// 4. One remap sweep along axis d. `remaining`: mask of the axes not yet swept in this step
 ///    (including d). Needs every field with 3 valid ghost layers; updates owned cells and faces.
-///    Scratch arrays: size b.size() each (flux of mass, water volume, energy; old masses).
+///    Scratch arrays: size b.size() each (flux of mass, water volume, energy; old masses; pre-sweep
+///    volumes; the pre-sweep α = W / pre_vol, ρ = m / W and e = E / m of every cell).
 void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt, int d,
                  const std::array<bool, 3>& remaining, double* fm, double* fw, double* fe, double* m_old,
-                 double* pre_vol);
+                 double* pre_vol, double* a_c, double* rho_c, double* e_c);
 
 /// Fill the ghost cells outside the physical domain from the boundary conditions: walls mirror
 /// the cell fields and the tangential velocities and reflect the normal one (the wall face itself

@@ -130,7 +130,7 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity,
     RB_PETSC(VecSet(*v, 0.0));
   }
   const std::size_t n = box_.size();
-  for (auto* v : {&p_, &c_, &fm_, &fw_, &fe_, &m_old_, &pre_}) v->assign(n, 0.0);
+  for (auto* v : {&p_, &c_, &fm_, &fw_, &fe_, &m_old_, &pre_, &alpha_}) v->assign(n, 0.0);
   // Tiles over the ghosted box.
   for (int a = 0; a < 3; ++a) tile_n_[std::size_t(a)] = (box_.gm[std::size_t(a)] + kTile[std::size_t(a)] - 1) / kTile[std::size_t(a)];
   for (long tk = 0; tk < tile_n_[2]; ++tk)
@@ -508,7 +508,7 @@ void WaterGrid::update_tiles(bool zero_all_inactive) {
             for (long j = tb.lo[1]; j < tb.hi[1]; ++j) {
               const std::size_t r0 = box_.idx(tb.lo[0], j, k), len = std::size_t(tb.hi[0] - tb.lo[0]);
               for (double* a : {f.m, f.W, f.E, f.P, f.u[0], f.u[1], f.u[2], f.ub[0], f.ub[1], f.ub[2], p_.data(), c_.data(),
-                                fm_.data(), fw_.data(), fe_.data(), m_old_.data(), pre_.data()})
+                                fm_.data(), fw_.data(), fe_.data(), m_old_.data(), pre_.data(), alpha_.data()})
                 std::fill_n(a + r0, len, 0.0);
             }
         }
@@ -596,7 +596,8 @@ void WaterGrid::advance(const StepContext& s) {
   for (int n = 0; n < 3; ++n) {
     const int d = order[step_ % 2][n];
     f = acquire();
-    remap_sweep(box_, f, params_, dt, d, remaining, fm_.data(), fw_.data(), fe_.data(), m_old_.data(), pre_.data());
+    remap_sweep(box_, f, params_, dt, d, remaining, fm_.data(), fw_.data(), fe_.data(), m_old_.data(), pre_.data(),
+                alpha_.data(), p_.data(), c_.data());
     // Mass and energy leaving through this rank's open boundary faces along d.
     for (int side = 0; side < 2; ++side) {
       if (params_.faces[std::size_t(2 * d + side)] != Face::Open) continue;

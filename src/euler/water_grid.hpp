@@ -120,7 +120,7 @@ class WaterGrid final : public Module {
                             std::span<const double> dV);
 
   /// Bytes of field storage per cell (for the memory estimate of `riverblock check`).
-  static constexpr double bytes_per_cell = 20 * sizeof(double);  // + 4 with a static solid
+  static constexpr double bytes_per_cell = 21 * sizeof(double);  // + 4 with a static solid
 
  private:
   Vec3 cell_center(long i, long j, long k) const;
@@ -156,6 +156,10 @@ class WaterGrid final : public Module {
   FieldPtrs ptr_{};
   bool acquired_ = false;
   std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;
+  /// Per-cell scratch of the kernels: the volume fraction of the viscous stresses, then the
+  /// pre-sweep α of each remap sweep (whose ρ = m/W and e = E/m go to p_ and c_: free between the
+  /// predictor and compute_stress(), which rewrites them after the remap).
+  std::vector<double> alpha_;
   std::array<std::vector<double>, 3> fext_;  ///< external face forces (coupling), empty if none
   std::vector<double> phi_;                  ///< moving solids' volume fraction, empty if none  ///< local (ghosted) scratch and EOS output
   StressResult stress_;
