@@ -19,6 +19,11 @@ inline double log_cosh(double x) {
 
 // Van Leer's harmonic slope of the two one-sided differences (0 at an extremum).
 inline double van_leer(double d1, double d2) { return d1 * d2 > 0 ? 2.0 * d1 * d2 / (d1 + d2) : 0.0; }
+// The same value, the quotient formed unconditionally and selected (no branch on the sign).
+inline double van_leer_select(double d1, double d2) {
+  const double r = 2.0 * d1 * d2 / (d1 + d2);
+  return d1 * d2 > 0 ? r : 0.0;
+}
 
 // Open volume fraction of cell c and effective aperture of face (d, c): 1 without a static solid.
 inline double theta_of(const FieldPtrs& f, std::size_t c) { return f.theta ? f.theta[c] : 1.0; }
@@ -97,6 +102,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
                               double* p_out, double* c_out, double dt_predict) {
   StressResult r;
   const double h = s.h, V = h * h * h;
+  const double sqrt_dims = std::sqrt(s.dims);  // once, not per cell (s may alias the outputs)
   const long sy = b.stride(1), sz = b.stride(2);
   for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
     for (long i = i0; i < i1; ++i) {
@@ -107,8 +113,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
             if (r.n_bad++ == 0) r.first_bad = c;
           }
           f.P[c] = 0;
-          p_out[c] = 0;
-          c_out[c] = 0;
+          if (p_out) p_out[c] = 0, c_out[c] = 0;
           continue;
         }
         double div;  // ∇·u of the cell's open volume [1/s]
@@ -139,8 +144,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         if (!eos.in_domain(rho, e)) {
           if (r.n_bad++ == 0) r.first_bad = c;
           f.P[c] = NAN;
-          p_out[c] = NAN;
-          c_out[c] = NAN;
+          if (p_out) p_out[c] = NAN, c_out[c] = NAN;
           continue;
         }
         const EosPoint pt = eos.evaluate_unchecked(rho, e);
@@ -150,6 +154,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         // void) holds no tension.
         const double p_eff = fill < 1.0 - s.alpha_full ? std::max(pt.p, 0.0) : pt.p;
         f.P[c] = f.theta ? alpha * (p_eff + q) + alpha_s * p_eff : alpha * (p_eff + q);
+        if (!p_out) continue;  // the predictor: only the stress
         p_out[c] = pt.p;
         c_out[c] = a;
         if (alpha > s.alpha_eps) {
@@ -165,7 +170,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
             // Explicit viscosity damps the highest acoustic mode (ω = 2 a √D / h) with the ratio
             // ζ = 2 √D ν / (h a): a damped explicit oscillator is stable to (2/ω)(√(1+ζ²) − ζ)
             // (Belytschko, Liu & Moran §6.2); and ν Δt / h² ≤ 1/(4D). Both negligible for water.
-            const double nu = s.mu / rho, zeta = 2.0 * std::sqrt(s.dims) * nu / (h * a);
+            const double nu = s.mu / rho, zeta = 2.0 * sqrt_dims * nu / (h * a);
             dt *= std::sqrt(1.0 + zeta * zeta) - zeta;
             dt = std::min(dt, h * h / (4.0 * s.dims * nu));
           }
@@ -194,9 +199,15 @@ StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eo
   return std::visit([&](const auto& m) { return eos_and_stress_t(b, f, m, s, p_out, c_out, dt_predict); }, eos);
 }
 
-double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::array<double*, 3> visc) {
+double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::array<double*, 3> visc,
+                      double* alpha_c) {
   const double h = s.h, A = h * h, V = h * h * h, mu = s.mu;
-  const auto alpha = [&](std::size_t c) { return std::clamp(f.W[c] / V, 0.0, 1.0); };
+  // The water fraction of every cell once (each face reads up to 18 of them).
+  for_rows(b, b.gs, {b.gs[0] + b.gm[0], b.gs[1] + b.gm[1], b.gs[2] + b.gm[2]}, [&](long j, long k, long i0, long i1) {
+    const std::size_t r0 = b.idx(i0, j, k), r1 = r0 + std::size_t(i1 - i0);
+    for (std::size_t c = r0; c < r1; ++c) alpha_c[c] = std::clamp(f.W[c] / V, 0.0, 1.0);
+  });
+  const auto alpha = [&](std::size_t c) { return alpha_c[c]; };
   double power = 0;
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(b.stride(d));
@@ -438,6 +449,9 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
 
   // Pre-sweep cell volumes (CloverLeaf's pre_vol): the fixed volume plus the Lagrangian change of
   // the axes not yet swept, over every cell whose upper faces are in the local arrays.
+  // In the same pass, the per-cell values of the pre-sweep state that the faces read three times
+  // (as donor, upstream and downstream cell): α = W / pre_vol, ρ = m / W and e = E / m (0 where
+  // undefined) — the same quotients the flux loop formed per face (bitwise the same fluxes).
   for_rows(b, {b.gs[0], b.gs[1], b.gs[2]}, {b.gs[0] + b.gm[0] - 1, b.gs[1] + b.gm[1] - 1, b.gs[2] + b.gm[2] - 1}, [&](long j, long k, long i0, long i1) {
     for (long i = i0; i < i1; ++i) {
         const std::size_t c = b.idx(i, j, k);
@@ -449,20 +463,11 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
                          : dt * A * (f.ub[e][up_face] - f.ub[e][c]);
           }
         pre[c] = v;
+        const double W = f.W[c], m = f.m[c];
+        a_c[c] = v > 0 ? W / v : 0.0;
+        rho_c[c] = W > 0 ? m / W : 0.0;
+        e_c[c] = m > 0 ? f.E[c] / m : 0.0;
       }
-  });
-
-  // Per-cell values of the pre-sweep state that the faces read three times (as donor, upstream
-  // and downstream cell): α = W / pre_vol, ρ = m / W and e = E / m (0 where undefined). The same
-  // quotients as in the flux loop, computed once per cell (bitwise the same fluxes).
-  for_rows(b, {b.gs[0], b.gs[1], b.gs[2]}, {b.gs[0] + b.gm[0] - 1, b.gs[1] + b.gm[1] - 1, b.gs[2] + b.gm[2] - 1}, [&](long j, long k, long i0, long i1) {
-    const std::size_t r0 = b.idx(i0, j, k), r1 = r0 + std::size_t(i1 - i0);
-    for (std::size_t c = r0; c < r1; ++c) {
-      const double W = f.W[c], m = f.m[c], pc = pre[c];
-      a_c[c] = pc > 0 ? W / pc : 0.0;
-      rho_c[c] = W > 0 ? m / W : 0.0;
-      e_c[c] = m > 0 ? f.E[c] / m : 0.0;
-    }
   });
 
   // Fluxes through the faces along d: face index [os_d − 1, oe_d], other axes [os − 1, oe).
@@ -541,16 +546,19 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
   });
 
   // Face momentum, each component c, owned faces (the grid boundary faces keep their condition).
-  double* u_new = fw;  // fw is no longer needed
-  for (int cc = 0; cc < 3; ++cc) {
-    const std::size_t sc = std::size_t(b.stride(cc));
-    double* u = f.u[cc];
-    for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+  // The three components row by row in one pass (the rows of fm, m_old and m are read once for
+  // all three), into three free scratch arrays; copied back once every row is done.
+  double* const u_new_of[3] = {fw, fe, a_c};  // no longer needed: fluxes of W and E, the pre-sweep α
+  for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+    for (int cc = 0; cc < 3; ++cc) {
+      const std::size_t sc = std::size_t(b.stride(cc));
+      const double* u = f.u[cc];
+      double* u_new = u_new_of[cc];
       long ia = i0;
       if (cc == 0 && i0 == 0) u_new[b.idx(0, j, k)] = u[b.idx(0, j, k)], ia = 1;  // the boundary face keeps its condition
       if ((cc == 1 && j == 0) || (cc == 2 && k == 0)) {
         std::copy_n(u + b.idx(i0, j, k), std::size_t(i1 - i0), u_new + b.idx(i0, j, k));
-        return;
+        continue;
       }
       // The control volume of face c: its boundaries along d lie at faces c − sd | c | c + sd (cc = d,
       // the mass fluxes averaged from the cells) or at the mass faces c − sc, c (+ sd) of its two cells.
@@ -560,36 +568,43 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
           const double F_lo = 0.5 * (fm[c - olo] + fm[c]);
           const double F_hi = 0.5 * (fm[c + ohi] + fm[c + sd]);
           // Upwind face velocity at each boundary, van Leer-limited: faces c − sd | c | c + sd along d.
+          // Without branches on the sign of F (random in water at rest): both are evaluated, then
+          // selected (every index lies within the ghost layers).
           auto boundary_u = [&](double F, std::size_t below, std::size_t above) {
-            const std::size_t U = F > 0 ? below : above;
-            const std::size_t UU = F > 0 ? below - sd : above + sd;
-            const std::size_t D = F > 0 ? above : below;
-            return u[U] + 0.5 * van_leer(u[U] - u[UU], u[D] - u[U]);
+            const bool up = F > 0;
+            const std::size_t U = up ? below : above;
+            const std::size_t UU = up ? below - sd : above + sd;
+            const std::size_t D = up ? above : below;
+            const double uU = u[U];
+            return uU + 0.5 * van_leer_select(uU - u[UU], u[D] - uU);
           };
-          const double u_lo = F_lo != 0 ? boundary_u(F_lo, c - sd, c) : u[c];
-          const double u_hi = F_hi != 0 ? boundary_u(F_hi, c, c + sd) : u[c];
+          const double uc = u[c], b_lo = boundary_u(F_lo, c - sd, c), b_hi = boundary_u(F_hi, c, c + sd);
+          const double u_lo = F_lo != 0 ? b_lo : uc;
+          const double u_hi = F_hi != 0 ? b_hi : uc;
           const double flux_lo = F_lo * u_lo, flux_hi = F_hi * u_hi;
           const double M_old = 0.5 * (m_old[c - sc] + m_old[c]);
           const double M_new = 0.5 * (f.m[c - sc] + f.m[c]);
           // (flux_lo − flux_hi) first: the update is then exactly mirror-symmetric in floating point.
-          u_new[c] = M_new > 0 ? (M_old * u[c] + (flux_lo - flux_hi)) / M_new : 0.0;
+          u_new[c] = M_new > 0 ? (M_old * uc + (flux_lo - flux_hi)) / M_new : 0.0;
           if (M_new < s.M_min) {
             // A (nearly) empty face: the quotient of two round-off-sized numbers is no velocity.
             // Bound it by the velocities it mixes (moves at most M_min |Δu| of momentum).
-            u_new[c] = std::clamp(u_new[c], std::min({u[c], u_lo, u_hi}), std::max({u[c], u_lo, u_hi}));
+            u_new[c] = std::clamp(u_new[c], std::min({uc, u_lo, u_hi}), std::max({uc, u_lo, u_hi}));
           }
         }
-    });
-    const double* apc = f.ap[std::size_t(cc)];
-    for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
-      const std::size_t c0 = b.idx(i0, j, k), c1 = b.idx(i1, j, k);
-      if (!apc) {
-        std::copy(u_new + c0, u_new + c1, u + c0);
-        return;
-      }
-      for (std::size_t c = c0; c < c1; ++c) u[c] = apc[c] == 0 ? 0.0 : u_new[c];  // a face closed by the solid stays at rest
-    });
-  }
+    }
+  });
+  for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+    const std::size_t c0 = b.idx(i0, j, k), c1 = b.idx(i1, j, k);
+    for (int cc = 0; cc < 3; ++cc) {
+      const double* apc = f.ap[std::size_t(cc)];
+      const double* u_new = u_new_of[cc];
+      double* u = f.u[cc];
+      if (!apc) std::copy(u_new + c0, u_new + c1, u + c0);
+      else
+        for (std::size_t c = c0; c < c1; ++c) u[c] = apc[c] == 0 ? 0.0 : u_new[c];  // a face closed by the solid stays at rest
+    }
+  });
 }
 
 void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, unsigned fields) {
@@ -651,18 +666,27 @@ void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverPar
       for_rows(b, lo, hi, ghost_rows);
       if (b.tiled) {
         // Ghost cells of inactive tiles whose mirror image (within 4 cells of the face) lies in an
-        // active tile: visit the mirror band of the active tiles and fill its mirror images.
+        // active tile: visit the mirror band of the active tiles and fill its mirror images (those
+        // in active tiles were filled above: filling them again would write the same values).
         std::array<long, 3> mlo = lo, mhi = hi;
         mlo[du] = side == 0 ? 0 : std::max(nd - 4, 0L);
         mhi[du] = side == 0 ? std::min(4L, nd) : nd;
         for_rows(b, mlo, mhi, [&](long j, long k, long i0, long i1) {
-          for (long i = i0; i < i1; ++i) {
-            std::array<long, 3> g{i, j, k};
-            const long gi = side == 0 ? -1 - g[du] : 2 * nd - 1 - g[du];
-            if (gi < lo[du] || gi >= hi[du]) continue;
-            g[du] = gi;
-            fill_run(b.idx(g[0], g[1], g[2]), 1, gi);
+          if (d == 0) {
+            for (long i = i0; i < i1; ++i) {
+              const long gi = side == 0 ? -1 - i : 2 * nd - 1 - i;
+              if (gi < lo[du] || gi >= hi[du] || b.in_active_tile(gi, j, k)) continue;
+              fill_run(b.idx(gi, j, k), 1, gi);
+            }
+            return;
           }
+          // Along y or z: the ghost row lies in one tile (the row [i0, i1) does).
+          std::array<long, 3> g{i0, j, k};
+          const long gi = side == 0 ? -1 - g[du] : 2 * nd - 1 - g[du];
+          if (gi < lo[du] || gi >= hi[du]) return;
+          g[du] = gi;
+          if (b.in_active_tile(g[0], g[1], g[2])) return;
+          fill_run(b.idx(g[0], g[1], g[2]), std::size_t(i1 - i0), gi);
         });
       }
       if (side == 0 && wall && (has_u(d) || has_ub(d))) {

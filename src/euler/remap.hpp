@@ -70,6 +70,14 @@ struct LocalBox {
   bool tiled = false;
   const TileBox* tiles = nullptr;
   std::size_t n_tiles = 0;
+  /// Every tile's active flag (tile_count tiles of tile_size cells, x fastest, from gs): whether a
+  /// cell lies in an active tile.
+  const unsigned char* tile_on = nullptr;
+  std::array<long, 3> tile_size{1, 1, 1}, tile_count{};
+  bool in_active_tile(long i, long j, long k) const {
+    const long ti = (i - gs[0]) / tile_size[0], tj = (j - gs[1]) / tile_size[1], tk = (k - gs[2]) / tile_size[2];
+    return tile_on[std::size_t((tk * tile_count[1] + tj) * tile_count[0] + ti)] != 0;
+  }
 };
 
 /// Calls fn(j, k, i0, i1) for every row of cells of [lo, hi) that lies in the active tiles (the
@@ -153,6 +161,8 @@ struct StressResult {
 ///    state of t(n); dt_predict = Δt: the predictor, the stress of the Lagrangian state at
 ///    t(n) + Δt/2 reached with the velocities of t(n) (CloverLeaf's PdV predictor), which makes
 ///    the acoustic coupling stable up to c Δt / h = 1 and second order in time.
+///    p_out = c_out = null: only P (the predictor needs no p, c or stable step; the result then
+///    counts the bad cells only).
 StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eos, const SolverParams& s,
                             double* p_out, double* c_out, double dt_predict = 0.0);
 /// Newtonian viscosity: the force on every owned face from τ = μ (∇u + ∇uᵀ) of the velocities of
@@ -161,7 +171,9 @@ StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eo
 /// stress in void). Written into visc[d] (one array per axis, local size) [N]; needs u with valid
 /// ghosts (walls: free slip through the mirrored ghosts). Returns the power −Σ F·u [W] (≥ 0
 /// in the mean; the ledger integrates it as viscous dissipation).
-double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::array<double*, 3> visc);
+/// alpha_c: scratch of b.size().
+double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::array<double*, 3> visc,
+                      double* alpha_c);
 /// 2. Accelerate the owned faces (and the grid's upper boundary faces this rank owns); needs P
 ///    and m with valid ghosts. Adds the viscous forces if `visc` is given. Writes u (new) and ub.
 ///    With a static solid: the pressure force is ã h² (P_L − P_R) and the gravity force

@@ -517,6 +517,9 @@ void WaterGrid::update_tiles(bool zero_all_inactive) {
       }
   box_.tiles = tile_active_.data();
   box_.n_tiles = tile_active_.size();
+  box_.tile_on = tile_on_.data();
+  box_.tile_size = kTile;
+  box_.tile_count = tile_n_;
 }
 
 std::size_t WaterGrid::active_cells() const {
@@ -558,7 +561,7 @@ void WaterGrid::advance(const StepContext& s) {
   FieldPtrs f = acquire();
   // Stress of t(n) + Δt/2 (predictor): P is the time-centred stress of both the acceleration and
   // the PdV work, so the Lagrange phase exchanges kinetic and internal energy exactly.
-  eos_and_stress(box_, f, eos_, params_, p_.data(), c_.data(), dt);
+  eos_and_stress(box_, f, eos_, params_, nullptr, nullptr, dt);
   exchange({P_});
   f = acquire();
   // External (coupling) forces act for the solids' Δt_mid, the central-difference impulse: the
@@ -570,7 +573,7 @@ void WaterGrid::advance(const StepContext& s) {
   }
   if (params_.mu > 0) {
     // Viscous forces of t(n) into the (free at this point) remap scratch arrays.
-    const double power = viscous_forces(box_, f, params_, {fm_.data(), fw_.data(), fe_.data()});
+    const double power = viscous_forces(box_, f, params_, {fm_.data(), fw_.data(), fe_.data()}, alpha_.data());
     viscous_dissipation_ += power * dt;
     if (!fext_[0].empty()) {
       double* v[3] = {fm_.data(), fw_.data(), fe_.data()};
