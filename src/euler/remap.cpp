@@ -567,6 +567,11 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
       for (std::size_t c = c0; c < c1; ++c) {
           const double F_lo = 0.5 * (fm[c - olo] + fm[c]);
           const double F_hi = 0.5 * (fm[c + ohi] + fm[c + sd]);
+          const double M_new = 0.5 * (f.m[c - sc] + f.m[c]);
+          if (M_new == 0 && F_lo == 0 && F_hi == 0) {
+            u_new[c] = std::clamp(0.0, u[c], u[c]);  // a face in void: what the general case below gives
+            continue;
+          }
           // Upwind face velocity at each boundary, van Leer-limited: faces c − sd | c | c + sd along d.
           // Without branches on the sign of F (random in water at rest): both are evaluated, then
           // selected (every index lies within the ghost layers).
@@ -583,7 +588,6 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
           const double u_hi = F_hi != 0 ? b_hi : uc;
           const double flux_lo = F_lo * u_lo, flux_hi = F_hi * u_hi;
           const double M_old = 0.5 * (m_old[c - sc] + m_old[c]);
-          const double M_new = 0.5 * (f.m[c - sc] + f.m[c]);
           // (flux_lo − flux_hi) first: the update is then exactly mirror-symmetric in floating point.
           u_new[c] = M_new > 0 ? (M_old * uc + (flux_lo - flux_hi)) / M_new : 0.0;
           if (M_new < s.M_min) {
