@@ -19,6 +19,11 @@ inline double log_cosh(double x) {
 
 // Van Leer's harmonic slope of the two one-sided differences (0 at an extremum).
 inline double van_leer(double d1, double d2) { return d1 * d2 > 0 ? 2.0 * d1 * d2 / (d1 + d2) : 0.0; }
+// The same value, the quotient formed unconditionally and selected (no branch on the sign).
+inline double van_leer_select(double d1, double d2) {
+  const double r = 2.0 * d1 * d2 / (d1 + d2);
+  return d1 * d2 > 0 ? r : 0.0;
+}
 
 // Open volume fraction of cell c and effective aperture of face (d, c): 1 without a static solid.
 inline double theta_of(const FieldPtrs& f, std::size_t c) { return f.theta ? f.theta[c] : 1.0; }
@@ -108,6 +113,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
                               double* p_out, double* c_out, double dt_predict) {
   StressResult r;
   const double h = s.h, V = h * h * h;
+  const double sqrt_dims = std::sqrt(s.dims);  // once, not per cell (s may alias the outputs)
   const long sy = b.stride(1), sz = b.stride(2);
   for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
     for (long i = i0; i < i1; ++i) {
@@ -122,8 +128,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
             if (r.n_bad++ == 0) r.first_bad = c;
           }
           f.P[c] = 0;
-          p_out[c] = 0;
-          c_out[c] = 0;
+          if (p_out) p_out[c] = 0, c_out[c] = 0;
           continue;
         }
         double div;  // ∇·u of the cell's open volume [1/s]
@@ -158,8 +163,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         if (!eos.in_domain(rho, e)) {
           if (r.n_bad++ == 0) r.first_bad = c;
           f.P[c] = NAN;
-          p_out[c] = NAN;
-          c_out[c] = NAN;
+          if (p_out) p_out[c] = NAN, c_out[c] = NAN;
           continue;
         }
         const EosPoint pt = eos.evaluate_unchecked(rho, e);
@@ -170,6 +174,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         const double fill_o = Vo < Vc ? std::min(1.0, Wh / (Vo + dVh)) : fill;  // of the open volume
         const double p_eff = fill_o < 1.0 - s.alpha_full ? std::max(pt.p, 0.0) : pt.p;
         f.P[c] = f.theta ? alpha * (p_eff + q) + alpha_s * p_eff : alpha * (p_eff + q);
+        if (!p_out) continue;  // the predictor: only the stress
         p_out[c] = pt.p;
         c_out[c] = a;
         if (alpha > s.alpha_eps) {
@@ -193,7 +198,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
             // Explicit viscosity damps the highest acoustic mode (ω = 2 a √D / h) with the ratio
             // ζ = 2 √D ν / (h a): a damped explicit oscillator is stable to (2/ω)(√(1+ζ²) − ζ)
             // (Belytschko, Liu & Moran §6.2); and ν Δt / h² ≤ 1/(4D). Both negligible for water.
-            const double nu = s.mu / rho, zeta = 2.0 * std::sqrt(s.dims) * nu / (h * a);
+            const double nu = s.mu / rho, zeta = 2.0 * sqrt_dims * nu / (h * a);
             dt *= std::sqrt(1.0 + zeta * zeta) - zeta;
             dt = std::min(dt, h * h / (4.0 * s.dims * nu));
           }
@@ -222,9 +227,15 @@ StressResult eos_and_stress(const LocalBox& b, const FieldPtrs& f, const Eos& eo
   return std::visit([&](const auto& m) { return eos_and_stress_t(b, f, m, s, p_out, c_out, dt_predict); }, eos);
 }
 
-double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::array<double*, 3> visc) {
+double viscous_forces(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, std::array<double*, 3> visc,
+                      double* alpha_c) {
   const double h = s.h, A = h * h, V = h * h * h, mu = s.mu;
-  const auto alpha = [&](std::size_t c) { return std::clamp(f.W[c] / V, 0.0, 1.0); };
+  // The water fraction of every cell once (each face reads up to 18 of them).
+  for_rows(b, b.gs, {b.gs[0] + b.gm[0], b.gs[1] + b.gm[1], b.gs[2] + b.gm[2]}, [&](long j, long k, long i0, long i1) {
+    const std::size_t r0 = b.idx(i0, j, k), r1 = r0 + std::size_t(i1 - i0);
+    for (std::size_t c = r0; c < r1; ++c) alpha_c[c] = std::clamp(f.W[c] / V, 0.0, 1.0);
+  });
+  const auto alpha = [&](std::size_t c) { return alpha_c[c]; };
   double power = 0;
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(b.stride(d));
@@ -383,9 +394,87 @@ void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s
   });
 }
 
+// The water volume swept through a face from a mixed donor cell (eps ≤ α_d ≤ 1 − eps): PLIC or
+// THINC/SW in the donor. Out of line: the full and empty donors of the flux loop stay a short loop.
+[[gnu::noinline]] static double mixed_swept_water(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, int d,
+                                           std::size_t donor, bool pos, double pd, double ad, double nu, double adv,
+                                           double au, double an) {
+  const double V = s.h * s.h * s.h;
+  double dW;
+  if (s.interface == Interface::Plic) {
+    // PLIC: the plane with Youngs' normal (−∇α from the 3×3×3 neighbourhood, weights 1-2-1
+    // across the difference) holding the donor's α; the water in the swept slab.
+    double g[3] = {0.0, 0.0, 0.0};
+    const long st[3] = {b.stride(0), b.stride(1), b.stride(2)};
+    // The water volume seen by the normal estimates: a static solid counts as water, so that
+    // water lying on it is reconstructed against it, not against a void.
+    const auto Wn = [&](std::size_t q) { return f.theta ? f.W[q] + (1.0 - f.theta[q]) * V : f.W[q]; };
+    for (int e = 0; e < 3; ++e) {
+      const int e1 = (e + 1) % 3, e2 = (e + 2) % 3;
+      double acc = 0;
+      // Differences along e, summed in mirror-symmetric pairs across e1 and e2 (a mirrored
+      // state then gives exactly the mirrored normal).
+      const auto diff = [&](long off) {
+        return Wn(std::size_t(long(donor) + off + st[e])) - Wn(std::size_t(long(donor) + off - st[e]));
+      };
+      const auto row = [&](long o1) {
+        return (diff(o1 - st[e2]) + diff(o1 + st[e2])) + 2.0 * diff(o1);
+      };
+      acc = (row(-st[e1]) + row(st[e1])) + 2.0 * row(0);
+      g[e] = acc;
+    }
+    if (g[0] == 0 && g[1] == 0 && g[2] == 0) dW = ad * adv;
+    else {
+      std::array<double, 3> nrm{-g[0], -g[1], -g[2]};
+      if (s.normal == Normal::CentredColumns) {
+        // Centred columns (Pilliod & Puckett 2004; the CC half of Aulisa et al.'s mixed
+        // scheme): along each axis z', the water heights H of the 3-cell columns around the
+        // donor; the slopes of H by central differences give the other components, exact for
+        // a plane that the columns capture; n_z' = −sign g_z'. Of the three, the one most
+        // aligned with its own column (largest |n_z'| / |n|₁: its columns cross the interface
+        // most steeply, so they capture it). Youngs' normal where no column applies.
+        const auto l1 = [](const std::array<double, 3>& v) { return std::abs(v[0]) + std::abs(v[1]) + std::abs(v[2]); };
+        double best = -1;
+        std::array<double, 3> cc_best{};
+        for (int z = 0; z < 3; ++z) {
+          if (b.n[std::size_t(z)] < 3) continue;  // no column along a one-cell axis
+          const long sz3 = st[z];
+          const auto H = [&](long off) {
+            const long c0 = long(donor) + off;
+            return Wn(std::size_t(c0)) + (Wn(std::size_t(c0 - sz3)) + Wn(std::size_t(c0 + sz3)));
+          };
+          std::array<double, 3> cc{};
+          for (int e = 0; e < 3; ++e)
+            if (e != z) cc[std::size_t(e)] = -(H(st[e]) - H(-st[e])) / (2.0 * V);
+          cc[std::size_t(z)] = g[z] > 0 ? -1.0 : g[z] < 0 ? 1.0 : 0.0;
+          if (cc[std::size_t(z)] == 0) continue;
+          const double align = 1.0 / l1(cc);
+          if (align > best) best = align, cc_best = cc;
+        }
+        if (best > 0) nrm = cc_best;
+      }
+      dW = pd * plic_slab_fraction(nrm, ad, d, nu, pos);
+    }
+  } else if (an == au) dW = ad * adv;
+  else {
+    // THINC/SW (Xiao, Ii & Chen 2011): the steepness along the sweep scales with the interface
+    // normal's component on it, n = ∇α / |∇α| (central differences in the donor), so an
+    // interface oblique to the sweep is not squared off into a staircase.
+    double g[3];
+    for (int e = 0; e < 3; ++e) {
+      const std::size_t se = std::size_t(b.stride(e));
+      g[e] = (f.W[donor + se] - f.W[donor - se]) / V;
+    }
+    const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    const double beta = gn > 0 ? std::max(0.5, s.thinc_beta * std::abs(g[d]) / gn) : s.thinc_beta;
+    dW = pd * thinc_swept_fraction(ad, nu, an > au ? 1.0 : -1.0, beta);
+  }
+  return dW;
+}
+
 void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, double dt, int d,
                  const std::array<bool, 3>& remaining, double* fm, double* fw, double* fe, double* m_old,
-                 double* pre) {
+                 double* pre, double* a_c, double* rho_c, double* e_c) {
   const double A = s.h * s.h, V = s.h * s.h * s.h;
   const long sd_l = b.stride(d);
   const std::size_t sd = std::size_t(sd_l);
@@ -393,6 +482,9 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
 
   // Pre-sweep cell volumes (CloverLeaf's pre_vol): the fixed volume plus the Lagrangian change of
   // the axes not yet swept, over every cell whose upper faces are in the local arrays.
+  // In the same pass, the per-cell values of the pre-sweep state that the faces read three times
+  // (as donor, upstream and downstream cell): α = W / pre_vol, ρ = m / W and e = E / m (0 where
+  // undefined) — the same quotients the flux loop formed per face (bitwise the same fluxes).
   for_rows(b, {b.gs[0], b.gs[1], b.gs[2]}, {b.gs[0] + b.gm[0] - 1, b.gs[1] + b.gm[1] - 1, b.gs[2] + b.gm[2] - 1}, [&](long j, long k, long i0, long i1) {
     for (long i = i0; i < i1; ++i) {
         const std::size_t c = b.idx(i, j, k);
@@ -404,6 +496,10 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
                          : dt * A * (f.ub[e][up_face] - f.ub[e][c]);
           }
         pre[c] = v;
+        const double W = f.W[c], m = f.m[c];
+        a_c[c] = v > 0 ? W / v : 0.0;
+        rho_c[c] = W > 0 ? m / W : 0.0;
+        e_c[c] = m > 0 ? f.E[c] / m : 0.0;
       }
   });
 
@@ -415,105 +511,47 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
   // Moving solids: one face more on each side, for the outflow of the acceptors at the ends of the
   // range (their room, below); only where the donor is the cell inside.
   if (f.phi) lo[std::size_t(d)] -= 1, hi[std::size_t(d)] += 1;
+  const auto du = std::size_t(d);
+  const bool wall_lo = s.faces[2 * du] == Face::Wall, wall_hi = s.faces[2 * du + 1] == Face::Wall;
   for_rows(b, {lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}, [&](long j, long k, long i0, long i1) {
     const std::size_t r0 = b.idx(i0, j, k), len = std::size_t(i1 - i0);
     std::fill_n(fm + r0, len, 0.0);
     std::fill_n(fw + r0, len, 0.0);
     std::fill_n(fe + r0, len, 0.0);
-    for (long i = i0; i < i1; ++i) {
-        const long id = d == 0 ? i : d == 1 ? j : k;
-        if (id < 0 || id > b.n[std::size_t(d)]) continue;
-        bool other_out = false;
-        for (int e = 0; e < 3; ++e) {
-          if (e == d) continue;
-          const long ie = e == 0 ? i : e == 1 ? j : k;
-          other_out = other_out || ie < 0 || ie >= b.n[std::size_t(e)];
-        }
-        if (other_out) continue;
-        const bool boundary = id == 0 || id == b.n[std::size_t(d)];
-        if (boundary && s.faces[std::size_t(2 * d + (id == 0 ? 0 : 1))] == Face::Wall) continue;
+    // The faces of this row that carry a flux: face index along d in [0, n_d] (without a wall
+    // boundary face), the other axes in the domain. Along a row only i varies.
+    long ia = std::max(i0, 0L), ib, id_row = 0;  // id_row: the row's face index along d (d ≠ 0)
+    if (d == 0) {
+      if (j < 0 || j >= b.n[1] || k < 0 || k >= b.n[2]) return;
+      ib = std::min(i1, b.n[0] + 1);
+      if (wall_lo && ia == 0) ia = 1;
+      if (wall_hi && ib == b.n[0] + 1) ib = b.n[0];
+    } else {
+      const long id = d == 1 ? j : k, io = d == 1 ? k : j;
+      if (id < 0 || id > b.n[du] || io < 0 || io >= b.n[d == 1 ? 2 : 1]) return;
+      if ((id == 0 && wall_lo) || (id == b.n[du] && wall_hi)) return;
+      ib = std::min(i1, b.n[0]);
+      id_row = id;
+    }
+    const double* ub = f.ub[du];
+    const double* apd = f.theta ? f.ap[du] : nullptr;
+    for (long i = ia; i < ib; ++i) {
         const std::size_t R = b.idx(i, j, k), L = R - sd;
-        const double dv = f.theta ? dt * A * f.ap[std::size_t(d)][R] * f.ub[d][R] : dt * A * f.ub[d][R];
+        const double dv = apd ? dt * A * apd[R] * ub[R] : dt * A * ub[R];
         if (dv == 0) continue;
         const bool pos = dv > 0;
+        const long id = d == 0 ? i : id_row;
         if (f.phi && ((id == b.os[std::size_t(d)] - 2 && pos) || (id == b.oe[std::size_t(d)] + 1 && !pos))) continue;
         const std::size_t donor = pos ? L : R, down = pos ? R : L, up = pos ? L - sd : R + sd;
         const double Wd = f.W[donor], pd = pre[donor], adv = std::abs(dv);
         if (!(Wd > 0) || !(pd > 0)) continue;
         const double nu = std::min(1.0, adv / pd);
-        const double ad = std::clamp(Wd / pd, 0.0, 1.0);
-        const double au = pre[up] > 0 ? f.W[up] / pre[up] : 0.0, an = pre[down] > 0 ? f.W[down] / pre[down] : 0.0;
+        const double ad = std::clamp(a_c[donor], 0.0, 1.0);  // W_d / pd
+        const double au = a_c[up], an = a_c[down];
         double dW;
         if (ad < eps) dW = 0.0;
         else if (ad > 1.0 - eps) dW = adv;
-        else if (s.interface == Interface::Plic) {
-          // PLIC: the plane with Youngs' normal (−∇α from the 3×3×3 neighbourhood, weights 1-2-1
-          // across the difference) holding the donor's α; the water in the swept slab.
-          double g[3] = {0.0, 0.0, 0.0};
-          const long st[3] = {b.stride(0), b.stride(1), b.stride(2)};
-          // The water volume seen by the normal estimates: a static solid counts as water, so that
-          // water lying on it is reconstructed against it, not against a void.
-          const auto Wn = [&](std::size_t q) { return f.theta ? f.W[q] + (1.0 - f.theta[q]) * V : f.W[q]; };
-          for (int e = 0; e < 3; ++e) {
-            const int e1 = (e + 1) % 3, e2 = (e + 2) % 3;
-            double acc = 0;
-            // Differences along e, summed in mirror-symmetric pairs across e1 and e2 (a mirrored
-            // state then gives exactly the mirrored normal).
-            const auto diff = [&](long off) {
-              return Wn(std::size_t(long(donor) + off + st[e])) - Wn(std::size_t(long(donor) + off - st[e]));
-            };
-            const auto row = [&](long o1) {
-              return (diff(o1 - st[e2]) + diff(o1 + st[e2])) + 2.0 * diff(o1);
-            };
-            acc = (row(-st[e1]) + row(st[e1])) + 2.0 * row(0);
-            g[e] = acc;
-          }
-          if (g[0] == 0 && g[1] == 0 && g[2] == 0) dW = ad * adv;
-          else {
-            std::array<double, 3> nrm{-g[0], -g[1], -g[2]};
-            if (s.normal == Normal::CentredColumns) {
-              // Centred columns (Pilliod & Puckett 2004; the CC half of Aulisa et al.'s mixed
-              // scheme): along each axis z', the water heights H of the 3-cell columns around the
-              // donor; the slopes of H by central differences give the other components, exact for
-              // a plane that the columns capture; n_z' = −sign g_z'. Of the three, the one most
-              // aligned with its own column (largest |n_z'| / |n|₁: its columns cross the interface
-              // most steeply, so they capture it). Youngs' normal where no column applies.
-              const auto l1 = [](const std::array<double, 3>& v) { return std::abs(v[0]) + std::abs(v[1]) + std::abs(v[2]); };
-              double best = -1;
-              std::array<double, 3> cc_best{};
-              for (int z = 0; z < 3; ++z) {
-                if (b.n[std::size_t(z)] < 3) continue;  // no column along a one-cell axis
-                const long sz3 = st[z];
-                const auto H = [&](long off) {
-                  const long c0 = long(donor) + off;
-                  return Wn(std::size_t(c0)) + (Wn(std::size_t(c0 - sz3)) + Wn(std::size_t(c0 + sz3)));
-                };
-                std::array<double, 3> cc{};
-                for (int e = 0; e < 3; ++e)
-                  if (e != z) cc[std::size_t(e)] = -(H(st[e]) - H(-st[e])) / (2.0 * V);
-                cc[std::size_t(z)] = g[z] > 0 ? -1.0 : g[z] < 0 ? 1.0 : 0.0;
-                if (cc[std::size_t(z)] == 0) continue;
-                const double align = 1.0 / l1(cc);
-                if (align > best) best = align, cc_best = cc;
-              }
-              if (best > 0) nrm = cc_best;
-            }
-            dW = pd * plic_slab_fraction(nrm, ad, d, nu, pos);
-          }
-        } else if (an == au) dW = ad * adv;
-        else {
-          // THINC/SW (Xiao, Ii & Chen 2011): the steepness along the sweep scales with the interface
-          // normal's component on it, n = ∇α / |∇α| (central differences in the donor), so an
-          // interface oblique to the sweep is not squared off into a staircase.
-          double g[3];
-          for (int e = 0; e < 3; ++e) {
-            const std::size_t se = std::size_t(b.stride(e));
-            g[e] = (f.W[donor + se] - f.W[donor - se]) / V;
-          }
-          const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-          const double beta = gn > 0 ? std::max(0.5, s.thinc_beta * std::abs(g[d]) / gn) : s.thinc_beta;
-          dW = pd * thinc_swept_fraction(ad, nu, an > au ? 1.0 : -1.0, beta);
-        }
+        else dW = mixed_swept_water(b, f, s, d, donor, pos, pd, ad, nu, adv, au, an);
         // Moving solids: a donor whose open part (less the solid φ V) is full gives water at the full
         // swept rate (its solid is not an interface with air).
         if (f.phi && f.phi[donor] > 0) {
@@ -530,11 +568,11 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
         // Density and specific energy of the water carried: donor values, van Leer-limited where the
         // three cells along the flow are full of water (smooth flow, second order).
         const double md = f.m[donor];
-        double rho = md / Wd, en = md > 0 ? f.E[donor] / md : 0.0;
+        double rho = rho_c[donor], en = e_c[donor];
         if (ad > 1.0 - eps && au > 1.0 - eps && an > 1.0 - eps && f.W[up] > 0 && f.W[down] > 0) {
-          const double ru = f.m[up] / f.W[up], rn = f.m[down] / f.W[down];
+          const double ru = rho_c[up], rn = rho_c[down];
           rho += 0.5 * (1.0 - nu) * van_leer(rho - ru, rn - rho);
-          const double eu = f.m[up] > 0 ? f.E[up] / f.m[up] : 0.0, eN = f.m[down] > 0 ? f.E[down] / f.m[down] : 0.0;
+          const double eu = e_c[up], eN = e_c[down];
           en += 0.5 * (1.0 - nu) * van_leer(en - eu, eN - en);
         }
         const double dm = std::min(rho * dW, md);
@@ -600,9 +638,9 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
   for_rows(b, {b.os[0] - 1, b.os[1] - 1, b.os[2] - 1}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
     const std::size_t r0 = b.idx(i0, j, k);
     std::copy_n(f.m + r0, std::size_t(i1 - i0), m_old + r0);  // the masses before the sweep (face masses)
-    for (long i = i0; i < i1; ++i) {
-        if (!in_domain(b, i, j, k)) continue;
-        const std::size_t c = b.idx(i, j, k);
+    if (j < 0 || j >= b.n[1] || k < 0 || k >= b.n[2]) return;  // cells outside the domain keep their values
+    const std::size_t c0 = b.idx(std::max(i0, 0L), j, k), c1 = b.idx(std::min(i1, b.n[0]), j, k);
+    for (std::size_t c = c0; c < c1; ++c) {
         f.m[c] += fm[c] - fm[c + sd];
         f.W[c] += fw[c] - fw[c + sd];
         f.E[c] += fe[c] - fe[c + sd];
@@ -614,55 +652,69 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
   });
 
   // Face momentum, each component c, owned faces (the grid boundary faces keep their condition).
-  double* u_new = fw;  // fw is no longer needed
-  for (int cc = 0; cc < 3; ++cc) {
-    const std::size_t sc = std::size_t(b.stride(cc));
-    double* u = f.u[cc];
-    for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
-      for (long i = i0; i < i1; ++i) {
-          const std::size_t c = b.idx(i, j, k);
-          const long ic = cc == 0 ? i : cc == 1 ? j : k;
-          if (ic == 0) {
-            u_new[c] = u[c];
+  // The three components row by row in one pass (the rows of fm, m_old and m are read once for
+  // all three), into three free scratch arrays; copied back once every row is done.
+  double* const u_new_of[3] = {fw, fe, a_c};  // no longer needed: fluxes of W and E, the pre-sweep α
+  for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+    for (int cc = 0; cc < 3; ++cc) {
+      const std::size_t sc = std::size_t(b.stride(cc));
+      const double* u = f.u[cc];
+      double* u_new = u_new_of[cc];
+      long ia = i0;
+      if (cc == 0 && i0 == 0) u_new[b.idx(0, j, k)] = u[b.idx(0, j, k)], ia = 1;  // the boundary face keeps its condition
+      if ((cc == 1 && j == 0) || (cc == 2 && k == 0)) {
+        std::copy_n(u + b.idx(i0, j, k), std::size_t(i1 - i0), u_new + b.idx(i0, j, k));
+        continue;
+      }
+      // The control volume of face c: its boundaries along d lie at faces c − sd | c | c + sd (cc = d,
+      // the mass fluxes averaged from the cells) or at the mass faces c − sc, c (+ sd) of its two cells.
+      const std::size_t olo = cc == d ? sd : sc, ohi = cc == d ? 0 : sd - sc;  // (mod 2⁶⁴)
+      const std::size_t c0 = b.idx(ia, j, k), c1 = b.idx(i1, j, k);
+      for (std::size_t c = c0; c < c1; ++c) {
+          const double F_lo = 0.5 * (fm[c - olo] + fm[c]);
+          const double F_hi = 0.5 * (fm[c + ohi] + fm[c + sd]);
+          const double M_new = 0.5 * (f.m[c - sc] + f.m[c]);
+          if (M_new == 0 && F_lo == 0 && F_hi == 0) {
+            u_new[c] = std::clamp(0.0, u[c], u[c]);  // a face in void: what the general case below gives
             continue;
           }
-          double F_lo, F_hi;  // mass fluxes through the control volume's lower and upper d-boundaries
-          if (cc == d) {
-            F_lo = 0.5 * (fm[c - sd] + fm[c]);
-            F_hi = 0.5 * (fm[c] + fm[c + sd]);
-          } else {
-            F_lo = 0.5 * (fm[c - sc] + fm[c]);
-            F_hi = 0.5 * (fm[c - sc + sd] + fm[c + sd]);
-          }
           // Upwind face velocity at each boundary, van Leer-limited: faces c − sd | c | c + sd along d.
+          // Without branches on the sign of F (random in water at rest): both are evaluated, then
+          // selected (every index lies within the ghost layers).
           auto boundary_u = [&](double F, std::size_t below, std::size_t above) {
-            const std::size_t U = F > 0 ? below : above;
-            const std::size_t UU = F > 0 ? below - sd : above + sd;
-            const std::size_t D = F > 0 ? above : below;
-            return u[U] + 0.5 * van_leer(u[U] - u[UU], u[D] - u[U]);
+            const bool up = F > 0;
+            const std::size_t U = up ? below : above;
+            const std::size_t UU = up ? below - sd : above + sd;
+            const std::size_t D = up ? above : below;
+            const double uU = u[U];
+            return uU + 0.5 * van_leer_select(uU - u[UU], u[D] - uU);
           };
-          const double u_lo = F_lo != 0 ? boundary_u(F_lo, c - sd, c) : u[c];
-          const double u_hi = F_hi != 0 ? boundary_u(F_hi, c, c + sd) : u[c];
+          const double uc = u[c], b_lo = boundary_u(F_lo, c - sd, c), b_hi = boundary_u(F_hi, c, c + sd);
+          const double u_lo = F_lo != 0 ? b_lo : uc;
+          const double u_hi = F_hi != 0 ? b_hi : uc;
           const double flux_lo = F_lo * u_lo, flux_hi = F_hi * u_hi;
           const double M_old = 0.5 * (m_old[c - sc] + m_old[c]);
-          const double M_new = 0.5 * (f.m[c - sc] + f.m[c]);
           // (flux_lo − flux_hi) first: the update is then exactly mirror-symmetric in floating point.
-          u_new[c] = M_new > 0 ? (M_old * u[c] + (flux_lo - flux_hi)) / M_new : 0.0;
+          u_new[c] = M_new > 0 ? (M_old * uc + (flux_lo - flux_hi)) / M_new : 0.0;
           if (M_new < s.M_min) {
             // A (nearly) empty face: the quotient of two round-off-sized numbers is no velocity.
             // Bound it by the velocities it mixes (moves at most M_min |Δu| of momentum).
-            u_new[c] = std::clamp(u_new[c], std::min({u[c], u_lo, u_hi}), std::max({u[c], u_lo, u_hi}));
+            u_new[c] = std::clamp(u_new[c], std::min({uc, u_lo, u_hi}), std::max({uc, u_lo, u_hi}));
           }
         }
-    });
-    const double* apc = f.ap[std::size_t(cc)];
-    for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
-      for (long i = i0; i < i1; ++i) {
-          const std::size_t c = b.idx(i, j, k);
-          u[c] = apc && apc[c] == 0 ? 0.0 : u_new[c];  // a face closed by the solid stays at rest
-        }
-    });
-  }
+    }
+  });
+  for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0], b.oe[1], b.oe[2]}, [&](long j, long k, long i0, long i1) {
+    const std::size_t c0 = b.idx(i0, j, k), c1 = b.idx(i1, j, k);
+    for (int cc = 0; cc < 3; ++cc) {
+      const double* apc = f.ap[std::size_t(cc)];
+      const double* u_new = u_new_of[cc];
+      double* u = f.u[cc];
+      if (!apc) std::copy(u_new + c0, u_new + c1, u + c0);
+      else
+        for (std::size_t c = c0; c < c1; ++c) u[c] = apc[c] == 0 ? 0.0 : u_new[c];  // a face closed by the solid stays at rest
+    }
+  });
 }
 
 void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, unsigned fields) {
@@ -724,18 +776,27 @@ void fill_physical_ghosts(const LocalBox& b, const FieldPtrs& f, const SolverPar
       for_rows(b, lo, hi, ghost_rows);
       if (b.tiled) {
         // Ghost cells of inactive tiles whose mirror image (within 4 cells of the face) lies in an
-        // active tile: visit the mirror band of the active tiles and fill its mirror images.
+        // active tile: visit the mirror band of the active tiles and fill its mirror images (those
+        // in active tiles were filled above: filling them again would write the same values).
         std::array<long, 3> mlo = lo, mhi = hi;
         mlo[du] = side == 0 ? 0 : std::max(nd - 4, 0L);
         mhi[du] = side == 0 ? std::min(4L, nd) : nd;
         for_rows(b, mlo, mhi, [&](long j, long k, long i0, long i1) {
-          for (long i = i0; i < i1; ++i) {
-            std::array<long, 3> g{i, j, k};
-            const long gi = side == 0 ? -1 - g[du] : 2 * nd - 1 - g[du];
-            if (gi < lo[du] || gi >= hi[du]) continue;
-            g[du] = gi;
-            fill_run(b.idx(g[0], g[1], g[2]), 1, gi);
+          if (d == 0) {
+            for (long i = i0; i < i1; ++i) {
+              const long gi = side == 0 ? -1 - i : 2 * nd - 1 - i;
+              if (gi < lo[du] || gi >= hi[du] || b.in_active_tile(gi, j, k)) continue;
+              fill_run(b.idx(gi, j, k), 1, gi);
+            }
+            return;
           }
+          // Along y or z: the ghost row lies in one tile (the row [i0, i1) does).
+          std::array<long, 3> g{i0, j, k};
+          const long gi = side == 0 ? -1 - g[du] : 2 * nd - 1 - g[du];
+          if (gi < lo[du] || gi >= hi[du]) return;
+          g[du] = gi;
+          if (b.in_active_tile(g[0], g[1], g[2])) return;
+          fill_run(b.idx(g[0], g[1], g[2]), std::size_t(i1 - i0), gi);
         });
       }
       if (side == 0 && wall && (has_u(d) || has_ub(d))) {

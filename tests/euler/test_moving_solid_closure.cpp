@@ -19,12 +19,12 @@ constexpr double kH = 0.1, kV = kH * kH * kH, kA = kH * kH, kRho = 1000;
 struct Row {
   LocalBox b;
   SolverParams s;
-  std::vector<double> m, W, E, P, phi, fm, fw, fe, m_old, pre;
+  std::vector<double> m, W, E, P, phi, fm, fw, fe, m_old, pre, a_c, rho_c, e_c;
   std::array<std::vector<double>, 3> u, ub;
   FieldPtrs f{};
   explicit Row(long n) {
     b.gs = {-3, -3, -3}, b.gm = {n + 6, 7, 7}, b.os = {0, 0, 0}, b.oe = {n, 1, 1}, b.n = {n, 1, 1};
-    for (auto* v : {&m, &W, &E, &P, &phi, &fm, &fw, &fe, &m_old, &pre}) v->assign(b.size(), 0.0);
+    for (auto* v : {&m, &W, &E, &P, &phi, &fm, &fw, &fe, &m_old, &pre, &a_c, &rho_c, &e_c}) v->assign(b.size(), 0.0);
     for (int d = 0; d < 3; ++d) u[std::size_t(d)].assign(b.size(), 0.0), ub[std::size_t(d)].assign(b.size(), 0.0);
     s.h = kH, s.dims = 1;
     for (auto& fc : s.faces) fc = Face::Wall;
@@ -95,7 +95,7 @@ TEST(MovingSolidClosure, WaterMovingTowardsASolidNeverEntersItAndMassIsConserved
     lagrange_phase(r.b, r.f, r.s, dt);
     fill_physical_ghosts(r.b, r.f, r.s);
     remap_sweep(r.b, r.f, r.s, dt, 0, {true, false, false}, r.fm.data(), r.fw.data(), r.fe.data(), r.m_old.data(),
-                r.pre.data());
+                r.pre.data(), r.a_c.data(), r.rho_c.data(), r.e_c.data());
     EXPECT_NEAR(r.mass(), M0, 1e-12 * M0);
     EXPECT_EQ(r.W[r.c(4)], 0.0);
     EXPECT_EQ(r.m[r.c(4)], 0.0);
