@@ -566,10 +566,16 @@ void WaterGrid::advance(const StepContext& s) {
   f = acquire();
   // External (coupling) forces act for the solids' Δt_mid, the central-difference impulse: the
   // water takes the same impulse F Δt_mid over its step Δt (equal and opposite impulses).
+  // Only the rows of the active tiles: accelerate reads no other face, and the coupling zeroes
+  // the faces it wrote before writing again (a loop over the whole box cost a fifth of a river step).
+  const std::array<long, 3> ghi{box_.gs[0] + box_.gm[0], box_.gs[1] + box_.gm[1], box_.gs[2] + box_.gm[2]};
   if (!fext_[0].empty() && s.dt > 0 && s.dt_mid() != s.dt) {
     const double r = s.dt_mid() / s.dt;
-    for (auto& a : fext_)
-      for (double& v : a) v *= r;
+    for_rows(box_, box_.gs, ghi, [&](long j, long k, long i0, long i1) {
+      const std::size_t c0 = box_.idx(i0, j, k), c1 = box_.idx(i1, j, k);
+      for (auto& a : fext_)
+        for (std::size_t c = c0; c < c1; ++c) a[c] *= r;
+    });
   }
   if (params_.mu > 0) {
     // Viscous forces of t(n) into the (free at this point) remap scratch arrays.
@@ -577,8 +583,11 @@ void WaterGrid::advance(const StepContext& s) {
     viscous_dissipation_ += power * dt;
     if (!fext_[0].empty()) {
       double* v[3] = {fm_.data(), fw_.data(), fe_.data()};
-      for (std::size_t d = 0; d < 3; ++d)
-        for (std::size_t c = 0; c < fext_[d].size(); ++c) v[d][c] += fext_[d][c];
+      for_rows(box_, box_.gs, ghi, [&](long j, long k, long i0, long i1) {
+        const std::size_t c0 = box_.idx(i0, j, k), c1 = box_.idx(i1, j, k);
+        for (std::size_t d = 0; d < 3; ++d)
+          for (std::size_t c = c0; c < c1; ++c) v[d][c] += fext_[d][c];
+      });
     }
     accelerate(box_, f, params_, dt, {fm_.data(), fw_.data(), fe_.data()});
   } else if (!fext_[0].empty()) {
