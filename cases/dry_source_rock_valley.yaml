@@ -1,0 +1,31 @@
+# Issue #5 item 6: the study's 25 m source rock, cut by k planes per axis into (k+1)^3 bonded blocks
+# (cohesive planes, defaults: tn0 = ts0 = 0.8 MPa, delta_d = 1e-6 m, K = E / 2.5 m), on the 45 degree
+# source slope of the DESIGN.md 3.2 valley, dry, 30 s; gravity ramped over 0.5 s. k = 4 here; the
+# study's k = 0, 1, 4, 9, 14, 19 by the sweep:
+#   scripts/sweep cases/dry_source_rock_valley.yaml --param 'lagrange.source_rock[0].k=0,1,4,9,14,19' --out DIR
+# History columns interface_{first,last}_break_* give when and where the first and the latest
+# interface broke; fields/interfaces_*.vtu carry break_time_s (docs/cohesive.md).
+case:
+  name: dry_source_rock_valley
+  description: "25 m source cube cut by k planes per axis (bonded, cohesive defaults) on the DESIGN.md 3.2 valley slope, dry, 30 s (issue #5 item 6)"
+time:
+  end_time: 30.0
+output:
+  history_interval: 0.05
+  field_interval: 1.0
+  checkpoint_wall_interval: 600
+lagrange:
+  equilibrium: {gravity_ramp: 0.5}
+  materials:
+    - {name: rock, E: 1.0e10, nu: 0.25, rho: 2500}   # nu = 0.25 is an assumption (DESIGN.md §2.2)
+  source_rock:
+    - {name: source, material: rock, size: [25, 25, 25], center: [-107.2317, 75, 124.9117], rotation: [0, 45, 0], k: 4, m: 1}
+terrain:
+  - {type: valley, source_angle_deg: 45, opposite_angle_deg: 30, bed_width: 2.68, river_length: 150,
+     source_height: 150, opposite_height: 110, origin: [0, 0, 0], max_edge: 10}
+contact:
+  penalty_factor: 0.1           # LS-DYNA's default; above ~0.2 undamped resting contacts chatter unstably (docs/contact.md)
+  friction_block_block: 0.2     # DESIGN.md §2.4: mu = 0.2 for blocks, slopes and broken planes
+  friction_block_terrain: 0.2
+  restitution_block_block: 0.5  # rock impacts are inelastic; also damps the contact chatter of resting blocks
+  restitution_block_terrain: 0.5
