@@ -155,13 +155,15 @@ class WaterGrid final : public Module {
   std::array<Vec, 3> u_{}, ub_{};
   FieldPtrs ptr_{};
   bool acquired_ = false;
-  std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;
+  std::vector<double> p_, c_, fm_, fw_, fe_, m_old_, pre_;  ///< local (ghosted) scratch and EOS output
   /// Per-cell scratch of the kernels: the volume fraction of the viscous stresses, then the
   /// pre-sweep α of each remap sweep (whose ρ = m/W and e = E/m go to p_ and c_: free between the
-  /// predictor and compute_stress(), which rewrites them after the remap).
+  /// predictor and compute_stress(), which rewrites them after the remap), and at the end of each
+  /// sweep the new face velocities of the third momentum component (with fw_ and fe_ for the
+  /// first two).
   std::vector<double> alpha_;
   std::array<std::vector<double>, 3> fext_;  ///< external face forces (coupling), empty if none
-  std::vector<double> phi_;                  ///< moving solids' volume fraction, empty if none  ///< local (ghosted) scratch and EOS output
+  std::vector<double> phi_;                  ///< moving solids' volume fraction, empty if none
   StressResult stress_;
   // Ghost exchange with the neighbouring ranks (DMDA box stencil: up to 26 neighbours): the
   // owned slab next to each neighbour (ghost width 3) is sent, its ghost slab received; every
