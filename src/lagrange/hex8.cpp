@@ -44,6 +44,27 @@ const ParentTables& parent() {
   return t;
 }
 
+/// out[a][i] = Σ_g Σ_j T_ij(ξ_g) ∂N_a/∂X_j(ξ_g) for a tensor T given per Gauss point ([3i + j][g],
+/// weights included) and the gradients in the kernel's layout [(j·8 + a)·8 + g]: the nodal forces
+/// of P w and the volume gradient of cof F w. The products vectorise over g; the sum over g keeps
+/// the order g = 0…7.
+// (Forced inline: as a call it cost up to a third of the kernel's rate in bench_kernels.)
+inline __attribute__((always_inline)) void integrate_against_gradients(const double (*T)[kHex8Gauss], const double* grad,
+                                                                       double out[kHex8Nodes][3]) {
+  for (int a = 0; a < kHex8Nodes; ++a) {
+    const double* g0 = grad + (0 * 8 + a) * 8;
+    const double* g1 = grad + (1 * 8 + a) * 8;
+    const double* g2 = grad + (2 * 8 + a) * 8;
+    for (int i = 0; i < 3; ++i) {
+      alignas(64) double t[kHex8Gauss];
+      for (int g = 0; g < kHex8Gauss; ++g) t[g] = T[3 * i][g] * g0[g] + T[3 * i + 1][g] * g1[g] + T[3 * i + 2][g] * g2[g];
+      double acc = 0.0;
+      for (int g = 0; g < kHex8Gauss; ++g) acc += t[g];
+      out[a][i] = acc;
+    }
+  }
+}
+
 
 /// Node positions of element e relative to its node 0 (translation-free: keeps F accurate for
 /// blocks far from the origin, since Σ_a ∇0N_a = 0 only up to round-off).
@@ -274,18 +295,7 @@ Hex8ForceResult internal_forces(const Hex8Reference& ref, std::span<const Index>
       inverted = inverted || !(J[g] > 0.0);
     }
     double fe[kHex8Nodes][3];
-    for (int a = 0; a < kHex8Nodes; ++a) {
-      const double* g0 = grad + (0 * 8 + a) * 8;
-      const double* g1 = grad + (1 * 8 + a) * 8;
-      const double* g2 = grad + (2 * 8 + a) * 8;
-      for (int i = 0; i < 3; ++i) {
-        alignas(64) double t[G];
-        for (int g = 0; g < G; ++g) t[g] = Pw[3 * i][g] * g0[g] + Pw[3 * i + 1][g] * g1[g] + Pw[3 * i + 2][g] * g2[g];
-        double acc = 0.0;
-        for (int g = 0; g < G; ++g) acc += t[g];
-        fe[a][i] = acc;
-      }
-    }
+    integrate_against_gradients(Pw, grad, fe);
 
     if (use_q && !inverted && V > 0.0) {
       // ∂V/∂x_a = ∫ cof F ∇0N_a dV0, V̇ = Σ_a v_a·∂V/∂x_a.
@@ -304,18 +314,9 @@ Hex8ForceResult internal_forces(const Hex8Reference& ref, std::span<const Index>
         cw[8][g] = (f00 * f11 - f01 * f10) * wg;
       }
       double dV_dx[kHex8Nodes][3];
+      integrate_against_gradients(cw, grad, dV_dx);
       double V_dot = 0.0;  // m³/s
       for (int a = 0; a < kHex8Nodes; ++a) {
-        const double* g0 = grad + (0 * 8 + a) * 8;
-        const double* g1 = grad + (1 * 8 + a) * 8;
-        const double* g2 = grad + (2 * 8 + a) * 8;
-        for (int i = 0; i < 3; ++i) {
-          alignas(64) double t[G];
-          for (int g = 0; g < G; ++g) t[g] = cw[3 * i][g] * g0[g] + cw[3 * i + 1][g] * g1[g] + cw[3 * i + 2][g] * g2[g];
-          double acc = 0.0;
-          for (int g = 0; g < G; ++g) acc += t[g];
-          dV_dx[a][i] = acc;
-        }
         const auto n = static_cast<std::size_t>(nodes[a]);
         V_dot += opt.v.x[n] * dV_dx[a][0] + opt.v.y[n] * dV_dx[a][1] + opt.v.z[n] * dV_dx[a][2];
       }
