@@ -113,25 +113,25 @@ TEST(WaveMetrics, RaisedSurfaceOverTheStillLevel) {
     EXPECT_NEAR(column(row, "eta_max_running_m"), 0.2, 1e-13);
     EXPECT_EQ(column(row, "eta_max_running_t_s"), 0.0);
   }
-  {
-    // A splash zone over the raised columns (centres x, y = 0.05, 0.15): outside it, η = 0.
+  // The metrics' history row with a splash zone [0, x_max] × [0, y_max] (m).
+  const auto with_zone = [&](double x_max, double y_max) {
     rb::WaveMetricsConfig z = cfg;
     z.has_splash_zone = true;
-    z.splash_x_min = 0.0, z.splash_x_max = 0.2, z.splash_y_min = 0.0, z.splash_y_max = 0.2;
+    z.splash_x_min = 0.0, z.splash_x_max = x_max, z.splash_y_min = 0.0, z.splash_y_max = y_max;
     rb::euler::WaveMetrics wave(MPI_COMM_WORLD, water, z);
     rb::HistoryRow row;
     wave.history(row);
+    return row;
+  };
+  {
+    // A splash zone over the raised columns (centres x, y = 0.05, 0.15): outside it, η = 0.
+    const rb::HistoryRow row = with_zone(0.2, 0.2);
     EXPECT_NEAR(column(row, "eta_max_m"), 0.2, 1e-13);
     EXPECT_NEAR(column(row, "eta_max_outside_splash_m"), 0.0, 1e-13);
   }
   {
     // A zone covering only one of the four raised columns (centre 0.05, 0.05) changes nothing.
-    rb::WaveMetricsConfig z = cfg;
-    z.has_splash_zone = true;
-    z.splash_x_min = 0.0, z.splash_x_max = 0.1, z.splash_y_min = 0.0, z.splash_y_max = 0.1;
-    rb::euler::WaveMetrics wave(MPI_COMM_WORLD, water, z);
-    rb::HistoryRow row;
-    wave.history(row);
+    const rb::HistoryRow row = with_zone(0.1, 0.1);
     EXPECT_NEAR(column(row, "eta_max_outside_splash_m"), 0.2, 1e-13);
   }
 }
