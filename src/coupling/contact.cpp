@@ -65,6 +65,29 @@ void closest_segments(V3 p0, V3 d1, V3 q0, V3 d2, double& s, double& t) {
   }
 }
 
+// Closest point q of the triangle (a, b, c) to p (Ericson, Real-Time Collision Detection §5.1.5)
+// and the feature it lies on: 0 the face, 1 + k the edge k (from vertex k to vertex k + 1 mod 3),
+// 4 + v the vertex v.
+int closest_on_triangle(V3 p, V3 a, V3 b, V3 c, V3& q) {
+  const V3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return q = a, 4;
+  const V3 bp = p - b;
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return q = b, 5;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return q = a + (d1 / (d1 - d3)) * ab, 1;
+  const V3 cp = p - c;
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return q = c, 6;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return q = a + (d2 / (d2 - d6)) * ac, 3;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return q = b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b), 2;
+  const double den = 1 / (va + vb + vc);
+  return q = a + (vb * den) * ab + (vc * den) * ac, 0;
+}
+
 }  // namespace
 
 double damping_ratio_from_restitution(double e) {
@@ -190,7 +213,6 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   fw_.resize(6 * nb), bw_.resize(nb);
   ex_.resize(12 * nb), ey_.resize(12 * nb), ez_.resize(12 * nb);
   box_.resize(nb), vbox_.resize(nb);
-  node_terrain_.assign(2 * m.nodes(), -1);
   node_k_.assign(m.nodes(), 0.0), node_c_.assign(m.nodes(), 0.0);
   node_kmem_.assign(m.nodes(), 0.0), node_cmem_.assign(m.nodes(), 0.0);
   node_loaded_.assign(m.nodes(), 0);
@@ -200,6 +222,10 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   tnx_.resize(nt), tny_.resize(nt), tnz_.resize(nt), to_.resize(nt);
   tfeature_.assign(nt, 0);
   tarc_x_.assign(3 * nt, 0), tarc_y_.assign(3 * nt, 0), tarc_z_.assign(3 * nt, 0);
+  tepn_x_.assign(3 * nt, 0), tepn_y_.assign(3 * nt, 0), tepn_z_.assign(3 * nt, 0);
+  vpn_x_.assign(terrain_.points(), 0), vpn_y_.assign(terrain_.points(), 0), vpn_z_.assign(terrain_.points(), 0);
+  vbnd_.assign(terrain_.points(), 0);
+  tpiece_.assign(nt, 0);
   auto tp = [&](std::size_t t, int v) {
     const auto id = std::size_t(terrain_.tri[3 * t + std::size_t(v)]);
     return V3{terrain_.x[id], terrain_.y[id], terrain_.z[id]};
@@ -250,8 +276,39 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
         tarc_y_[3 * t1 + std::size_t(k1)] = other.y;
         tarc_z_[3 * t1 + std::size_t(k1)] = other.z;
       }
+      // Pseudo-normal of a manifold edge: the sum of its two faces' normals (its sign test is
+      // exact for the closest points on the edge). A boundary or non-manifold edge has none
+      // (zero), and its end points none either.
+      if (j - i == 2) {
+        const auto t2 = std::size_t(edges[i + 1].t);
+        const int k2 = edges[i + 1].k;
+        const V3 pn{tnx_[t1] + tnx_[t2], tny_[t1] + tny_[t2], tnz_[t1] + tnz_[t2]};
+        for (const std::size_t j3 : {3 * t1 + std::size_t(k1), 3 * t2 + std::size_t(k2)})
+          tepn_x_[j3] = pn.x, tepn_y_[j3] = pn.y, tepn_z_[j3] = pn.z;
+      } else {
+        vbnd_[std::size_t(edges[i].p)] = 1, vbnd_[std::size_t(edges[i].q)] = 1;
+      }
       i = j;
     }
+    // Angle-weighted vertex pseudo-normals (Bærentzen & Aanæs, IEEE TVCG 11 (2005) 243), and
+    // the connected pieces of the welded surface: each piece bounds its own solid.
+    std::vector<std::int64_t> root(terrain_.points());
+    for (std::size_t q = 0; q < root.size(); ++q) root[q] = std::int64_t(q);
+    auto find = [&](std::int64_t q) {
+      while (root[std::size_t(q)] != q) q = root[std::size_t(q)] = root[std::size_t(root[std::size_t(q)])];
+      return q;
+    };
+    for (std::size_t t = 0; t < nt; ++t)
+      for (int v = 0; v < 3; ++v) {
+        const V3 a = tp(t, v), e1 = tp(t, (v + 1) % 3) - a, e2 = tp(t, (v + 2) % 3) - a;
+        const double c = dot(e1, e2) / std::sqrt(dot(e1, e1) * dot(e2, e2));
+        const double angle = std::acos(std::clamp(c, -1.0, 1.0));
+        const auto id = std::size_t(terrain_.tri[3 * t + std::size_t(v)]);
+        vpn_x_[id] += angle * tnx_[t], vpn_y_[id] += angle * tny_[t], vpn_z_[id] += angle * tnz_[t];
+        const std::int64_t ra = find(terrain_.tri[3 * t + std::size_t(v)]), rb = find(terrain_.tri[3 * t + std::size_t((v + 1) % 3)]);
+        if (ra != rb) root[std::size_t(std::max(ra, rb))] = std::min(ra, rb);
+      }
+    for (std::size_t t = 0; t < nt; ++t) tpiece_[t] = std::int32_t(find(terrain_.tri[3 * t]));
     tgrid_ = TriangleGrid(terrain_, max_extent + skin_);
   }
   // The state x(0): points and penalty energy for the first ledger row (no force applied).
@@ -625,7 +682,99 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
          manifold, A);
 }
 
-void Contact::block_terrain(std::int32_t B, std::int32_t T) {
+// Vertex–terrain points of block B against the triangles of its Verlet run bt_pairs_[first, last):
+// per surface node and connected piece of the welded terrain, the closest point q of the piece
+// (over the run's triangles) and its feature — face, edge or vertex; the node is inside when it
+// is below the face, or behind the feature's pseudo-normal (edge: the sum of its two face normals;
+// vertex: angle-weighted). Depth |x − q|, normal (q − x)/|q − x| (the face normal on a face).
+// This is the signed distance to the surface, continuous everywhere: a node moving past a
+// concave fold (the foot of a slope) goes from one face to the fold edge to the other face with
+// no jump. (Until session 7 a node counted only while its projection fell inside a triangle: a
+// node below both planes of a concave fold whose projections fell outside both triangles had no
+// point, sank, and reappeared metres deep — the 12.5 m blocks of the k = 1 source rock gained
+// 5·10¹⁰ J so at the valley foot.) Boundary edges and vertices (the terrain's open rim) give no
+// point, as a projection outside the triangle did not: the edge–terrain points handle the rim.
+void Contact::block_terrain_vertices(std::int32_t B, std::size_t first, std::size_t last) {
+  const auto b = std::size_t(B);
+  // A node inside the terrain is below the plane of a face at its closest point: a block with
+  // every corner above every candidate's plane has none (its surface nodes are in the corners' hull).
+  bool any = false;
+  for (std::size_t r = first; r < last && !any; ++r) {
+    const auto t = std::size_t(bt_pairs_[r].second);
+    for (int c = 0; c < 8; ++c) {
+      const std::size_t i = 8 * b + std::size_t(c);
+      if (tnx_[t] * cx_[i] + tny_[t] * cy_[i] + tnz_[t] * cz_[i] - to_[t] < 0) {
+        any = true;
+        break;
+      }
+    }
+  }
+  if (!any) return;
+  ++stats_.pair_evaluations;
+  const double dmax = 0.5 * side_[b], k = kp_[b], mu = opt_.friction_block_terrain, m_eff = mass_[b];
+  const auto manifold = std::int32_t(bb_pairs_.size() + b);
+  const auto x = solids_->positions();
+  auto tp = [&](std::size_t t, int v) {
+    const auto id = std::size_t(terrain_.tri[3 * t + std::size_t(v)]);
+    return V3{terrain_.x[id], terrain_.y[id], terrain_.z[id]};
+  };
+  Points& P = cur_;
+  for (std::int64_t si = surf_first_[b]; si < surf_first_[b + 1]; ++si) {
+    const std::int64_t node = surf_nodes_[std::size_t(si)];
+    const auto nn = std::size_t(node);
+    const V3 p{x.x[nn], x.y[nn], x.z[nn]};
+    piece_best_.clear();
+    bool below = false;
+    for (std::size_t r = first; r < last; ++r) {
+      const auto t = std::size_t(bt_pairs_[r].second);
+      const double sd = tnx_[t] * p.x + tny_[t] * p.y + tnz_[t] * p.z - to_[t];
+      below = below || sd < 0;
+      const std::int32_t piece = tpiece_[t];
+      PieceBest* pb = nullptr;
+      for (auto& e : piece_best_)
+        if (e.piece == piece) pb = &e;
+      if (pb && sd * sd >= pb->d2) continue;  // the triangle is no closer than its plane
+      V3 q;
+      const int region = closest_on_triangle(p, tp(t, 0), tp(t, 1), tp(t, 2), q);
+      const V3 dq = p - q;
+      const double d2 = dot(dq, dq);
+      if (!pb) {
+        piece_best_.push_back({piece, std::int32_t(t), region, d2, sd, q.x, q.y, q.z});
+      } else if (d2 < pb->d2) {
+        *pb = {piece, std::int32_t(t), region, d2, sd, q.x, q.y, q.z};
+      }
+    }
+    if (!below) continue;
+    for (const auto& e : piece_best_) {
+      const auto t = std::size_t(e.tri);
+      const V3 eq{e.qx, e.qy, e.qz};
+      V3 n{tnx_[t], tny_[t], tnz_[t]};
+      double depth = -e.sd;
+      if (e.region != 0) {
+        V3 pn;
+        if (e.region <= 3) {
+          const std::size_t j = 3 * t + std::size_t(e.region - 1);
+          pn = {tepn_x_[j], tepn_y_[j], tepn_z_[j]};
+          if (pn.x == 0 && pn.y == 0 && pn.z == 0) continue;  // boundary edge
+        } else {
+          const auto id = std::size_t(terrain_.tri[3 * t + std::size_t(e.region - 4)]);
+          if (vbnd_[id]) continue;  // boundary vertex
+          pn = {vpn_x_[id], vpn_y_[id], vpn_z_[id]};
+        }
+        if (!(dot(pn, p - eq) < 0)) continue;
+        depth = std::sqrt(e.d2);
+        if (!(depth > 0)) continue;
+        n = (1.0 / depth) * (eq - p);
+      }
+      if (!(depth > 0 && depth < dmax)) continue;
+      const double one = 1.0;
+      P.push(node, std::int64_t(e.piece) * 4 + kVertexTerrain, kVertexTerrain, 1, &node, &one, 0, nullptr, nullptr,
+             n.x, n.y, n.z, depth, p.x, p.y, p.z, k, mu, m_eff, manifold, B);
+    }
+  }
+}
+
+void Contact::block_terrain_edges(std::int32_t B, std::int32_t T) {
   const auto b = std::size_t(B), t = std::size_t(T);
   const Boxes& tb = tgrid_.triangle_boxes();
   if (!(box_.lo_x[b] <= tb.hi_x[t] && tb.lo_x[t] <= box_.hi_x[b] && box_.lo_y[b] <= tb.hi_y[t] &&
@@ -642,45 +791,12 @@ void Contact::block_terrain(std::int32_t B, std::int32_t T) {
   ++stats_.pair_evaluations;
   const double dmax = 0.5 * side_[b], k = kp_[b], mu = opt_.friction_block_terrain, m_eff = mass_[b];
   const auto manifold = std::int32_t(bb_pairs_.size() + b);
-  const auto x = solids_->positions();
   auto tp = [&](int v) {
     const auto id = std::size_t(terrain_.tri[3 * t + std::size_t(v)]);
     return V3{terrain_.x[id], terrain_.y[id], terrain_.z[id]};
   };
   const V3 ta = tp(0), tb1 = tp(1), tc = tp(2);
-  const V3 v0 = tb1 - ta, v1 = tc - ta;
-  const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), den = d00 * d11 - d01 * d01;
   Points& P = cur_;
-  for (std::int64_t si = surf_first_[b]; si < surf_first_[b + 1]; ++si) {
-    const std::int64_t node = surf_nodes_[std::size_t(si)];
-    const auto nn = std::size_t(node);
-    const V3 p{x.x[nn], x.y[nn], x.z[nn]};
-    const double dist = dot(n, p) - off;
-    if (!(dist < 0 && dist > -dmax)) continue;
-    const V3 v2 = p - ta;
-    const double d20 = dot(v2, v0), d21 = dot(v2, v1);
-    const double beta = (d11 * d20 - d01 * d21) / den, gamma = (d00 * d21 - d01 * d20) / den;
-    constexpr double tol = -1e-9;
-    if (!(beta >= tol && gamma >= tol && 1 - beta - gamma >= tol)) continue;
-    // One point per node and distinct terrain normal.
-    std::int32_t* slot = &node_terrain_[2 * nn];
-    bool dup = false;
-    int free_slot = -1;
-    for (int q = 0; q < 2; ++q) {
-      if (slot[q] < 0) {
-        if (free_slot < 0) free_slot = q;
-        continue;
-      }
-      const auto j = std::size_t(slot[q]);
-      if (P.nx[j] * n.x + P.ny[j] * n.y + P.nz[j] * n.z > 0.999) dup = true;
-    }
-    if (dup || free_slot < 0) continue;
-    if (slot[0] < 0 && slot[1] < 0) touched_nodes_.push_back(node);
-    slot[free_slot] = std::int32_t(P.size());
-    const double one = 1.0;
-    P.push(node, std::int64_t(terrain_.surface_id[t]) * 4 + kVertexTerrain, kVertexTerrain, 1, &node, &one, 0, nullptr,
-           nullptr, n.x, n.y, n.z, -dist, p.x, p.y, p.z, k, mu, m_eff, manifold, B);
-  }
   if (!tfeature_[t]) return;
   // Block edges against the triangle's feature edges.
   auto corner = [&](int c) {
@@ -808,14 +924,18 @@ void Contact::compute_forces(const StepContext& st) {
   std::swap(cur_, prev_);
   cur_.clear();
   prev_epoch_ = cur_epoch_, cur_epoch_ = list_epoch_;
-  for (const auto n : touched_nodes_) node_terrain_[2 * std::size_t(n)] = -1, node_terrain_[2 * std::size_t(n) + 1] = -1;
-  touched_nodes_.clear();
   stats_.pair_evaluations = 0;
   for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
     if (excluded_.empty() || !excluded_block_pair(bb_pairs_[p].first, bb_pairs_[p].second))
       block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
   const std::size_t n_bb = cur_.size();
-  for (const auto& [b, t] : bt_pairs_) block_terrain(b, t);
+  for (std::size_t r = 0; r < bt_pairs_.size();) {
+    std::size_t e = r;
+    while (e < bt_pairs_.size() && bt_pairs_[e].first == bt_pairs_[r].first) ++e;
+    block_terrain_vertices(bt_pairs_[r].first, r, e);
+    for (std::size_t q = r; q < e; ++q) block_terrain_edges(bt_pairs_[q].first, bt_pairs_[q].second);
+    r = e;
+  }
   manifold_count_.assign(bb_pairs_.size() + nb, 0);
   find_history();
 

@@ -29,9 +29,12 @@
 //     piles (measured: a 1000-block avalanche gained its own potential-energy drop), so the
 //     face points always win.
 // Narrow phase, block–terrain triangle (B, t):
-//   * vertex–triangle: every surface node of B with −½ side < n_t·(x − a_t) < 0 whose projection
-//     is inside t (barycentric ≥ 0); a node gets one point per distinct terrain normal, so that
-//     coplanar neighbours do not count twice (a concave fold gives two);
+//   * vertex–terrain: per surface node of B and connected piece of the welded terrain, the
+//     closest point q over B's Verlet triangles and its feature (face, edge, vertex); the node is
+//     inside when below the face, or behind the feature's pseudo-normal (edge: sum of the two
+//     face normals; vertex: angle-weighted). Depth |x − q| < ½ side, normal (q − x)/|q − x|: the
+//     signed distance to the surface, continuous across concave folds. Boundary edges and
+//     vertices (the open rim) give no point;
 //   * edge–edge: the 12 block edges against the feature edges of t (a boundary edge, or a convex
 //     ridge with a dihedral above 1°, each assigned to one triangle), valid when n lies in the
 //     arc of the terrain's normals at the edge and −n in the block edge's, and both closest points
@@ -210,7 +213,8 @@ class Contact final : public Module {
   void update_geometry();
   void build_lists();
   void block_pair(std::size_t pair, std::int32_t a, std::int32_t b);
-  void block_terrain(std::int32_t b, std::int32_t t);
+  void block_terrain_vertices(std::int32_t b, std::size_t first, std::size_t last);
+  void block_terrain_edges(std::int32_t b, std::int32_t t);
   void add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64_t node, std::int32_t rb, int face,
                        double nx, double ny, double nz, double depth, double u, double v, double k, double mu,
                        double m_eff, std::uint8_t kind);
@@ -246,6 +250,10 @@ class Contact final : public Module {
   std::vector<double> tnx_, tny_, tnz_, to_;  // per triangle normal and offset
   std::vector<std::uint8_t> tfeature_;        // 3 bits per triangle: its edge k is a feature edge
   std::vector<double> tarc_x_, tarc_y_, tarc_z_;  // 3 per triangle: the other normal of the edge's arc
+  std::vector<double> tepn_x_, tepn_y_, tepn_z_;  // 3 per triangle: edge pseudo-normal (0: boundary edge)
+  std::vector<double> vpn_x_, vpn_y_, vpn_z_;     // per terrain point: angle-weighted pseudo-normal
+  std::vector<std::uint8_t> vbnd_;                // per terrain point: on a boundary or non-manifold edge
+  std::vector<std::int32_t> tpiece_;              // per triangle: its connected piece of the welded surface
   // Verlet lists
   double skin_ = 0;
   BoxGrid grid_;
@@ -261,8 +269,12 @@ class Contact final : public Module {
   std::uint64_t list_epoch_ = 0, cur_epoch_ = ~std::uint64_t(0), prev_epoch_ = ~std::uint64_t(0);
   std::vector<std::uint32_t> prev_first_;
   std::vector<std::int32_t> manifold_count_;
-  std::vector<std::int32_t> node_terrain_;  // per node: first terrain point this step (−1), 2 slots
-  std::vector<std::int64_t> touched_nodes_;
+  struct PieceBest {  // block_terrain_vertices: a node's closest point so far on one terrain piece
+    std::int32_t piece, tri, region;
+    double d2, sd;  // squared distance to it [m²], signed distance to the triangle's plane [m]
+    double qx, qy, qz;  // the closest point [m]
+  };
+  std::vector<PieceBest> piece_best_;
   std::vector<double> node_k_, node_c_;     // per node: contact stiffness and damping of this step
   std::vector<std::int64_t> loaded_nodes_;
   std::vector<double> node_kmem_, node_cmem_;  // per node: remembered contact stiffness, damping

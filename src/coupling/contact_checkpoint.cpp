@@ -16,7 +16,7 @@
 // Everything is saved as it is, so the continuation is bitwise that of the uninterrupted run.
 // All blocks live on rank 0 in this version; a rank without blocks writes empty pieces.
 // Rebuilt (constant) from the case: the block and terrain geometry, the stiffness and masses.
-// Scratch of one evaluation (node_terrain_ slots, the per-step node stiffness, the ordering of the
+// Scratch of one evaluation (the per-step node stiffness, the ordering of the
 // previous points, the manifold counts, the geometry of x(n)) is recomputed by the next one.
 #include <array>
 
@@ -179,10 +179,6 @@ void Contact::load_state(StateReader& r) {
     s.max_depth_block = std::int32_t(st[14]);
   }
 
-  // Scratch of the constructor's evaluation of x(0): the next evaluation starts from clean slots.
-  for (const auto node : touched_nodes_)
-    node_terrain_[2 * std::size_t(node)] = -1, node_terrain_[2 * std::size_t(node) + 1] = -1;
-  touched_nodes_.clear();
   RB_CHECK(loaded_nodes_.empty(), "contact: per-step node stiffness left over at a restart");
   // Checks of the shapes the case cannot vouch for (a checkpoint of another block set is
   // refused by the solids' node arrays before this point).

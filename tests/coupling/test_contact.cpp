@@ -588,6 +588,68 @@ TEST(Contact, CrossedEdgesWithNoVertexInsideGetAPoint) {
   EXPECT_NEAR(c->stats().max_depth_m, 0.014675, 0.0005);  // the edge axis overlap of the box test
 }
 
+// ---- concave terrain folds -------------------------------------------------------------------------
+
+namespace {
+// A floor z = 0 for x ≥ 0 meeting a 45° slope z = −x for x ≤ 0 along the y axis (a concave fold,
+// the foot of a slope), welded: the fold's two points are shared.
+TerrainMesh fold() {
+  TerrainMesh t;
+  t.x = {0, 0, 10, 10, -10, -10}, t.y = {-5, 5, -5, 5, -5, 5}, t.z = {0, 0, 0, 0, 10, 10};
+  t.tri = {0, 2, 3, 0, 3, 1, 4, 0, 1, 4, 1, 5};
+  t.surface_id = {0, 0, 1, 1};
+  return t;
+}
+}  // namespace
+
+TEST(Contact, NodeBelowBothFacesOfAConcaveFoldIsPushedOutOfTheFold) {
+  // A unit cube [−0.002, 0.998] × [−0.5, 0.5] × [−0.005, 0.995] m: its two corners at x = −0.002 are
+  // below the floor and below the slope, but their projections fall on neither face (the slope's
+  // foot of (−ε, −z0) is at x = (z0 − ε)/2 > 0). They are inside the terrain; their distance to it
+  // is the distance to the fold, √(ε² + z0²), along (ε, 0, z0)/√(ε² + z0²). The two corners at
+  // x = 0.998 are 5 mm below the floor. (Until session 7 the first two had no point at all.)
+  const double eps = 0.002, z0 = 0.005;
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks({{{0.5 - eps, 0, 0.5 - z0}}}), std::vector{rock()},
+                                    gravity({0, 0, 0}));
+  ContactOptions o;
+  const double kp = o.penalty_factor * (rock().lambda_Pa + 2 * rock().mu_Pa / 3);  // V_e = 1 m³
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, fold(), o);
+  if (rank() != 0) return;
+  ASSERT_NEAR(fold().normal(2)[0], std::sqrt(0.5), 1e-12);  // the slope's free side is +x, +z
+  const double d_fold = std::hypot(eps, z0);
+  std::printf("[fold] %zu block-terrain points, deepest %.6f m (fold distance %.6f m), penalty energy %.6g J\n",
+              c->stats().points_block_terrain, c->stats().max_depth_m, d_fold, c->penalty_energy());
+  EXPECT_EQ(c->stats().points_block_terrain, 4u);
+  EXPECT_NEAR(c->stats().max_depth_m, d_fold, 1e-12);
+  // Σ ½ k d²: two floor corners at z0, two fold corners at √(ε² + z0²) (no friction spring yet).
+  EXPECT_NEAR(c->penalty_energy(), kp * (z0 * z0 + d_fold * d_fold), 1e-9 * kp * d_fold * d_fold);
+}
+
+TEST(Contact, NodeMovingPastAConcaveFoldKeepsAContinuousDepth) {
+  // A corner node swept at 5 mm below the floor from x = +0.01 m through the fold to x = −0.02 m,
+  // under the slope: its depth (its distance to the terrain) must change continuously — floor
+  // 5 mm, the fold's √(x² + z0²) in the fold's wedge, then the slope's (|x| + z0)/√2 — with no step
+  // larger than the geometry's own change between two samples.
+  const double z0 = 0.005;
+  double prev = -1, worst_jump = 0;
+  for (int i = 0; i <= 300; ++i) {
+    const double xc = 0.01 - 0.03 * i / 300.0;
+    auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks({{{xc + 0.5, 0, 0.5 - z0}}}), std::vector{rock()},
+                                      gravity({0, 0, 0}));
+    auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, fold(), ContactOptions{});
+    if (rank() != 0) continue;
+    // the deepest point is one of the two corners at x = xc (the others are 5 mm below the floor)
+    const double truth = xc >= 0 ? z0 : (-xc <= z0 ? std::hypot(xc, z0) : (-xc + z0) / std::sqrt(2.0));
+    const double d = std::max(c->stats().max_depth_m, 0.0);
+    EXPECT_NEAR(d, std::max(truth, z0), 1e-12) << "corner at x = " << xc;
+    if (prev >= 0) worst_jump = std::max(worst_jump, std::abs(d - prev));
+    prev = d;
+  }
+  if (rank() != 0) return;
+  std::printf("[fold] largest depth change between samples 1e-4 m apart: %.3g m\n", worst_jump);
+  EXPECT_LT(worst_jump, 1.5e-4);
+}
+
 // ---- broad phase --------------------------------------------------------------------------------------------
 
 TEST(BroadPhase, GridFindsTheBruteForcePairsWithLinearWork) {
