@@ -118,9 +118,13 @@ set_tests_properties(cli.checkpoint.contact_kill9.np2 PROPERTIES PROCESSORS 2)
 add_test(NAME cli.fault.euler_unstable_step
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fault_cli.sh inject $<TARGET_FILE:riverblock> ${RB_CKPT_CASE}
                  ${CMAKE_CURRENT_BINARY_DIR}/cli_fault_euler euler 120:10)
+# The injected instability must blow up before the next checkpoint (step 600), or the restart
+# starts from a state the injection has already disturbed and cannot match the undisturbed run.
+# At 10 x the stable step the blocks blew up at step 519 until session 7 and at 683 with its
+# contact (which resists the unstable steps longer); at 30 x they blow up at step 504.
 add_test(NAME cli.fault.lagrange_unstable_step
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fault_cli.sh inject $<TARGET_FILE:riverblock>
-                 ${RB_CKPT_CONTACT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_fault_lagrange lagrange 500:10)
+                 ${RB_CKPT_CONTACT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_fault_lagrange lagrange 500:30)
 add_test(NAME cli.fault.contact_penetration
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/fault_cli.sh physical $<TARGET_FILE:riverblock>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/faults/block_into_block.yaml

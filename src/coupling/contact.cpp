@@ -33,6 +33,18 @@ constexpr int kFace[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6,
 constexpr int kEdge[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
 constexpr int kEdgeFaces[12][2] = {{0, 2}, {0, 3}, {0, 4}, {0, 5}, {1, 2}, {1, 3}, {1, 4}, {1, 5}, {2, 5}, {2, 3}, {3, 4}, {4, 5}};
 
+// The face across edge k of face f (the edge from corner kFace[f][k] to kFace[f][(k + 1) % 4]).
+constexpr int side_face(int f, int k) {
+  const int c0 = kFace[f][k], c1 = kFace[f][(k + 1) % 4];
+  for (int g = 0; g < 6; ++g) {
+    if (g == f) continue;
+    int hits = 0;
+    for (int j = 0; j < 4; ++j) hits += (kFace[g][j] == c0 || kFace[g][j] == c1) ? 1 : 0;
+    if (hits == 2) return g;
+  }
+  return -1;
+}
+
 struct V3 {
   double x, y, z;
 };
@@ -128,15 +140,16 @@ void Contact::Points::push(std::int64_t ka, std::int64_t kb, std::uint8_t kd, st
   sx.push_back(0), sy.push_back(0), sz.push_back(0);
   matched.push_back(0);
   ddot.push_back(0), fd.push_back(0), ddot_prev.push_back(0), fd_prev.push_back(0), has_prev.push_back(0);
+  lat.push_back(0), partner.push_back(-1);
 }
 
 void Contact::Points::clear() {
   for (auto* v : {&key_a, &key_b, &node_a, &node_b}) v->clear();
-  for (auto* v : {&kind, &na, &nb, &matched, &has_prev}) v->clear();
+  for (auto* v : {&kind, &na, &nb, &matched, &has_prev, &lat}) v->clear();
   for (auto* v : {&w_a, &w_b, &nx, &ny, &nz, &depth, &px, &py, &pz, &k, &mu, &m_eff, &sx, &sy, &sz, &ddot, &fd,
                   &ddot_prev, &fd_prev})
     v->clear();
-  manifold.clear(), block.clear();
+  manifold.clear(), block.clear(), partner.clear();
 }
 
 Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
@@ -524,10 +537,73 @@ void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64
     depth = nx * (xs[0] - x.x[n]) + ny * (xs[1] - x.y[n]) + nz * (xs[2] - x.z[n]);
     if (!(depth > 0 && depth < dmax)) return;
   }
+  // Band entries (session 7). A vertex in the band beyond an edge of f (u or v up to kFaceTol
+  // outside [0, 1]) is beside the block R, outside its hull. If it was below f already when it
+  // got there, it came from the side: pushed out of f it would appear at its whole depth below f
+  // (the 5 m blocks of the k = 4 source rock gained up to 2.4e8 J in one step so, entering 0.38 m
+  // deep). A point that starts in the band is therefore "lateral": its depth is the smallest of
+  // its depth d_f below f and, for each edge e of f it is near, φ_e = (its depth behind the side
+  // face across e) + kFaceTol × f's extent across e, which is 0 at the band's outer edge, and the
+  // point acts on the face that gives the minimum. The minimum is continuous. A lateral point whose
+  // d_f is the minimum becomes an ordinary point of f for the rest of its life; an ordinary point
+  // (one that was inside the face or entered shallow) stays one in the band. So packed lattice
+  // corners, which enter the band at penalty depth ≪ φ_e and convert at once, keep their full
+  // support when an impact then drives them deep (without this memory, capping every band vertex
+  // at φ_e let the 40 m/s bed impact drive blocks through each other).
+  std::uint8_t lateral = 0;
+  if (u < 0 || u > 1 || v < 0 || v > 1) {
+    const std::size_t j = prev_point(manifold, node, std::int64_t(rb) * 4 + kind);
+    if (j >= prev_.size() || prev_.lat[j]) {
+      const std::size_t R = std::size_t(rb);
+      auto C = [&](int c) {
+        const std::size_t i = 8 * R + std::size_t(kFace[face][c]);
+        return V3{cx_[i], cy_[i], cz_[i]};
+      };
+      const V3 e1 = C(1) - C(0), e3 = C(3) - C(0);
+      const double L1 = std::sqrt(dot(e1, e1)), L3 = std::sqrt(dot(e3, e3));
+      const double lat[4] = {v, 1 - u, 1 - v, u}, len[4] = {L3, L1, L3, L1};
+      const auto nv = std::size_t(node);
+      const double p[3] = {x.x[nv], x.y[nv], x.z[nv]};
+      double best = depth;
+      int best_face = -1;
+      std::int64_t bn[4];
+      double bw[4];
+      for (int e = 0; e < 4; ++e) {
+        // (lat + tol) len is φ_e for a side face square to f; only then can it beat d_f.
+        if (!((lat[e] + kFaceTol) * len[e] < 2 * depth)) continue;
+        const int sf = side_face(face, e);
+        double us, vs;
+        face_uv(R, sf, p, us, vs);
+        std::int64_t sn[4];
+        double sw[4];
+        face_weights(R, sf, us, vs, sn, sw);
+        double ys[3] = {0, 0, 0};
+        for (int q = 0; q < 4; ++q) {
+          const auto jn = std::size_t(sn[q]);
+          ys[0] += sw[q] * x.x[jn], ys[1] += sw[q] * x.y[jn], ys[2] += sw[q] * x.z[jn];
+        }
+        const std::size_t fi = 6 * R + std::size_t(sf);
+        const double phi = fnx_[fi] * (ys[0] - p[0]) + fny_[fi] * (ys[1] - p[1]) + fnz_[fi] * (ys[2] - p[2]) +
+                           kFaceTol * len[e];
+        if (phi < best) {
+          best = phi, best_face = sf;
+          for (int q = 0; q < 4; ++q) bn[q] = sn[q], bw[q] = sw[q];
+        }
+      }
+      if (best_face >= 0) {
+        if (!(best > 0)) return;  // beyond the band's edge on that side: no point yet
+        depth = best, lateral = 1;
+        const std::size_t fi = 6 * R + std::size_t(best_face);
+        nx = fnx_[fi], ny = fny_[fi], nz = fnz_[fi];
+        for (int q = 0; q < 4; ++q) nodes[q] = bn[q], w[q] = bw[q];
+      }
+    }
+  }
   const auto n = std::size_t(node);
   const double one = 1.0;
   P.push(node, std::int64_t(rb) * 4 + kind, kind, 1, &node, &one, 4, nodes, w, nx, ny, nz, depth, x.x[n], x.y[n],
          x.z[n], k, mu, m_eff, manifold, vb);
+  P.lat.back() = lateral;
 }
 
 void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
@@ -554,16 +630,20 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   // Face axes.
   double best_s = -kInf;
   std::size_t ref = a;
-  int ref_face = 0;
+  int ref_face = 0, ref_support = 0;  // ref_support: the corner of the incident block deepest along it
   for (int side = 0; side < 2; ++side) {
     const std::size_t R = side == 0 ? a : b, I = side == 0 ? b : a;
     for (int f = 0; f < 6; ++f) {
       const V3 n = fnormal(R, f);
       double s = kInf;
-      for (int c = 0; c < 8; ++c) s = std::min(s, dot(n, corner(I, c)));
+      int support = 0;
+      for (int c = 0; c < 8; ++c) {
+        const double q = dot(n, corner(I, c));
+        if (q < s) s = q, support = c;
+      }
       s -= fo_[6 * R + std::size_t(f)];
       if (s > sep) return;  // separated
-      if (s > best_s) best_s = s, ref = R, ref_face = f;
+      if (s > best_s) best_s = s, ref = R, ref_face = f, ref_support = support;
     }
   }
   // Edge axes (Minkowski faces only).
@@ -648,38 +728,80 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   }
   // The edge–edge point: only when the best edge axis is the pair's axis of least penetration
   // (best_e >= best_s; a Minkowski edge pair far from the contact has s of the order of −side, and
-  // must not make a point), and either no vertex is inside a face (two edges crossing) or the edges
-  // cross deeper than every face point of the pair by more than the face band (kFaceTol of the
-  // side; resting faces never are). Its closest points on the edge LINES must lie on both edges
-  // (then the edges are the support features along n, depth −s_e). Before session 5 the edge axis
+  // must not make a point), with the depth beyond the pair's deepest face point (below). Its
+  // closest points on the edge LINES must lie on both edges (then the edges are the support
+  // features along n, depth −s_e). Before session 5 the edge axis
   // also had to beat the face axis by Box2D's bias (2 % + 1e-4 of the side) and any face point,
   // however shallow, suppressed it: tumbling cubes of the laboratory rockfall whose edges crossed
   // near a vertex lying just beyond the other face's band then sank 2–6 % of their side into each
   // other with no point at all, or with one grazing vertex point (docs/contact.md).
-  if (best_ea < 0 || !(best_e >= best_s)) return;
-  if (cur_.size() > n_before) {
-    double deepest = 0;
-    for (std::size_t i = n_before; i < cur_.size(); ++i) deepest = std::max(deepest, cur_.depth[i]);
-    if (!(-best_e > deepest + kFaceTol * std::min(side_[a], side_[b]))) return;
-  }
-  const V3 pa = corner(a, kEdge[best_ea][0]), da = corner(a, kEdge[best_ea][1]) - pa;
-  const V3 pb = corner(b, kEdge[best_eb][0]), db = corner(b, kEdge[best_eb][1]) - pb;
-  const V3 r = pa - pb;
-  const double aa = dot(da, da), bb2 = dot(da, db), cc = dot(db, db), dd = dot(da, r), ee = dot(db, r);
-  const double den = aa * cc - bb2 * bb2;
-  const double s = (bb2 * ee - cc * dd) / den, t = (aa * ee - bb2 * dd) / den;
-  if (!(s >= 0 && s <= 1 && t >= 0 && t <= 1)) return;
-  const V3 qa = pa + s * da;
-  const double d = -best_e;
-  if (!(d > 0)) return;
+  // The residual point (session 7). The pair's separating-axis penetration δ = −max(best_s, best_e)
+  // is a continuous function of the positions. Whatever part of it the face points do not reach
+  // is carried by one point at the feature of the least-penetration axis, with depth
+  // δ − d_v (d_v: the pair's deepest face point): the two edges' closest points when it is an edge
+  // axis, the incident block's support corner against the reference face when it is a face axis.
+  // Its potential ½ k (δ − d_v)² grows from 0, and changes continuously when the axis passes from a
+  // face to an edge (the two δ are equal there); its gradient with respect to d_v acts on that face
+  // point (the "partner", compute_forces). Until session 7 an edge point came on with its whole
+  // depth when its edges crossed deeper than every face point by 1 % of the side, and a pair whose
+  // face axis won narrowly with no vertex in the face band had no point at all: in the k = 4 dry
+  // source rock 5 m blocks sank 0.58 m into each other so and were then pushed apart at once
+  // (5.7e8 J in one step). Resting faces have δ = d_v: no residual.
+  if (!(best_s <= 0)) return;
+  double deepest = 0;
+  std::int32_t i_deep = -1;
+  for (std::size_t i = n_before; i < cur_.size(); ++i)
+    if (cur_.depth[i] > deepest) deepest = cur_.depth[i], i_deep = std::int32_t(i);
   Points& P = cur_;
-  std::int64_t n_a[2], n_b[2];
-  double w_a[2], w_b[2];
-  edge_nodes(a, best_ea, s, n_a, w_a);
-  edge_nodes(b, best_eb, t, n_b, w_b);
-  P.push(std::int64_t(12 * a + std::size_t(best_ea)), std::int64_t(12 * b + std::size_t(best_eb)) * 4 + kEdgeEdge,
-         kEdgeEdge, 2, n_a, w_a, 2, n_b, w_b, best_n.x, best_n.y, best_n.z, d, qa.x, qa.y, qa.z, k, mu, m_eff,
-         manifold, A);
+  if (best_ea >= 0 && best_e >= best_s) {
+    const V3 pa = corner(a, kEdge[best_ea][0]), da = corner(a, kEdge[best_ea][1]) - pa;
+    const V3 pb = corner(b, kEdge[best_eb][0]), db = corner(b, kEdge[best_eb][1]) - pb;
+    const V3 r = pa - pb;
+    const double aa = dot(da, da), bb2 = dot(da, db), cc = dot(db, db), dd = dot(da, r), ee = dot(db, r);
+    const double den = aa * cc - bb2 * bb2;
+    const double s = (bb2 * ee - cc * dd) / den, t = (aa * ee - bb2 * dd) / den;
+    if (!(s >= 0 && s <= 1 && t >= 0 && t <= 1)) return;
+    const V3 qa = pa + s * da;
+    const double d = -best_e - deepest;
+    if (!(d > 0)) return;
+    std::int64_t n_a[2], n_b[2];
+    double w_a[2], w_b[2];
+    edge_nodes(a, best_ea, s, n_a, w_a);
+    edge_nodes(b, best_eb, t, n_b, w_b);
+    P.push(std::int64_t(12 * a + std::size_t(best_ea)), std::int64_t(12 * b + std::size_t(best_eb)) * 4 + kEdgeEdge,
+           kEdgeEdge, 2, n_a, w_a, 2, n_b, w_b, best_n.x, best_n.y, best_n.z, d, qa.x, qa.y, qa.z, k, mu, m_eff,
+           manifold, A);
+    P.partner.back() = i_deep;
+    return;
+  }
+  // Face axis: the support corner of I below the reference face f of R, measured from the bilinear
+  // face point that carries the reaction (extrapolated beyond the face: the corner is usually
+  // beside it), as the vertex–face points are.
+  const std::size_t I = ref == a ? b : a;
+  long ci, cj, ck;
+  corner_lattice(I, ref_support, ci, cj, ck);
+  const std::int64_t node = lattice_node(I, ci, cj, ck);
+  const auto x = solids_->positions();
+  const auto nn = std::size_t(node);
+  const double p[3] = {x.x[nn], x.y[nn], x.z[nn]};
+  double u, v;
+  face_uv(ref, ref_face, p, u, v);
+  std::int64_t fnodes[4];
+  double fw[4];
+  face_weights(ref, ref_face, u, v, fnodes, fw);
+  double xs[3] = {0, 0, 0};
+  for (int q = 0; q < 4; ++q) {
+    const auto j = std::size_t(fnodes[q]);
+    xs[0] += fw[q] * x.x[j], xs[1] += fw[q] * x.y[j], xs[2] += fw[q] * x.z[j];
+  }
+  const V3 n = fnormal(ref, ref_face);
+  const double d = n.x * (xs[0] - p[0]) + n.y * (xs[1] - p[1]) + n.z * (xs[2] - p[2]) - deepest;
+  if (!(d > 0 && d < 0.5 * side_[ref])) return;
+  const double one = 1.0;
+  // Keys: the node negated (no vertex–face key is negative), the reference block as kEdgeEdge.
+  P.push(-1 - node, std::int64_t(ref) * 4 + kEdgeEdge, kEdgeEdge, 1, &node, &one, 4, fnodes, fw, n.x, n.y, n.z, d,
+         p[0], p[1], p[2], k, mu, m_eff, manifold, std::int32_t(I));
+  P.partner.back() = i_deep;
 }
 
 // Vertex–terrain points of block B against the triangles of its Verlet run bt_pairs_[first, last):
@@ -841,8 +963,7 @@ void Contact::block_terrain_edges(std::int32_t B, std::int32_t T) {
 
 // ---- history ------------------------------------------------------------------------------------------
 
-void Contact::find_history() {
-  Points& P = cur_;
+void Contact::index_prev() {
   const Points& Q = prev_;
   const std::size_t np = Q.size();
   // A point's history can only be in its own manifold (its keys name its block pair, or its block
@@ -851,10 +972,39 @@ void Contact::find_history() {
   // points; after a rebuild (manifold ids renumbered) or a restart, all of prev_ sorted by key.
   // Both find the same candidates (the sort cost 13 % of a step of the 1000-block avalanche).
   if (prev_epoch_ == list_epoch_) {
-    const std::size_t nm = manifold_count_.size();
+    const std::size_t nm = bb_pairs_.size() + node0_.size();
     prev_first_.assign(nm + 1, 0);
     for (std::size_t j = 0; j < np; ++j) ++prev_first_[std::size_t(Q.manifold[j]) + 1];
     for (std::size_t m = 0; m < nm; ++m) prev_first_[m + 1] += prev_first_[m];
+    return;
+  }
+  prev_order_.resize(np);
+  for (std::size_t i = 0; i < np; ++i) prev_order_[i] = std::uint32_t(i);
+  std::sort(prev_order_.begin(), prev_order_.end(), [&](std::uint32_t i, std::uint32_t j) {
+    return Q.key_a[i] != Q.key_a[j] ? Q.key_a[i] < Q.key_a[j] : Q.key_b[i] < Q.key_b[j];
+  });
+}
+
+std::size_t Contact::prev_point(std::int32_t manifold, std::int64_t ka, std::int64_t kb) const {
+  const Points& Q = prev_;
+  const std::size_t np = Q.size();
+  if (prev_epoch_ == list_epoch_) {
+    const auto m = std::size_t(manifold);
+    for (std::size_t j = prev_first_[m]; j < prev_first_[m + 1]; ++j)
+      if (Q.key_a[j] == ka && Q.key_b[j] == kb) return j;
+    return np;
+  }
+  auto lo = std::lower_bound(prev_order_.begin(), prev_order_.end(), 0u, [&](std::uint32_t j, std::uint32_t) {
+    return Q.key_a[j] != ka ? Q.key_a[j] < ka : Q.key_b[j] < kb;
+  });
+  return lo != prev_order_.end() && Q.key_a[*lo] == ka && Q.key_b[*lo] == kb ? std::size_t(*lo) : np;
+}
+
+void Contact::find_history() {
+  Points& P = cur_;
+  const Points& Q = prev_;
+  const std::size_t np = Q.size();
+  if (prev_epoch_ == list_epoch_) {
     for (std::size_t i = 0; i < P.size(); ++i) {
       const std::int64_t ka = P.key_a[i], kb = P.key_b[i];
       const auto m = std::size_t(P.manifold[i]);
@@ -869,11 +1019,6 @@ void Contact::find_history() {
     }
     return;
   }
-  prev_order_.resize(np);
-  for (std::size_t i = 0; i < np; ++i) prev_order_[i] = std::uint32_t(i);
-  std::sort(prev_order_.begin(), prev_order_.end(), [&](std::uint32_t i, std::uint32_t j) {
-    return Q.key_a[i] != Q.key_a[j] ? Q.key_a[i] < Q.key_a[j] : Q.key_b[i] < Q.key_b[j];
-  });
   for (std::size_t i = 0; i < P.size(); ++i) {
     const std::int64_t ka = P.key_a[i], kb = P.key_b[i];
     auto lo = std::lower_bound(prev_order_.begin(), prev_order_.end(), 0u, [&](std::uint32_t j, std::uint32_t) {
@@ -924,6 +1069,7 @@ void Contact::compute_forces(const StepContext& st) {
   std::swap(cur_, prev_);
   cur_.clear();
   prev_epoch_ = cur_epoch_, cur_epoch_ = list_epoch_;
+  index_prev();
   stats_.pair_evaluations = 0;
   for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
     if (excluded_.empty() || !excluded_block_pair(bb_pairs_[p].first, bb_pairs_[p].second))
@@ -1001,6 +1147,27 @@ void Contact::compute_forces(const StepContext& st) {
     e_pen += 0.5 * k * d * d + 0.5 * kt * dot(s, s);
     const V3 F = Fn * n + Ft;
     const double S = bb ? 2.0 : 1.0, kg = std::max(k, kt) * S, cg = c * S;
+    // An edge point's potential ½ k (d_e − d_v)² also depends on its partner's depth d_v (the
+    // pair's deepest face point): its gradient pulls that point's sides together with k (d_e − d_v)
+    // along the partner's normal, so that the forces are the gradient of the stored energy.
+    if (apply && P.partner[i] >= 0) {
+      const auto jp = std::size_t(P.partner[i]);
+      const V3 Fp = (-k * d) * V3{P.nx[jp], P.ny[jp], P.nz[jp]};
+      for (int q = 0; q < P.na[jp]; ++q) {
+        const auto j = std::size_t(P.node_a[4 * jp + std::size_t(q)]);
+        const double wq = P.w_a[4 * jp + std::size_t(q)];
+        f.x[j] += wq * Fp.x, f.y[j] += wq * Fp.y, f.z[j] += wq * Fp.z;
+        if (node_k_[j] == 0) loaded_nodes_.push_back(std::int64_t(j));
+        node_k_[j] += std::abs(wq) * kg;
+      }
+      for (int q = 0; q < P.nb[jp]; ++q) {
+        const auto j = std::size_t(P.node_b[4 * jp + std::size_t(q)]);
+        const double wq = P.w_b[4 * jp + std::size_t(q)];
+        f.x[j] -= wq * Fp.x, f.y[j] -= wq * Fp.y, f.z[j] -= wq * Fp.z;
+        if (node_k_[j] == 0) loaded_nodes_.push_back(std::int64_t(j));
+        node_k_[j] += std::abs(wq) * kg;
+      }
+    }
     if (apply) {
       for (int q = 0; q < ca; ++q) {
         const auto j = std::size_t(na[q]);

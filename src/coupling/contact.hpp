@@ -19,15 +19,18 @@
 //   so that no point appears at finite depth when the hull test changes its mind; docs/contact.md).
 //   Otherwise the face axis of largest s gives the reference face f of R (incident block I), and
 //   * every surface node of I below the bilinear face f (0 < depth < ½ side of R) whose projection
-//     lies in f (within kFaceTol) is a
-//     vertex–face point; so is, with the face g of I most opposed to n_f as reference, every
-//     surface node of R below g within g;
-//   * only if there is no such point (two edges crossing) and the best edge axis beats the best
-//     face axis by 2 % + 1e-4 of the block side (Box2D's bias), one edge–edge point at the closest
-//     points of the two edge lines (which must lie on both edges), depth −s_e. Switching between a
-//     face manifold and a single edge point at the same depth would pump energy into resting
-//     piles (measured: a 1000-block avalanche gained its own potential-energy drop), so the
-//     face points always win.
+//     lies in f (within the band kFaceTol) is a vertex–face point; so is, with the face g of I
+//     most opposed to n_f as reference, every surface node of R below g within g. A point that
+//     starts in the band (beyond an edge of the face) is "lateral": its depth is the minimum of
+//     its depth below f and of φ_e = (depth behind the side face across that edge) + kFaceTol ×
+//     f's extent, 0 at the band's edge, until f's depth is the minimum; then it is an ordinary
+//     point for good (the mode is carried by the point's history);
+//   * one residual point, when the pair's separating-axis penetration δ = −max(s) exceeds the
+//     deepest face point d_v: at the closest points of the two edges if an edge axis is the
+//     least-penetration axis (they must lie on both edges), else at I's support corner against
+//     f; depth δ − d_v, and its gradient with respect to d_v acts on that face point ("partner").
+//     Its potential is continuous: 0 for resting faces, and equal on both sides of a face/edge
+//     axis switch.
 // Narrow phase, block–terrain triangle (B, t):
 //   * vertex–terrain: per surface node of B and connected piece of the welded terrain, the
 //     closest point q over B's Verlet triangles and its feature (face, edge, vertex); the node is
@@ -196,6 +199,8 @@ class Contact final : public Module {
     std::vector<std::int32_t> manifold, block;  // manifold id; block of side A (for the depth check)
     std::vector<double> sx, sy, sz;             // tangential spring [m]
     std::vector<double> ddot, fd;               // penetration rate (v(n−½)) [m/s], damping force [N]
+    std::vector<std::uint8_t> lat;              // vertex–face: 1 if the point is on the lateral side face (band entry)
+    std::vector<std::int32_t> partner;          // edge–edge: the face point its depth is measured beyond (−1: none)
     std::vector<double> ddot_prev, fd_prev;     // the same of the previous step (from the history)
     std::vector<std::uint8_t> has_prev;
     std::vector<std::uint8_t> matched;
@@ -224,6 +229,9 @@ class Contact final : public Module {
   bool face_uv(std::size_t b, int f, const double p[3], double& u, double& v) const;
   void face_weights(std::size_t b, int f, double u, double v, std::int64_t nodes[4], double w[4]) const;
   double node_area(std::size_t b, std::int64_t node, int face) const;
+  void index_prev();  // prev_first_ or prev_order_ for prev_point() and find_history()
+  /// The point of prev_ with keys (ka, kb) in `manifold`, or prev_.size().
+  std::size_t prev_point(std::int32_t manifold, std::int64_t ka, std::int64_t kb) const;
   void find_history();
   void take_history(std::size_t i, std::size_t best);  // point i of cur_ continues point best of prev_
 

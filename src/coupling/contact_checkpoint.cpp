@@ -68,7 +68,8 @@ void Contact::save_state(StateWriter& w) const {
       {"point_key_a", P.key_a},          {"point_key_b", P.key_b},         {"point_kind", widen(P.kind)},
       {"point_na", widen(P.na)},         {"point_nb", widen(P.nb)},        {"point_node_a", P.node_a},
       {"point_node_b", P.node_b},        {"point_manifold", widen(P.manifold)}, {"point_block", widen(P.block)},
-      {"point_has_prev", widen(P.has_prev)}, {"point_matched", widen(P.matched)}};
+      {"point_has_prev", widen(P.has_prev)}, {"point_matched", widen(P.matched)},
+      {"point_lateral", widen(P.lat)}};
   for (const auto& [name, v] : point_ints) w.pieces(name, std::span<const std::int64_t>(v));
 
   // Verlet lists and where they were built.
@@ -142,6 +143,11 @@ void Contact::load_state(StateReader& r) {
   narrow(ints("point_block", n), P.block);
   narrow(ints("point_has_prev", n), P.has_prev);
   narrow(ints("point_matched", n), P.matched);
+  // Band-entry mode of the vertex–face points (session 7); checkpoints before it have none: 0.
+  if (r.has("point_lateral"))
+    narrow(ints("point_lateral", n), P.lat);
+  else
+    P.lat.assign(n, 0);
   prev_.clear();
 
   const auto bb = ints("block_pairs", 2 * n_bb), bt = ints("block_terrain_pairs", 2 * n_bt);

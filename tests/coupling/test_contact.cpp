@@ -416,6 +416,51 @@ TEST(Contact, PileOfBlocksFallingOntoASlopeKeepsItsLedger) {
   EXPECT_LT(sum.energy_error_rel, 0.03);
 }
 
+TEST(Contact, TumblingCubesOverASlopeBreakKeepTheirLedger) {
+  // The laboratory rockfall of DESIGN.md §3.4 with 3³ cubes (cases/lab_rockfall_3.yaml): 27 loose
+  // 0.1 m granite cubes slide, tumble and collide down the 35° chute and over its slope break for
+  // 2 s. Truth: the ledger closes — the released potential energy equals the kinetic, strain and
+  // contact energy plus the friction and damping. This is the case whose cubes, until session 7,
+  // met at band entries and at pairs with no point at all: balance error 75–296 J of ≈ 900 J
+  // released (8–32 %) over four runs with the start shifted by 0.1 mm steps; now 0.4–2.7 J.
+  const auto granite = StVenantKirchhoff::from_young_poisson(5e9, 0.25, 2540);
+  const double th = 35 * std::numbers::pi / 180, s_mid = 3.75, half = 0.15;
+  BlockMesh mesh;
+  if (rank() == 0) {
+    SourceRockConfig sr;
+    sr.material = 0, sr.size = {0.3, 0.3, 0.3}, sr.k = 2, sr.m = 1;
+    sr.center = {-s_mid * std::cos(th) + half * std::sin(th), 0, s_mid * std::sin(th) + half * std::cos(th)};
+    sr.rotation_deg = {0, 35, 0};
+    mesh.add_source_rock(sr);
+  }
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, std::move(mesh), std::vector{granite}, gravity({0, 0, -kG}));
+  ContactOptions o;
+  o.penalty_factor = 0.05;
+  o.friction_block_block = o.friction_block_terrain = 0.63;
+  o.restitution_block_block = 0.37, o.restitution_block_terrain = 0.40;
+  ChuteParams cp;  // 35°, slope 4 m, run-out 10 m widening from 2 m to 6 m
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{granite}, make_chute(cp), o);
+  MemoryOutputs out;
+  CaseConfig cfg = config("lab_rockfall_3", 2.0);
+  cfg.output.history_interval = 0.05;
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c);
+  const RunSummary sum = d.run();
+  double worst = 0, released = 0, deepest = 0;
+  for (const auto& r : out.rows) {
+    worst = std::max(worst, std::abs(column(r, "energy_error_J")));
+    released = std::max(released, -column(r, "Ep_blocks_J"));
+    deepest = std::max(deepest, column(r, "contact_max_penetration_rel"));
+  }
+  if (rank() != 0) return;
+  std::printf("[lab 3^3] %ld steps; released %.1f J; friction %.1f J, damping %.1f J; deepest %.2f %% of a side; "
+              "largest |balance error| %.3g J\n",
+              sum.steps, released, c->friction_dissipation(), c->damping_dissipation(), 100 * deepest, worst);
+  EXPECT_GT(c->friction_dissipation(), 0.3 * released);  // the cubes slid and tumbled down
+  EXPECT_LT(worst, 0.01 * released);
+  EXPECT_LT(deepest, 0.02);  // 0.5–0.7 % measured (2.3 % before session 7)
+}
+
 // ---- conservation -------------------------------------------------------------------------------------
 
 TEST(Contact, MomentumIsConservedToRoundOffInABlockBlockCollision) {
