@@ -18,13 +18,66 @@ namespace rb::coupling {
 
 /// Exclude every block pair `cohesive` still joins from `contact`, and hand each back to it when
 /// the cohesive module releases it. Call after constructing both and before the run (or restart).
+///
+/// Also excluded, while their bonded body is whole: the pairs of one body (blocks joined by
+/// interfaces, directly or through others) that no interface joins — lattice neighbours that touch
+/// at an edge or a corner. Inside an intact body the interfaces carry every force between its
+/// blocks and these contacts carry none (their "penetration" is the elastic strain at a shared
+/// edge, µm), yet in the bonded source rock they were most of the contact work: the 1000-block
+/// k = 9 source rock evaluated ≈ 8000 such pairs every step of its 7.6 s slide (docs/cohesive.md).
+/// At the body's first release all of them return to contact, before the step that follows it.
 inline void link_cohesive_contact(lagrange::Cohesive& cohesive, const std::shared_ptr<Contact>& contact) {
+  const auto& joined = cohesive.block_pairs();
   std::vector<std::pair<std::int32_t, std::int32_t>> bonded;
-  for (std::size_t q = 0; q < cohesive.block_pairs().size(); ++q)
-    if (!cohesive.released(q)) bonded.push_back(cohesive.block_pairs()[q]);
+  for (std::size_t q = 0; q < joined.size(); ++q)
+    if (!cohesive.released(q)) bonded.push_back(joined[q]);
   std::sort(bonded.begin(), bonded.end());  // sorted inserts append: O(n) in all
   for (const auto& [a, b] : bonded) contact->exclude_block_pair(a, b);
-  cohesive.set_release_hook([contact](std::int32_t a, std::int32_t b) { contact->include_block_pair(a, b); });
+
+  // Bodies: the blocks joined by interfaces, released or not (union–find).
+  struct Bodies {
+    std::vector<std::int32_t> root;
+    std::vector<std::uint8_t> broken;                                     // per body root
+    std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> touching;  // per body root
+    std::int32_t find(std::int32_t b) {
+      while (root[std::size_t(b)] != b) b = root[std::size_t(b)] = root[std::size_t(root[std::size_t(b)])];
+      return b;
+    }
+  };
+  auto bodies = std::make_shared<Bodies>();
+  std::int32_t nb = 0;
+  for (const auto& [a, b] : joined) nb = std::max({nb, a + 1, b + 1});
+  bodies->root.resize(std::size_t(nb));
+  for (std::int32_t b = 0; b < nb; ++b) bodies->root[std::size_t(b)] = b;
+  for (const auto& [a, b] : joined) {
+    const std::int32_t ra = bodies->find(a), rb = bodies->find(b);
+    if (ra != rb) bodies->root[std::size_t(std::max(ra, rb))] = std::min(ra, rb);
+  }
+  bodies->broken.assign(std::size_t(nb), 0);
+  bodies->touching.resize(std::size_t(nb));
+  for (std::size_t q = 0; q < joined.size(); ++q)
+    if (cohesive.released(q)) bodies->broken[std::size_t(bodies->find(joined[q].first))] = 1;
+  std::vector<std::pair<std::int32_t, std::int32_t>> all(joined.begin(), joined.end());
+  for (auto& [a, b] : all)
+    if (a > b) std::swap(a, b);
+  std::sort(all.begin(), all.end());
+  std::vector<std::pair<std::int32_t, std::int32_t>> excluded;
+  for (auto [a, b] : contact->block_pairs()) {  // the Verlet pairs of x(0)
+    if (a > b) std::swap(a, b);
+    if (b >= nb || bodies->find(a) != bodies->find(b) || std::binary_search(all.begin(), all.end(), std::pair{a, b}))
+      continue;
+    const auto r = std::size_t(bodies->find(a));
+    bodies->touching[r].push_back({a, b});
+    if (!bodies->broken[r]) excluded.push_back({a, b});
+  }
+  contact->exclude_block_pairs(excluded);
+  cohesive.set_release_hook([contact, bodies](std::int32_t a, std::int32_t b) {
+    contact->include_block_pair(a, b);
+    const auto r = std::size_t(bodies->find(a));
+    if (bodies->broken[r]) return;
+    bodies->broken[r] = 1;
+    contact->include_block_pairs(bodies->touching[r]);
+  });
 }
 
 }  // namespace rb::coupling

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
+#include <iterator>
 #include <limits>
 #include <numbers>
 
@@ -1289,6 +1290,25 @@ void Contact::include_block_pair(std::int32_t a, std::int32_t b) {
   const std::int64_t k = pair_key(a, b);
   const auto it = std::lower_bound(excluded_.begin(), excluded_.end(), k);
   if (it != excluded_.end() && *it == k) excluded_.erase(it);
+}
+
+void Contact::exclude_block_pairs(const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs) {
+  const std::size_t n0 = excluded_.size();
+  for (const auto& [a, b] : pairs) excluded_.push_back(pair_key(a, b));
+  std::sort(excluded_.begin() + std::ptrdiff_t(n0), excluded_.end());
+  std::inplace_merge(excluded_.begin(), excluded_.begin() + std::ptrdiff_t(n0), excluded_.end());
+  excluded_.erase(std::unique(excluded_.begin(), excluded_.end()), excluded_.end());
+}
+
+void Contact::include_block_pairs(const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs) {
+  std::vector<std::int64_t> keys;
+  keys.reserve(pairs.size());
+  for (const auto& [a, b] : pairs) keys.push_back(pair_key(a, b));
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::int64_t> kept;
+  kept.reserve(excluded_.size());
+  std::set_difference(excluded_.begin(), excluded_.end(), keys.begin(), keys.end(), std::back_inserter(kept));
+  excluded_.swap(kept);
 }
 
 bool Contact::excluded_block_pair(std::int32_t a, std::int32_t b) const {

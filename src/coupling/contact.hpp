@@ -186,6 +186,9 @@ class Contact final : public Module {
   void exclude_block_pair(std::int32_t a, std::int32_t b);
   void include_block_pair(std::int32_t a, std::int32_t b);
   bool excluded_block_pair(std::int32_t a, std::int32_t b) const;
+  /// The same for many pairs at once, O((n + m) log) instead of a sorted insert each.
+  void exclude_block_pairs(const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs);
+  void include_block_pairs(const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs);
 
  private:
   // One contact point: node sets and weights of both sides (side B empty on the terrain).

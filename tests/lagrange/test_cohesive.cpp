@@ -688,6 +688,72 @@ TEST(Cohesive, WhileBondedContactAddsNothingAndTheForceIsContinuousAtTheHandOver
   EXPECT_FALSE(k->excluded_block_pair(0, 1));
 }
 
+TEST(Cohesive, EdgeAndCornerNeighboursOfABondedBodyReturnToContactAtItsFirstRelease) {
+  // Two bonded 2 m cubes of 2 × 2 × 2 blocks side by side on a plane, 5 cm apart: A with the default
+  // planes (0.8 MPa, far above its own weight's 25 kPa), B with planes of 100 Pa, dropped from 0.2 m
+  // so that it breaks on landing. Inside each body the 12 face pairs are the interfaces'; the other
+  // 16 pairs (blocks that touch at an edge or a corner) carry no force while the body is whole and
+  // are excluded from contact too (coupling/cohesive_contact.hpp), but pairs of different bodies
+  // are not. At B's first release B's 16 return to contact; A's stay out while A is whole.
+  BlockMesh mesh;
+  if (rank() == 0)
+    for (const double x : {1.0, 3.05}) {
+      SourceRockConfig sr;
+      sr.material = 0, sr.size = {2, 2, 2}, sr.k = 1, sr.m = 1;
+      sr.center = {x, 0, x < 2 ? 1.0 : 1.2};
+      mesh.add_source_rock(sr);
+    }
+  SolidsOptions so = no_gravity();
+  so.gravity_m_s2 = {0, 0, -kG};
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, std::move(mesh), std::vector{rock()}, so);
+  CohesiveLaw weak = law();
+  weak.tn0_Pa = weak.ts0_Pa = 100;
+  auto c = std::make_shared<Cohesive>(MPI_COMM_WORLD, s, std::vector{law(), weak});
+  coupling::ContactOptions o;
+  o.restitution_block_block = o.restitution_block_terrain = 0.5;
+  lagrange::PlaneParams pp;
+  pp.half_size = {20, 20};
+  auto k = std::make_shared<coupling::Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, make_plane(pp), o);
+  coupling::link_cohesive_contact(*c, k);
+  // Pairs by kind: within A (blocks 0–7) or B (8–15), face pairs (interfaces) or not; between.
+  auto body = [](std::int32_t b) { return b < 8 ? 0 : 1; };
+  auto is_face = [&](std::int32_t a, std::int32_t b) {
+    for (const auto& [p, q] : c->block_pairs())
+      if ((p == a && q == b) || (p == b && q == a)) return true;
+    return false;
+  };
+  auto count = [&](int which, bool excluded) {  // which: 0 A's touching, 1 B's touching, 2 between
+    int n = 0;
+    for (std::int32_t a = 0; a < 16; ++a)
+      for (std::int32_t b = a + 1; b < 16; ++b) {
+        const int w = body(a) != body(b) ? 2 : body(a);
+        if (w == which && (w == 2 || !is_face(a, b)) && k->excluded_block_pair(a, b) == excluded) ++n;
+      }
+    return n;
+  };
+  if (rank() == 0) {
+    ASSERT_EQ(c->block_pairs().size(), 24u);
+    EXPECT_EQ(count(0, true), 16);  // every edge/corner pair of A
+    EXPECT_EQ(count(1, true), 16);
+    EXPECT_EQ(count(2, true), 0);  // nothing between the bodies
+    int between = 0;
+    for (const auto& [a, b] : k->block_pairs()) between += body(a) != body(b);
+    EXPECT_GT(between, 0);  // A and B are Verlet neighbours: their pairs are contact's
+  }
+  MemoryOutputs out;
+  const CaseConfig cfg = config("bodies", 0.4);
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c), d.add(k);
+  const RunSummary sum = d.run();
+  if (rank() != 0) return;
+  std::printf("[bodies] %ld steps; %lld pairs released; A's edge/corner pairs excluded %d of 16, B's %d of 16; "
+              "ledger error %.2e\n",
+              sum.steps, (long long)c->stats().pairs_released, count(0, true), count(1, true), sum.energy_error_rel);
+  EXPECT_GT(c->stats().pairs_released, 0);
+  EXPECT_EQ(count(0, true), 16);
+  EXPECT_EQ(count(1, true), 0);
+}
+
 TEST(Cohesive, TheCheckEstimateOfTheStepIsTheBondedRunsFirstBound) {
   // `riverblock check` estimates the step from one bonded interior block (all 6 faces joined);
   // the first bound of the real body (k = 2: the centre block is such a block) must be the same.
