@@ -515,29 +515,35 @@ void Contact::build_lists() {
 
 // ---- narrow phase -----------------------------------------------------------------------------------
 
+double Contact::face_depth(std::size_t b, int f, const double p[3], double u, double v, std::int64_t nodes[4],
+                           double w[4]) const {
+  const auto x = solids_->positions();
+  face_weights(b, f, u, v, nodes, w);
+  double xs[3] = {0, 0, 0};
+  for (int q = 0; q < 4; ++q) {
+    const auto j = std::size_t(nodes[q]);
+    xs[0] += w[q] * x.x[j], xs[1] += w[q] * x.y[j], xs[2] += w[q] * x.z[j];
+  }
+  const std::size_t fi = 6 * b + std::size_t(f);
+  return fnx_[fi] * (xs[0] - p[0]) + fny_[fi] * (xs[1] - p[1]) + fnz_[fi] * (xs[2] - p[2]);
+}
+
 void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64_t node, std::int32_t rb, int face,
                               double nx, double ny, double nz, double depth, double u, double v, double k, double mu,
                               double m_eff, std::uint8_t kind) {
   Points& P = cur_;
   const auto x = solids_->positions();
+  const auto nv = std::size_t(node);
+  const double p[3] = {x.x[nv], x.y[nv], x.z[nv]};
   std::int64_t nodes[4];
   double w[4];
-  face_weights(std::size_t(rb), face, u, v, nodes, w);
   // The depth from the face point x_s = Σ w_i x_i that carries the reaction (not from the face's
   // mean plane): then ∂d/∂x_i = w_i n for the face nodes and −n for the vertex, the normal
   // stiffness k c cᵀ ⊗ n nᵀ is symmetric and the contact conserves energy. (The mean plane made
   // the stiffness unsymmetric on warped, vibrating faces: a flutter that blew up resting stacks.)
-  {
-    const auto n = std::size_t(node);
-    double xs[3] = {0, 0, 0};
-    for (int q = 0; q < 4; ++q) {
-      const auto j = std::size_t(nodes[q]);
-      xs[0] += w[q] * x.x[j], xs[1] += w[q] * x.y[j], xs[2] += w[q] * x.z[j];
-    }
-    const double dmax = depth;  // the caller passes the depth limit, ½ side of the face's block
-    depth = nx * (xs[0] - x.x[n]) + ny * (xs[1] - x.y[n]) + nz * (xs[2] - x.z[n]);
-    if (!(depth > 0 && depth < dmax)) return;
-  }
+  const double dmax = depth;  // the caller passes the depth limit, ½ side of the face's block
+  depth = face_depth(std::size_t(rb), face, p, u, v, nodes, w);
+  if (!(depth > 0 && depth < dmax)) return;
   // Band entries (session 7). A vertex in the band beyond an edge of f (u or v up to kFaceTol
   // outside [0, 1]) is beside the block R, outside its hull. If it was below f already when it
   // got there, it came from the side: pushed out of f it would appear at its whole depth below f
@@ -563,8 +569,6 @@ void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64
       const V3 e1 = C(1) - C(0), e3 = C(3) - C(0);
       const double L1 = std::sqrt(dot(e1, e1)), L3 = std::sqrt(dot(e3, e3));
       const double lat[4] = {v, 1 - u, 1 - v, u}, len[4] = {L3, L1, L3, L1};
-      const auto nv = std::size_t(node);
-      const double p[3] = {x.x[nv], x.y[nv], x.z[nv]};
       double best = depth;
       int best_face = -1;
       std::int64_t bn[4];
@@ -577,15 +581,7 @@ void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64
         face_uv(R, sf, p, us, vs);
         std::int64_t sn[4];
         double sw[4];
-        face_weights(R, sf, us, vs, sn, sw);
-        double ys[3] = {0, 0, 0};
-        for (int q = 0; q < 4; ++q) {
-          const auto jn = std::size_t(sn[q]);
-          ys[0] += sw[q] * x.x[jn], ys[1] += sw[q] * x.y[jn], ys[2] += sw[q] * x.z[jn];
-        }
-        const std::size_t fi = 6 * R + std::size_t(sf);
-        const double phi = fnx_[fi] * (ys[0] - p[0]) + fny_[fi] * (ys[1] - p[1]) + fnz_[fi] * (ys[2] - p[2]) +
-                           kFaceTol * len[e];
+        const double phi = face_depth(R, sf, p, us, vs, sn, sw) + kFaceTol * len[e];
         if (phi < best) {
           best = phi, best_face = sf;
           for (int q = 0; q < 4; ++q) bn[q] = sn[q], bw[q] = sw[q];
@@ -789,14 +785,8 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   face_uv(ref, ref_face, p, u, v);
   std::int64_t fnodes[4];
   double fw[4];
-  face_weights(ref, ref_face, u, v, fnodes, fw);
-  double xs[3] = {0, 0, 0};
-  for (int q = 0; q < 4; ++q) {
-    const auto j = std::size_t(fnodes[q]);
-    xs[0] += fw[q] * x.x[j], xs[1] += fw[q] * x.y[j], xs[2] += fw[q] * x.z[j];
-  }
   const V3 n = fnormal(ref, ref_face);
-  const double d = n.x * (xs[0] - p[0]) + n.y * (xs[1] - p[1]) + n.z * (xs[2] - p[2]) - deepest;
+  const double d = face_depth(ref, ref_face, p, u, v, fnodes, fw) - deepest;
   if (!(d > 0 && d < 0.5 * side_[ref])) return;
   const double one = 1.0;
   // Keys: the node negated (no vertex–face key is negative), the reference block as kEdgeEdge.

@@ -231,6 +231,10 @@ class Contact final : public Module {
   void edge_nodes(std::size_t b, int e, double t, std::int64_t nodes[2], double w[2]) const;
   bool face_uv(std::size_t b, int f, const double p[3], double& u, double& v) const;
   void face_weights(std::size_t b, int f, double u, double v, std::int64_t nodes[4], double w[4]) const;
+  /// Depth of the point p below face f of block b, n_f·(Σ w_i x_i − p), from the face point at
+  /// (u, v) with its nodes and bilinear weights (also returned).
+  double face_depth(std::size_t b, int f, const double p[3], double u, double v, std::int64_t nodes[4],
+                    double w[4]) const;
   double node_area(std::size_t b, std::int64_t node, int face) const;
   void index_prev();  // prev_first_ or prev_order_ for prev_point() and find_history()
   /// The point of prev_ with keys (ka, kb) in `manifold`, or prev_.size().
