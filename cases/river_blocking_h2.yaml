@@ -1,7 +1,8 @@
 # Coarse variant of cases/river_blocking.yaml (issue #7 item 6): the same valley, river, source
 # rock, materials and contact, on an Euler grid of h = 2 m over the same box
 # (origin (-112, 0, -2) m, 154 x 75 x 59 cells = 0.68 million, 1/8 of the h = 1 m grid). Everything
-# else is identical; compare its metrics with the h = 1 m run (docs/tutorial-river.md).
+# else is identical; compare its metrics with the h = 1 m run. Session 7: it stops at t = 8.10 s with a
+# volume fraction below 0 where the blocks enter the river (docs/coupling.md, "Session 7").
 # River blocking (issue #7, DESIGN.md §3.2): the study's disaster chain — a 25 m source cube cut by
 # k planes per axis into (k+1)^3 blocks bonded by cohesive planes, released on the 45° source slope
 # of the valley, running 150 m down into the still 10 m deep river, raising impulse waves and

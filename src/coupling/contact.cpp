@@ -1137,7 +1137,10 @@ void Contact::compute_forces(const StepContext& st) {
     P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
     e_pen += 0.5 * k * d * d + 0.5 * kt * dot(s, s);
     const V3 F = Fn * n + Ft;
-    const double S = bb ? 2.0 : 1.0, kg = std::max(k, kt) * S, cg = c * S;
+    // S = Σ |c| of the spring's node vector c (the Gershgorin row sum of k c cᵀ is k |c_i| S): 2 for
+    // two sides, 1 on the terrain, 4 for a residual point with its partner (c holds both points'
+    // weights: its stiffness couples all their nodes).
+    const double S = P.partner[i] >= 0 ? 4.0 : bb ? 2.0 : 1.0, kg = std::max(k, kt) * S, cg = c * S;
     // An edge point's potential ½ k (d_e − d_v)² also depends on its partner's depth d_v (the
     // pair's deepest face point): its gradient pulls that point's sides together with k (d_e − d_v)
     // along the partner's normal, so that the forces are the gradient of the stored energy.
