@@ -878,6 +878,34 @@ void Contact::block_terrain_vertices(std::int32_t B, std::size_t first, std::siz
         depth = std::sqrt(e.d2);
         if (!(depth > 0)) continue;
         n = (1.0 / depth) * (eq - p);
+      } else {
+        // The open rim (session 7): the terrain ends at its boundary edges, as a slab with a side
+        // face through them. Below a face near one, a node is only as deep as its distance inside
+        // that edge, measured in the face's plane, and is pushed out through the side. A node that
+        // went below the plane beyond the rim (a cube that fell off the chute's side, a block over
+        // the top of the opposite slope) and comes back under the face then starts at depth 0,
+        // not at its whole depth below the face (1.1e4 J in one step in the laboratory 7^3 run).
+        for (std::size_t r = first; r < last; ++r) {
+          const auto tt = std::size_t(bt_pairs_[r].second);
+          if (tpiece_[tt] != e.piece) continue;
+          for (int kk = 0; kk < 3; ++kk) {
+            const std::size_t j = 3 * tt + std::size_t(kk);
+            if (!(tepn_x_[j] == 0 && tepn_y_[j] == 0 && tepn_z_[j] == 0)) continue;  // not a boundary edge
+            const V3 a = tp(tt, kk), bq = tp(tt, (kk + 1) % 3), c = tp(tt, (kk + 2) % 3);
+            const V3 nt{tnx_[tt], tny_[tt], tnz_[tt]};
+            const V3 pp = p - (dot(nt, p) - to_[tt]) * nt;  // p in the triangle's plane
+            const V3 ab = bq - a;
+            const double L2 = dot(ab, ab);
+            if (!(L2 > 0)) continue;
+            const double sa = dot(pp - a, ab) / L2;
+            if (sa < 0 || sa > 1) continue;  // beside the edge's ends: its neighbours decide
+            V3 in = cross(nt, ab);
+            if (dot(in, c - a) < 0) in = -in;
+            in = (1.0 / std::sqrt(dot(in, in))) * in;
+            const double lat = dot(pp - a, in);
+            if (lat >= 0 && lat < depth) depth = lat, n = -in;
+          }
+        }
       }
       if (!(depth > 0 && depth < dmax)) continue;
       const double one = 1.0;

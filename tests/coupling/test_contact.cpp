@@ -695,6 +695,31 @@ TEST(Contact, NodeMovingPastAConcaveFoldKeepsAContinuousDepth) {
   EXPECT_LT(worst_jump, 1.5e-4);
 }
 
+TEST(Contact, NodeBelowAFaceNearTheOpenRimIsOnlyAsDeepAsItIsInside) {
+  // The plane [−20, 20]² ends at x = 20 (a boundary edge). A unit cube 5 mm deep whose corners at
+  // x = 20 − ℓ are inside the rim by ℓ: below the face near the rim a node is as deep as
+  // min(depth, ℓ), pushed out through the rim along +x, so that a node coming back under the face
+  // from beyond the rim starts at depth 0. Swept from ℓ = 3 mm to −1 mm (beyond the rim).
+  const double z0 = 0.005;
+  double prev = -1, worst_jump = 0;
+  for (int i = 0; i <= 40; ++i) {
+    const double ell = 0.003 - 0.004 * i / 40.0;
+    auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks({{{19.5 - ell, 0, 0.5 - z0}}}), std::vector{rock()},
+                                      gravity({0, 0, 0}));
+    ContactOptions o;
+    const double kp = o.penalty_factor * (rock().lambda_Pa + 2 * rock().mu_Pa / 3);
+    auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, ground(), o);
+    if (rank() != 0) continue;
+    const double d_rim = std::max(0.0, std::min(z0, ell));  // the two corners at the rim
+    const double e = 0.5 * kp * (2 * z0 * z0 + 2 * d_rim * d_rim);
+    EXPECT_NEAR(c->penalty_energy(), e, 1e-9 * e) << "rim distance " << ell;
+    if (prev >= 0) worst_jump = std::max(worst_jump, std::abs(c->penalty_energy() - prev));
+    prev = c->penalty_energy();
+  }
+  if (rank() != 0) return;
+  std::printf("[rim] largest change of the penalty energy between positions 0.1 mm apart: %.3g J\n", worst_jump);
+}
+
 // ---- broad phase --------------------------------------------------------------------------------------------
 
 TEST(BroadPhase, GridFindsTheBruteForcePairsWithLinearWork) {
