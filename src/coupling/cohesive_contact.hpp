@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/union_find.hpp"
 #include "coupling/contact.hpp"
 #include "lagrange/cohesive.hpp"
 
@@ -31,32 +32,24 @@ inline void link_cohesive_contact(lagrange::Cohesive& cohesive, const std::share
   std::vector<std::pair<std::int32_t, std::int32_t>> bonded;
   for (std::size_t q = 0; q < joined.size(); ++q)
     if (!cohesive.released(q)) bonded.push_back(joined[q]);
-  std::sort(bonded.begin(), bonded.end());  // sorted inserts append: O(n) in all
-  for (const auto& [a, b] : bonded) contact->exclude_block_pair(a, b);
+  contact->exclude_block_pairs(bonded);
 
-  // Bodies: the blocks joined by interfaces, released or not (union–find).
+  // Bodies: the blocks joined by interfaces, released or not.
   struct Bodies {
-    std::vector<std::int32_t> root;
-    std::vector<std::uint8_t> broken;                                     // per body root
+    UnionFind sets;
+    std::vector<std::uint8_t> broken;                                          // per body root
     std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> touching;  // per body root
-    std::int32_t find(std::int32_t b) {
-      while (root[std::size_t(b)] != b) b = root[std::size_t(b)] = root[std::size_t(root[std::size_t(b)])];
-      return b;
-    }
+    std::size_t find(std::int32_t b) { return std::size_t(sets.find(b)); }
   };
   auto bodies = std::make_shared<Bodies>();
   std::int32_t nb = 0;
   for (const auto& [a, b] : joined) nb = std::max({nb, a + 1, b + 1});
-  bodies->root.resize(std::size_t(nb));
-  for (std::int32_t b = 0; b < nb; ++b) bodies->root[std::size_t(b)] = b;
-  for (const auto& [a, b] : joined) {
-    const std::int32_t ra = bodies->find(a), rb = bodies->find(b);
-    if (ra != rb) bodies->root[std::size_t(std::max(ra, rb))] = std::min(ra, rb);
-  }
+  bodies->sets = UnionFind(std::size_t(nb));
+  for (const auto& [a, b] : joined) bodies->sets.unite(a, b);
   bodies->broken.assign(std::size_t(nb), 0);
   bodies->touching.resize(std::size_t(nb));
   for (std::size_t q = 0; q < joined.size(); ++q)
-    if (cohesive.released(q)) bodies->broken[std::size_t(bodies->find(joined[q].first))] = 1;
+    if (cohesive.released(q)) bodies->broken[bodies->find(joined[q].first)] = 1;
   std::vector<std::pair<std::int32_t, std::int32_t>> all(joined.begin(), joined.end());
   for (auto& [a, b] : all)
     if (a > b) std::swap(a, b);
@@ -66,14 +59,14 @@ inline void link_cohesive_contact(lagrange::Cohesive& cohesive, const std::share
     if (a > b) std::swap(a, b);
     if (b >= nb || bodies->find(a) != bodies->find(b) || std::binary_search(all.begin(), all.end(), std::pair{a, b}))
       continue;
-    const auto r = std::size_t(bodies->find(a));
+    const std::size_t r = bodies->find(a);
     bodies->touching[r].push_back({a, b});
     if (!bodies->broken[r]) excluded.push_back({a, b});
   }
   contact->exclude_block_pairs(excluded);
   cohesive.set_release_hook([contact, bodies](std::int32_t a, std::int32_t b) {
     contact->include_block_pair(a, b);
-    const auto r = std::size_t(bodies->find(a));
+    const std::size_t r = bodies->find(a);
     if (bodies->broken[r]) return;
     bodies->broken[r] = 1;
     contact->include_block_pairs(bodies->touching[r]);

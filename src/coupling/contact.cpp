@@ -2,6 +2,8 @@
 // docs/contact.md.
 #include "coupling/contact.hpp"
 
+#include "core/union_find.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -15,6 +17,7 @@
 #include "core/field_sink.hpp"
 #include "core/history.hpp"
 #include "core/ledger.hpp"
+#include "core/union_find.hpp"
 
 namespace rb::coupling {
 
@@ -240,6 +243,8 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   vpn_x_.assign(terrain_.points(), 0), vpn_y_.assign(terrain_.points(), 0), vpn_z_.assign(terrain_.points(), 0);
   vbnd_.assign(terrain_.points(), 0);
   tpiece_.assign(nt, 0);
+  tbnd_.assign(nt, 0);
+  tin_x_.assign(3 * nt, 0), tin_y_.assign(3 * nt, 0), tin_z_.assign(3 * nt, 0);
   auto tp = [&](std::size_t t, int v) {
     const auto id = std::size_t(terrain_.tri[3 * t + std::size_t(v)]);
     return V3{terrain_.x[id], terrain_.y[id], terrain_.z[id]};
@@ -300,18 +305,28 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
         for (const std::size_t j3 : {3 * t1 + std::size_t(k1), 3 * t2 + std::size_t(k2)})
           tepn_x_[j3] = pn.x, tepn_y_[j3] = pn.y, tepn_z_[j3] = pn.z;
       } else {
+        // A boundary (or non-manifold) edge: the terrain's open rim. Its inward in-plane unit
+        // perpendicular, towards the triangle's third vertex, for the rim depth of the nodes below.
         vbnd_[std::size_t(edges[i].p)] = 1, vbnd_[std::size_t(edges[i].q)] = 1;
+        for (std::size_t q = i; q < j; ++q) {
+          const auto tt = std::size_t(edges[q].t);
+          const int kk = edges[q].k;
+          const V3 ea = tp(tt, kk), ab = tp(tt, (kk + 1) % 3) - ea, c = tp(tt, (kk + 2) % 3);
+          V3 in = cross(V3{tnx_[tt], tny_[tt], tnz_[tt]}, ab);
+          if (dot(in, c - ea) < 0) in = -in;
+          const double l = std::sqrt(dot(in, in));
+          if (!(l > 0)) continue;
+          in = (1.0 / l) * in;
+          tbnd_[tt] = std::uint8_t(tbnd_[tt] | (1u << kk));
+          const std::size_t j3 = 3 * tt + std::size_t(kk);
+          tin_x_[j3] = in.x, tin_y_[j3] = in.y, tin_z_[j3] = in.z;
+        }
       }
       i = j;
     }
     // Angle-weighted vertex pseudo-normals (Bærentzen & Aanæs, IEEE TVCG 11 (2005) 243), and
     // the connected pieces of the welded surface: each piece bounds its own solid.
-    std::vector<std::int64_t> root(terrain_.points());
-    for (std::size_t q = 0; q < root.size(); ++q) root[q] = std::int64_t(q);
-    auto find = [&](std::int64_t q) {
-      while (root[std::size_t(q)] != q) q = root[std::size_t(q)] = root[std::size_t(root[std::size_t(q)])];
-      return q;
-    };
+    UnionFind pieces(terrain_.points());
     for (std::size_t t = 0; t < nt; ++t)
       for (int v = 0; v < 3; ++v) {
         const V3 a = tp(t, v), e1 = tp(t, (v + 1) % 3) - a, e2 = tp(t, (v + 2) % 3) - a;
@@ -319,10 +334,9 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
         const double angle = std::acos(std::clamp(c, -1.0, 1.0));
         const auto id = std::size_t(terrain_.tri[3 * t + std::size_t(v)]);
         vpn_x_[id] += angle * tnx_[t], vpn_y_[id] += angle * tny_[t], vpn_z_[id] += angle * tnz_[t];
-        const std::int64_t ra = find(terrain_.tri[3 * t + std::size_t(v)]), rb = find(terrain_.tri[3 * t + std::size_t((v + 1) % 3)]);
-        if (ra != rb) root[std::size_t(std::max(ra, rb))] = std::min(ra, rb);
+        pieces.unite(terrain_.tri[3 * t + std::size_t(v)], terrain_.tri[3 * t + std::size_t((v + 1) % 3)]);
       }
-    for (std::size_t t = 0; t < nt; ++t) tpiece_[t] = std::int32_t(find(terrain_.tri[3 * t]));
+    for (std::size_t t = 0; t < nt; ++t) tpiece_[t] = std::int32_t(pieces.find(terrain_.tri[3 * t]));
     tgrid_ = TriangleGrid(terrain_, max_extent + skin_);
   }
   // The state x(0): points and penalty energy for the first ledger row (no force applied).
@@ -887,21 +901,16 @@ void Contact::block_terrain_vertices(std::int32_t B, std::size_t first, std::siz
         // not at its whole depth below the face (1.1e4 J in one step in the laboratory 7^3 run).
         for (std::size_t r = first; r < last; ++r) {
           const auto tt = std::size_t(bt_pairs_[r].second);
-          if (tpiece_[tt] != e.piece) continue;
+          if (!tbnd_[tt] || tpiece_[tt] != e.piece) continue;
+          const V3 nt{tnx_[tt], tny_[tt], tnz_[tt]};
+          const V3 pp = p - (dot(nt, p) - to_[tt]) * nt;  // p in the triangle's plane
           for (int kk = 0; kk < 3; ++kk) {
-            const std::size_t j = 3 * tt + std::size_t(kk);
-            if (!(tepn_x_[j] == 0 && tepn_y_[j] == 0 && tepn_z_[j] == 0)) continue;  // not a boundary edge
-            const V3 a = tp(tt, kk), bq = tp(tt, (kk + 1) % 3), c = tp(tt, (kk + 2) % 3);
-            const V3 nt{tnx_[tt], tny_[tt], tnz_[tt]};
-            const V3 pp = p - (dot(nt, p) - to_[tt]) * nt;  // p in the triangle's plane
-            const V3 ab = bq - a;
-            const double L2 = dot(ab, ab);
-            if (!(L2 > 0)) continue;
-            const double sa = dot(pp - a, ab) / L2;
+            if (!(tbnd_[tt] & (1u << kk))) continue;
+            const V3 a = tp(tt, kk), ab = tp(tt, (kk + 1) % 3) - a;
+            const double sa = dot(pp - a, ab) / dot(ab, ab);
             if (sa < 0 || sa > 1) continue;  // beside the edge's ends: its neighbours decide
-            V3 in = cross(nt, ab);
-            if (dot(in, c - a) < 0) in = -in;
-            in = (1.0 / std::sqrt(dot(in, in))) * in;
+            const std::size_t j = 3 * tt + std::size_t(kk);
+            const V3 in{tin_x_[j], tin_y_[j], tin_z_[j]};
             const double lat = dot(pp - a, in);
             if (lat >= 0 && lat < depth) depth = lat, n = -in;
           }

@@ -269,6 +269,8 @@ class Contact final : public Module {
   std::vector<double> vpn_x_, vpn_y_, vpn_z_;     // per terrain point: angle-weighted pseudo-normal
   std::vector<std::uint8_t> vbnd_;                // per terrain point: on a boundary or non-manifold edge
   std::vector<std::int32_t> tpiece_;              // per triangle: its connected piece of the welded surface
+  std::vector<std::uint8_t> tbnd_;                // 3 bits per triangle: its edge k is a boundary (rim) edge
+  std::vector<double> tin_x_, tin_y_, tin_z_;     // 3 per triangle: a rim edge's inward in-plane unit perpendicular
   // Verlet lists
   double skin_ = 0;
   BoxGrid grid_;
