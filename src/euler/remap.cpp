@@ -42,6 +42,18 @@ inline double open_volume(const FieldPtrs& f, const SolverParams& s, std::size_t
   return th - f.phi[c] >= s.open_min ? (th - f.phi[c]) * V : th * V;
 }
 
+// The open volume the closure of one Lagrangian volume change dV works with: open_volume(), unless
+// the change would leave less than s.open_min V of it (a cell beside a block whose faces close its
+// open part within the step); then θ V, as for a sliver: the water closes the solid's share like
+// void and is not capped. Without this the closure inverted such a cell (W < 0, or ρ < 0 in the
+// predictor and P = NaN: a 58 g film in a cell 90 % block, 5 m above the river, stopped the river
+// case at 8.14 s). The water it lets into the solid's share is leakage, measured (fsi_leak_m3),
+// and the remap's room limit keeps further water out.
+inline double step_open_volume(const FieldPtrs& f, const SolverParams& s, std::size_t c, double V, double dV) {
+  const double Vo = open_volume(f, s, c, V), Vt = theta_of(f, c) * V;
+  return Vo < Vt && Vo + dV < s.open_min * V ? Vt : Vo;
+}
+
 // The share of a cut cell's solid volume that counts as water in its stress weight and in the
 // weight of its faces (remap.hpp, accelerate), as a function of the fill W / (θ V) of its open
 // part: all of it once the open part is at least kSolidShareFill full (a submerged cut cell, or a surface
@@ -149,7 +161,7 @@ StressResult eos_and_stress_t(const LocalBox& b, const FieldPtrs& f, const M& eo
         const double dVh = 0.5 * dt_predict * Vc * div;
         // The water's own volume: less the moving solids' (a further material), capped at the open
         // Lagrangian volume (the excess compresses the water).
-        const double Vo = open_volume(f, s, c, V);
+        const double Vo = step_open_volume(f, s, c, V, dVh);
         double Wh = W + water_volume_change(W, m, Vo, dVh, s);
         if (Vo < Vc && Vo + dVh > 0) Wh = std::min(Wh, Vo + dVh);
         // Fullness of the open volume, and the stress weight α: the fraction of the cell that is
@@ -382,7 +394,7 @@ void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s
                            ap_of(f, 2, c + sz) * f.ub[2][c + sz] - ap_of(f, 2, c) * f.ub[2][c])
                     : dt * A *
                           (f.ub[0][c + 1] - f.ub[0][c] + f.ub[1][c + sy] - f.ub[1][c] + f.ub[2][c + sz] - f.ub[2][c]);
-        const double Vo = open_volume(f, s, c, V);
+        const double Vo = step_open_volume(f, s, c, V, dV), Wc_old = f.W[c];
         if (dV != 0) {
           f.E[c] -= f.P[c] * dV;  // work of the cell's (time-centred) stress on its faces: exact exchange
           f.W[c] += water_volume_change(f.W[c], f.m[c], Vo, dV, s);
@@ -390,6 +402,13 @@ void lagrange_phase(const LocalBox& b, const FieldPtrs& f, const SolverParams& s
         // Moving solids: the water takes at most the open Lagrangian volume; the rest of it is
         // compressed (its density rises, and its pressure pushes it out of the solid's share).
         if (Vo < V * theta_of(f, c) && Vo + dV > 0 && f.W[c] > Vo + dV) f.W[c] = Vo + dV;
+        // A stress-free trace (m < 2 M_min beside moving solids, eos_and_stress) has no pressure to
+        // resist its faces: faces of a few milligrams take any velocity from the momentum remap
+        // (measured: 639 m/s on a 1e-10 kg trace in a cell 88 % block, 17 m above the river), and
+        // a compression beyond its open volume drove W < 0 and stopped the river case at 8.2 s.
+        // Its volume is bookkeeping only: it keeps at least the volume of its mass at rest density.
+        if (f.phi && f.m[c] < 2.0 * s.M_min && !(f.W[c] > 0) && f.m[c] > 0)
+          f.W[c] = std::min(std::max(Wc_old, 0.0), f.m[c] / s.rho_free);
       }
   });
 }
@@ -700,6 +719,16 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
             // A (nearly) empty face: the quotient of two round-off-sized numbers is no velocity.
             // Bound it by the velocities it mixes (moves at most M_min |Δu| of momentum).
             u_new[c] = std::clamp(u_new[c], std::min({uc, u_lo, u_hi}), std::max({uc, u_lo, u_hi}));
+          } else if (M_new < s.M_film) {
+            // A film face (M_new < M_film = 1e-3 ρ0 h³): its control volume can pass on more mass
+            // than it held within the sweep (its fluxes are the averages of its two cells'), and the
+            // update is then no convex combination of the velocities it mixes — spray at the top
+            // of the river case's grid reached 6e4 m/s and set Δt = 3e-5 s. A gross overshoot, beyond
+            // the span of those velocities on either side, is bounded by them; the momentum this
+            // takes is at most M_film times the overshoot (mild overshoots, as in the conservation
+            // tests, are left alone: the remap stays exactly conservative there).
+            const double lo = std::min({uc, u_lo, u_hi}), hi = std::max({uc, u_lo, u_hi}), span = hi - lo;
+            if (u_new[c] < lo - span || u_new[c] > hi + span) u_new[c] = std::clamp(u_new[c], lo, hi);
           }
         }
     }

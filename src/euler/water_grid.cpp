@@ -50,6 +50,7 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity,
   params_.interface = cfg.interface_plic ? Interface::Plic : Interface::Thinc;
   params_.dims = double((cfg.cells[0] > 1) + (cfg.cells[1] > 1) + (cfg.cells[2] > 1));
   params_.M_min = 1e-6 * cfg.material.rho0 * cfg.h * cfg.h * cfg.h;
+  params_.M_film = 1e-3 * cfg.material.rho0 * cfg.h * cfg.h * cfg.h;
   params_.rho_min = cfg.material.p_min > -INFINITY ? density_for_pressure(eos_, cfg.material.p_min) : 0.0;
   params_.rho_free = density_for_pressure(eos_, std::max(0.0, cfg.material.p_min));
   for (int f = 0; f < 6; ++f) params_.faces[std::size_t(f)] = face_kind(cfg.boundaries[std::size_t(f)]);

@@ -77,6 +77,53 @@ TEST(MovingSolidClosure, WaterBeyondTheOpenVolumeAfterTheSolidAdvancedIsCompress
   EXPECT_EQ(r.m[r.c(2)], m0);
 }
 
+TEST(MovingSolidClosure, AStressFreeTraceBesideASolidKeepsAPositiveVolumeWhateverItsFacesDo) {
+  // A trace (m < 2 M_min: it carries no stress, eos_and_stress) in a cell 88 % solid, whose faces
+  // close 20 times its open volume in one step (the river case's 1e-10 kg trace at 639 m/s). It has
+  // no pressure to resist, so the closure alone decides its volume: W stays positive, at most its
+  // previous volume, and its mass is untouched. Water that carries stress is not affected.
+  for (const double m_trace : {1e-10, 1e-3}) {
+    Row r(5);
+    r.s.M_min = 1e-6 * kRho * kV;  // 1e-6 kg: the trace is far below 2 M_min
+    r.s.rho_free = kRho;
+    r.phi[r.c(2)] = 0.88;
+    r.W[r.c(2)] = 0.05 * kV, r.m[r.c(2)] = m_trace;
+    const double dt = 1e-3;
+    const double dV = -20 * 0.12 * kV;
+    r.ub[0][r.c(2)] = -0.5 * dV / (dt * kA), r.ub[0][r.c(3)] = 0.5 * dV / (dt * kA);
+    lagrange_phase(r.b, r.f, r.s, dt);
+    const double W2 = r.W[r.c(2)];
+    if (m_trace < 2 * r.s.M_min) {
+      EXPECT_GT(W2, 0.0);
+      EXPECT_LE(W2, 0.05 * kV);
+      EXPECT_EQ(r.m[r.c(2)], m_trace);
+    } else {
+      EXPECT_LT(W2, 0.0) << "water with stress that is closed beyond its volume is a blow-up the health check reports";
+    }
+  }
+}
+
+TEST(MovingSolidClosure, FacesClosingACutCellsOpenPartWithinAStepDoNotInvertIt) {
+  // A cell 85 % solid whose open 15 % is full of water (real water: it carries stress). A mild
+  // compression, ΔV = −2 % of V, leaves 13 % open (≥ open_min = 10 %): the water takes all of it,
+  // W' = 0.13 V. A violent one, ΔV = −20 % of V, more than the open part: the closure would give
+  // W' = 0.15 V − 0.2 V < 0 (an inverted cell, P = NaN in the predictor: the river case at 8.14 s).
+  // It falls back to the sliver rule for that step — the solid's share closes like void, W' = W —
+  // leaking into the solid's share at most what the faces swept, never W < 0; mass unchanged.
+  for (const double frac : {-0.02, -0.2}) {
+    Row r(5);
+    r.phi[r.c(2)] = 0.85;
+    r.water(2, 0.15 * kV);
+    const double m0 = r.m[r.c(2)], dt = 1e-3, dV = frac * kV;
+    r.ub[0][r.c(2)] = -0.5 * dV / (dt * kA), r.ub[0][r.c(3)] = 0.5 * dV / (dt * kA);
+    lagrange_phase(r.b, r.f, r.s, dt);
+    const double W2 = r.W[r.c(2)];
+    EXPECT_EQ(r.m[r.c(2)], m0);
+    if (frac > -0.05) EXPECT_NEAR(W2, 0.15 * kV + dV, 1e-15 * kV) << "the water takes a compression its open part holds";
+    else EXPECT_NEAR(W2, 0.15 * kV, 1e-15 * kV) << "a compression beyond the open part closes the solid's share as void";
+  }
+}
+
 TEST(MovingSolidClosure, WaterMovingTowardsASolidNeverEntersItAndMassIsConserved) {
   // Cells 0–3 full of water, 4–5 a solid (φ = 1, no water), 6–7 empty. The faces 1–4 move at
   // +1 m/s for Δt = 10 ms (a tenth of a cell): the water is carried towards the solid, and the
