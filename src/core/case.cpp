@@ -268,6 +268,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
       cc.penalty_factor = cp["penalty_factor"].as<double>();
       cc.damping_ratio = cp["damping_ratio"].as<double>();
       cc.points_per_cell = cp["points_per_cell"].as<double>();
+      cc.hardening_depth = cp["hardening_depth"].as<double>();
       if (!c.euler || !c.lagrange)
         throw InputError(file, yaml_line(cp), "coupling", "coupling needs both an euler and a lagrange section");
     }

@@ -138,6 +138,7 @@ struct CouplingConfig {
   double penalty_factor = 0.1;  ///< f in k_p = f K A_p^2 / h^3
   double damping_ratio = 0.5;   ///< ζ of the coupling springs
   double points_per_cell = 2;   ///< coupling points per Euler cell width (>= 2)
+  double hardening_depth = 0.25;  ///< d_h / h of the hardening spring F = k d (1 + (d/d_h)^2); 0: linear
 };
 
 /// Impulse-wave metrics of the water (DESIGN.md §4, docs/outputs.md "Wave metrics").

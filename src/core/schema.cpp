@@ -286,7 +286,13 @@ Spec make_schema() {
              0.0),
           1.0),
        le(ge(real("points_per_cell", "2", "-", "coupling points per Euler cell width on every block face (>= 2)"), 2.0),
-          16.0)}));
+          16.0),
+       le(ge(real("hardening_depth", "0.25", "-",
+                  "d_h / h: each coupling spring hardens with its penetration d, F = k_p d (1 + (d/d_h)^2), so "
+                  "that water driven at a block by a squeeze flow is held within a cell (LS-DYNA's "
+                  "penetration-dependent coupling pressure); 0: linear F = k_p d"),
+             0.0),
+          10.0)}));
 
   // Run metrics (DESIGN.md §4, docs/outputs.md "Wave metrics" and "Landslide dam").
   Spec still_level = real("still_level", "", "m",

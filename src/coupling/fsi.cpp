@@ -23,6 +23,7 @@ FsiOptions fsi_options(const CouplingConfig* cfg) {
     o.penalty_factor = cfg->penalty_factor;
     o.damping_ratio = cfg->damping_ratio;
     o.points_per_cell = cfg->points_per_cell;
+    o.hardening_depth = cfg->hardening_depth;
   }
   return o;
 }
@@ -209,6 +210,12 @@ struct FsiCoupling::Impl {
   }
 
   double stiffness(double a) const { return opt.penalty_factor * K * a * a / (h * h * h); }
+  // The hardening spring (fsi.hpp): F = k0 d (1 + (d/d_h)²), E = k0 (d²/2 + d⁴/(4 d_h²)),
+  // tangent k0 (1 + 3 (d/d_h)²); d_h = hardening_depth × h (0: linear).
+  double d_h = INFINITY;
+  double secant(double k0, double pen) const { return k0 * (1 + (pen / d_h) * (pen / d_h)); }
+  double tangent(double k0, double pen) const { return k0 * (1 + 3 * (pen / d_h) * (pen / d_h)); }
+  double spring_energy(double k0, double pen) const { return k0 * pen * pen * (0.5 + 0.25 * (pen / d_h) * (pen / d_h)); }
   double damping(double k, double a) const { return 2 * opt.damping_ratio * std::sqrt(k * rho0 * a * h); }
 
   // Where the water can be this step: the union of every rank's active tiles, grown by one cell,
@@ -235,8 +242,8 @@ struct FsiCoupling::Impl {
   bool nodes_near_water(const Nodes& X, const std::int64_t* q, int nq) const {
     Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
     for (int a = 0; a < nq; ++a) {
-      const std::size_t n = std::size_t(q[a]);
-      const double x[3] = {X.x[n], X.y[n], X.z[n]};
+      const std::size_t nd = std::size_t(q[a]);
+      const double x[3] = {X.x[nd], X.y[nd], X.z[nd]};
       for (std::size_t c = 0; c < 3; ++c) lo[c] = std::min(lo[c], x[c]), hi[c] = std::max(hi[c], x[c]);
     }
     return near_water(lo, hi);
@@ -343,6 +350,8 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
   I.K = ec.material.rho0 * ec.material.c0 * ec.material.c0;
   I.Mc = std::max(I.opt.mass_fraction * I.rho0 * I.h * I.h * I.h, 2 * I.water->solver_params().M_min);
   for (int a = 0; a < 3; ++a) I.n[std::size_t(a)] = ec.cells[std::size_t(a)];
+  RB_CHECK(I.opt.hardening_depth >= 0, "fsi: negative hardening depth");
+  I.d_h = I.opt.hardening_depth > 0 ? I.opt.hardening_depth * I.h : INFINITY;
   for (int f = 0; f < 6; ++f) I.open[std::size_t(f)] = ec.boundaries[std::size_t(f)] == BoundaryKind::Open;
 
   if (I.rank == 0) {
@@ -550,7 +559,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     const double dpen = contact ? std::max(0.0, I.d[p] + s.dt_prev * rel) : 0.0;
     const double k = I.stiffness(A), cdamp = I.damping(k, A);
     const double Fleak = p_leak(x) * A;
-    const double Fn = dpen > 0 || Fleak > 0 ? std::max(0.0, k * dpen + Fleak + cdamp * rel) : 0.0;
+    const double Fn = dpen > 0 || Fleak > 0 ? std::max(0.0, I.secant(k, dpen) * dpen + Fleak + cdamp * rel) : 0.0;
     r[0] = dpen, r[1] = rel, r[5] = Fn, r[6] = Fn > 0 ? Fleak : 0.0;
     // Only the axes that have water can take the force (equal and opposite on both sides).
     for (int dd = 0; dd < 3; ++dd) r[2 + dd] = st.sum[std::size_t(dd)] > 0 ? Fn * nn[std::size_t(dd)] : 0.0;
@@ -571,18 +580,18 @@ void FsiCoupling::compute_forces(const StepContext& s) {
       ++wet;
       pen_max = std::max(pen_max, r[0]);
       const double k = I.stiffness(A);
-      stored += 0.5 * k * r[0] * r[0];
+      stored += I.spring_energy(k, r[0]);
       // The force's power on the relative motion is |F| ḋ (the axes without water carry neither
-      // force nor ḋ). |F| = k d + F_leak + c ḋ: the spring's part changes the stored ½ k d², the
-      // rest is the damper's (c ḋ² ≥ 0) and the leak force's. Where the clamp F ≥ 0 holds (|F| = 0)
-      // the spring's energy change −k d ḋ > 0 is dissipated: the same formula.
-      damp_power += (Fn - k * r[0] - r[6]) * r[1], leak_power += r[6] * r[1];
+      // force nor ḋ). |F| = F_s(d) + F_leak + c ḋ: the spring's part F_s = k d (1 + (d/d_h)²) changes
+      // its stored energy, the rest is the damper's (c ḋ² ≥ 0) and the leak force's. Where the clamp
+      // F ≥ 0 holds (|F| = 0) the spring's energy change −F_s ḋ > 0 is dissipated: the same formula.
+      damp_power += (Fn - I.secant(k, r[0]) * r[0] - r[6]) * r[1], leak_power += r[6] * r[1];
     }
     F_solid[0] -= Fx, F_solid[1] -= Fy, F_solid[2] -= Fz;
     if (Fx == 0 && Fy == 0 && Fz == 0) continue;
     const Vec3 x{g[0], g[1], g[2]};
     if (!I.stencil(x, f, st)) continue;
-    const double k = I.stiffness(A);
+    const double k = I.tangent(I.stiffness(A), r[0]);
     const double nsum = (std::abs(g[6]) + std::abs(g[7]) + std::abs(g[8])) / A;
     const double F[3] = {Fx, Fy, Fz};
     for (int dd = 0; dd < 3; ++dd)
@@ -619,7 +628,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
       const double xi = I.pt_xi[p], et = I.pt_eta[p];
       const std::array<double, 4> N = face_shape(xi, et);
       const double* g = &I.geo[kGeo * p];
-      const double k = I.stiffness(norm(Vec3{g[6], g[7], g[8]}));
+      const double k = I.tangent(I.stiffness(norm(Vec3{g[6], g[7], g[8]})), r[0]);
       for (int a = 0; a < 4; ++a) {
         const std::size_t q = std::size_t(fn[a]);
         fe.x[q] -= N[a] * r[2], fe.y[q] -= N[a] * r[3], fe.z[q] -= N[a] * r[4];

@@ -11,7 +11,7 @@
 //                                      water (M_f > M_c) and can take a force (not walls, not closed)
 //   ḋ_p = (v_p − u_p)·n_p             rate at which the solid advances into the water
 //   d_p ← max(0, d_p + Δt(n) ḋ_p)     penetration, accumulated while water is present (else 0)
-//   F_p = (k_p d_p + c_p ḋ_p) n_p,     only pushing (F_p·n_p ≥ 0); optionally (FsiOptions::leak_control,
+//   F_p = (k_p d_p (1 + (d_p/d_h)²) + c_p ḋ_p) n_p, only pushing (F_p·n_p ≥ 0); optionally (FsiOptions::leak_control,
 //                                      off) plus the leak pressure f K max(0, W − (θ − φ) V)/V times A_p
 // The blocks' volume fraction φ_c of every cell is written to the water each step: the Euler kernels
 // treat it as a further material (euler/remap.hpp), so no force keeps the water out of the blocks.
@@ -20,9 +20,9 @@
 // F_p,d w_f / Σ w), the block −F_p on its face nodes with the weights N_a: the forces are equal and
 // opposite, so the momentum of water + blocks is conserved. The water's impulse is F_p Δt_mid (the
 // solids' central-difference impulse), applied in its acceleration phase of the step.
-// Stable step: the springs add 2 k_p N_a to the nodes' Gershgorin sums (the solids' bound) and
+// Stable step: the springs add (with their tangent stiffness k_p (1 + 3 (d_p/d_h)²)) 2 k_p N_a to the nodes' Gershgorin sums (the solids' bound) and
 // 2 k_p w_f |n_d| Σ_d' |n_d'| to their faces'; this module proposes 2 √(M_f / g_f) (√(1+ζ²) − ζ).
-// Ledger: the penalty energy Σ ½ k_p d_p² (stored) and the damping dissipation Σ c_p ḋ_p² Δt.
+// Ledger: the penalty energy Σ k_p (d_p²/2 + d_p⁴/(4 d_h²)) (stored) and the damping dissipation Σ c_p ḋ_p² Δt.
 //
 // Parallel: all blocks are on rank 0; rank 0 broadcasts the point geometry, the rank that owns the
 // cell holding a point computes its penetration and force, an allreduce gives every rank every
@@ -55,6 +55,11 @@ struct FsiOptions {
   double penalty_factor = 0.1;   ///< f in k_p = f K A_p² / h³
   double damping_ratio = 0.5;    ///< ζ, of the critical damping of the point's spring with ρ0 A_p h of water
   double points_per_cell = 2;    ///< coupling points per Euler cell width on every face (≥ 2)
+  /// d_h / h: the spring hardens with its penetration, F = k_p d (1 + (d/d_h)²) (stored energy
+  /// k_p (d²/2 + d⁴/(4 d_h²)), tangent stiffness k_p (1 + 3 (d/d_h)²) in the stable step); 0: linear.
+  /// A linear spring let the squeeze jets between a block and the submerged slope of the river case
+  /// (10⁸ Pa, 250 m/s) push a point 2 m = h deep in 0.05 s (docs/coupling.md "Session 8").
+  double hardening_depth = 0.25;
   double mass_fraction = 2e-2;   ///< M_c = this × ρ0 h³: lighter faces are not coupled (traces that leaked
                                  ///< into a block were flung at 10³ m/s with 1e-3: docs/coupling.md)
   double volume_samples_per_cell = 4;  ///< block volume samples per Euler cell width, per axis (φ, leak)

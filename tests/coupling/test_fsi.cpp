@@ -233,6 +233,56 @@ TEST(Fsi, AFaceApproachingTheWaterFeelsNothingUntilItReachesIt) {
   EXPECT_GE(z_first, zs + 0.5 * h - 2 * v * dt_max);
 }
 
+TEST(Fsi, TheCouplingSpringFollowsItsHardeningLawAndItsStoredEnergyIsItsIntegral) {
+  // The force law of a coupling point, against its formula (fsi.hpp): a 0.1 m cube (2 × 2 cells
+  // of 5 cm per face) deep in still water, given a velocity −v along z but not moved, and the water
+  // not advanced: each evaluation adds Δt v to the penetration of every bottom point (n = −z, the
+  // water at rest), nothing to the sides (n ⊥ v) and the top (moving away). After N evaluations
+  // d = N Δt v, and the water's force on the cube is n_b [k d (1 + (d/d_h)²) + c v] with
+  // k = f K A² / h³, c = 2 ζ √(k ρ0 A h) (A the points' area, n_b of them), the stored energy
+  // n_b k (d²/2 + d⁴/(4 d_h²)) — for the linear spring (hardening_depth 0) and the default
+  // d_h = h/4, with d up to 1.2 d_h.
+  const double h = 0.05, v = 2.0, dt = 1e-4, c0 = 50;
+  for (const double hd : {0.0, 0.25}) {
+    auto e = rb::test::water_grid_config({12, 12, 12}, h, c0, 4);
+    e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.55});
+    auto water = std::make_shared<rb::euler::WaterGrid>(MPI_COMM_WORLD, e, Vec3{0, 0, 0});
+    auto s = block({0.25, 0.25, 0.25}, {0.35, 0.35, 0.35}, 1, 2000, {0, 0, 0});
+    if (rank() == 0)
+      for (Index q = 0; q < s->n_nodes(); ++q) s->velocities().z[std::size_t(q)] = -v;
+    s->evaluate_state();
+    rb::coupling::FsiOptions o;
+    o.hardening_depth = hd;
+    auto fsi = std::make_shared<rb::coupling::FsiCoupling>(MPI_COMM_WORLD, water, s, o);
+    const double K = 1000 * c0 * c0, A = 0.025 * 0.025;  // 16 points on a 0.1 m face
+    const double k = o.penalty_factor * K * A * A / (h * h * h), c = 2 * o.damping_ratio * std::sqrt(k * 1000 * A * h);
+    const double dh = hd > 0 ? hd * h : INFINITY;
+    const int n_b = 4;  // ⌈2 × 0.1 / 0.05⌉ = 4 points per side on one face of a 1-element cube: 16
+    StepContext ctx;
+    ctx.dt_prev = dt, ctx.dt = dt;
+    const int N = int(std::ceil(1.2 * 0.25 * h / (v * dt)));
+    for (int step = 1; step <= N; ++step) {
+      ctx.step = step;
+      fsi->compute_forces(ctx);
+      const double d = step * dt * v;
+      const double F = 4 * n_b * (k * d * (1 + (d / dh) * (d / dh)) + c * v);
+      ASSERT_NEAR(fsi->force_on_solids()[2], F, 1e-9 * F) << "hardening " << hd << ", d = " << d;
+      if (step == N) {
+        Ledger L;
+        fsi->energy(L);
+        double E = NAN;
+        for (const auto& term : L.terms())
+          if (term.name == "E_fsi_penalty") E = term.value;
+        const double E_exact = 4 * n_b * k * d * d * (0.5 + 0.25 * (d / dh) * (d / dh));
+        if (rank() == 0) {
+          EXPECT_NEAR(E, E_exact, 1e-9 * E_exact);
+          std::printf("[spring] hardening %.2f: d = %.4g m = %.2f d_h, F = %.6g N, stored %.6g J\n", hd, d, d / (0.25 * h), F, E);
+        }
+      }
+    }
+  }
+}
+
 // Issue #6: a fixed submerged block feels ρ g V within 2 %, and the water inside it stays below
 // 0.5 % of its volume. Met since session 6 (the blocks' φ a further material of the Euler cells,
 // no leakage-control force): 78.47 N against 78.48 N (−0.01 %), leak 3e-12 m³ (0.00 % of V);
@@ -269,51 +319,99 @@ TEST(Fsi, AFixedSubmergedBlockFeelsTheArchimedesBuoyancy) {
   EXPECT_LT(leak_max, 0.005 * V);
 }
 
-// Issue #6: NOT MET in this version (docs/coupling.md, "Session 6"): the draft over 1.5–2 s is
-// 0.1349 m (+34.9 %; session 5: 0.0904 m, −9.6 %); the block heaves slowly with a growing
-// amplitude while the force stays near the weight (39.71 vs 39.24 N mean). 4 min on a loaded
-// machine: too slow for the suite anyway.
-TEST(Fsi, DISABLED_AFloatingBlockSettlesAtTheArchimedesDraft) {
-  // A 0.2 m cube of density 500 released at rest 2 cm above its Archimedes draft (0.1 m) in still
-  // water 0.8 m deep (h = 5 cm, c0 = 100 m/s): after settling, its bottom sits at 0.8 − 0.1 m
-  // within 3 % of the draft, and the water's force on it is its weight within 5 %.
+// Issue #6: a floating block settles at the Archimedes draft within 3 % and stays there. Sessions 5
+// and 6 floated a 0.2 m cube of density 500 and measured its lowest node 35 % too deep. That cube
+// is not stable upright: with the draft d = a/2 its metacentric height is GM = a²/(12 d) − (a − d)/2
+// = −a/12 < 0 (a cube floats flat only for ρ/ρw < 0.211 or > 0.789), so it rolled, and the lowest
+// node of a tilted cube is a corner (the column under its centre sat at the right depth: session 8).
+// This test floats a slab that is stable upright: 0.32 × 0.32 × 0.16 m, density 500, so d = 0.08 m
+// and GM = 0.32²/(12 · 0.08) − (0.16 − 0.08)/2 = +0.067 m.
+TEST(Fsi, AFloatingSlabSettlesAtTheArchimedesDraft) {
+  // Released at rest 2 cm above its equilibrium in still water 0.8 m deep (h = 5 cm, c0 = 100 m/s).
+  // Equilibrium: the draft d = m / (ρ A_b) = 0.08 m below the free surface z_s, which rises as the
+  // slab sinks in: A_t z_s − A_b d = V_w (A_t = 0.64 m² the tank, A_b = 0.1024 m², V_w the water's
+  // volume, fixed). The slab heaves about its equilibrium with a slowly decaying amplitude (period
+  // about 1.3 s: the added mass of the water, confined by the tank, is several times the slab's);
+  // measured over its last full period (between its last two troughs, by 2.6 s): the mean depth of
+  // the slab's bottom face (the mean z of its bottom nodes, not the lowest node) below z_s within
+  // 3 % of d, its tilt below 1°, and the mean force of the water its weight within 5 %, its rms
+  // about that mean below 5 % of it (issue #6 item 3: no oscillation above 5 % of the weight).
   const double h = 0.05;
   auto e = rb::test::water_grid_config({16, 16, 20}, h, 100, 4);
   e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.8});
   const Vec3 g{0, 0, -kG};
   auto water = std::make_shared<rb::euler::WaterGrid>(MPI_COMM_WORLD, e, g);
-  const double z0 = 0.72;  // bottom of the cube at release
-  auto s = block({0.31, 0.33, z0}, {0.51, 0.53, z0 + 0.2}, 2, 500, g);
+  const double a = 0.32, t = 0.16, rho_s = 500, Ab = a * a, At = 0.64, d_eq = rho_s * t / 1000;  // 0.08 m
+  // Initial water: below 0.8 m less the slab's part below it; z_s at equilibrium from the volume.
+  const double z0 = 0.8 - d_eq + 0.02;                       // bottom at release
+  const double Vw = At * 0.8 - Ab * (0.8 - z0);
+  const double zs_eq = (Vw + Ab * d_eq) / At, zb_eq = zs_eq - d_eq;
+  auto s = block({0.24, 0.24, z0}, {0.24 + a, 0.24 + a, z0 + t}, 2, rho_s, g);
   auto fsi = std::make_shared<rb::coupling::FsiCoupling>(MPI_COMM_WORLD, water, s);
-  const double W = 500 * kG * 0.008;
-  double zsum = 0, fsum = 0, tsum = 0;
+  const double W = rho_s * kG * Ab * t;
+  double tilt_max = 0;
   long nst = 0;
-  auto bottom = [&] {
-    double zmin = 1e9;
-    for (const double z : s->positions().z) zmin = std::min(zmin, z);
-    return -rb::test::max_all(-zmin);
+  std::vector<double> ts, zs, fs, dts;
+  // Mean z of the bottom face's nodes (the 9 nodes at the slab's lowest node level at the start)
+  // and the tilt: the largest z difference across the bottom face over its width.
+  std::vector<Index> bottom_nodes;
+  if (rank() == 0)
+    for (Index q = 0; q < s->n_nodes(); ++q)
+      if (std::abs(s->positions().z[std::size_t(q)] - z0) < 1e-9) bottom_nodes.push_back(q);
+  auto bottom = [&](double& tilt) {
+    double zm = 0, lo = 1e9, hi = -1e9;
+    for (const Index q : bottom_nodes) {
+      const double z = s->positions().z[std::size_t(q)];
+      zm += z / double(bottom_nodes.size()), lo = std::min(lo, z), hi = std::max(hi, z);
+    }
+    tilt = rank() == 0 ? std::atan((hi - lo) / a) * 180 / M_PI : 0.0;
+    tilt = rb::test::max_all(tilt);
+    return rb::test::sum_all(zm);
   };
   auto w = std::make_shared<Watch>();
   w->after = [&](const StepContext& ctx) {
-    const double zb = bottom();
+    double tilt = 0;
+    const double zb = bottom(tilt);
     if (getenv("RB_VERBOSE") && nst++ % 200 == 0) {
       const double leak = fsi->leak_volume();
       if (rank() == 0)
-        std::printf("t %.3f bottom %.5f force %.3f (weight %.3f) leak %.3g m3\n", ctx.t, zb, fsi->force_on_solids()[2], W, leak);
+        std::printf("t %.3f bottom %.5f (equilibrium %.5f) tilt %.2f deg force %.3f (weight %.3f) leak %.3g m3\n", ctx.t,
+                    zb, zb_eq, tilt, fsi->force_on_solids()[2], W, leak);
     }
-    if (ctx.t < 1.5) return;
-    zsum += zb * ctx.dt, fsum += fsi->force_on_solids()[2] * ctx.dt, tsum += ctx.dt;
+    if (ctx.t < 0.3) return;
+    ts.push_back(ctx.t), zs.push_back(zb), fs.push_back(fsi->force_on_solids()[2]), dts.push_back(ctx.dt);
+    tilt_max = std::max(tilt_max, tilt);
   };
   rb::test::MemoryOutputs out;
-  const CaseConfig cfg = config("float", 2.0);
+  const CaseConfig cfg = config("float", 2.6);
   Driver d(MPI_COMM_WORLD, cfg, out);
   d.add(water), d.add(s), d.add(fsi), d.add(w);
   d.run();
-  const double zb = zsum / tsum, F = fsum / tsum, leak = fsi->leak_volume();
+  // Troughs: samples lower than every sample within 0.2 s on either side.
+  std::vector<std::size_t> troughs;
+  for (std::size_t i = 0, lo = 0, hi = 0; i < ts.size(); ++i) {
+    while (ts[lo] < ts[i] - 0.2) ++lo;
+    while (hi + 1 < ts.size() && ts[hi + 1] <= ts[i] + 0.2) ++hi;
+    if (ts[i] - 0.2 < ts.front() || ts[i] + 0.2 > ts.back()) continue;
+    bool low = true;
+    for (std::size_t j = lo; j <= hi && low; ++j) low = j == i || zs[j] > zs[i];
+    if (low) troughs.push_back(i);
+  }
+  ASSERT_GE(troughs.size(), 2u) << "no full heave period by the end of the run";
+  const std::size_t i0 = troughs[troughs.size() - 2], i1 = troughs.back();
+  double zsum = 0, fsum = 0, f2sum = 0, tsum = 0;
+  for (std::size_t i = i0; i < i1; ++i) zsum += zs[i] * dts[i], fsum += fs[i] * dts[i], f2sum += fs[i] * fs[i] * dts[i], tsum += dts[i];
+  const double zb = zsum / tsum, F = fsum / tsum, Frms = std::sqrt(std::max(0.0, f2sum / tsum - F * F));
+  const double leak = fsi->leak_volume(), draft = zs_eq - zb;
   if (rank() == 0)
-    std::printf("[float] bottom over 1.5-2 s %.5f m (Archimedes 0.70000): draft %.5f m vs 0.1 (%.2f %%); force %.3f N vs "
-                "weight %.3f N; leak at 2 s %.3g m3 (%.2f %% of V)\n", zb, 0.8 - zb, 100 * ((0.8 - zb) / 0.1 - 1), F, W,
-                leak, 100 * leak / 0.008);
-  EXPECT_NEAR(0.8 - zb, 0.1, 0.003);
+    std::printf("[float] heave period %.3f s (troughs at %.3f and %.3f s); slab bottom over it %.5f m (equilibrium %.5f, surface %.5f): draft %.5f m vs %.3f (%.2f %%); "
+                "tilt <= %.2f deg; force %.3f N vs weight %.3f N, rms %.3f N (%.1f %%); leak at the end %.3g m3 (%.3f %% of "
+                "the submerged volume)\n",
+                ts[i1] - ts[i0], ts[i0], ts[i1], zb, zb_eq, zs_eq, draft, d_eq, 100 * (draft / d_eq - 1), tilt_max, F, W, Frms, 100 * Frms / W, leak,
+                100 * leak / (Ab * d_eq));
+  EXPECT_NEAR(draft, d_eq, 0.03 * d_eq);
+  EXPECT_LT(tilt_max, 1.0);
   EXPECT_NEAR(F, W, 0.05 * W);
+  EXPECT_LT(Frms, 0.05 * W);
+  EXPECT_LT(leak, 0.005 * Ab * d_eq);
 }
