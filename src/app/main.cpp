@@ -222,6 +222,7 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
     facts.t_s = s.t;
     facts.wall_s = s.wall_s;
     facts.stop_reason = s.stop_reason;
+    facts.module_wall_s = s.module_wall_s;
     facts.ranks = size;
     const double rss = rb::io::peak_rss_bytes();
     MPI_Reduce(&rss, &facts.peak_rss_max_bytes, 1, MPI_DOUBLE, MPI_MAX, 0, comm);

@@ -266,6 +266,10 @@ RunSummary Driver::run() {
   summary.stop_reason = "end time reached";
   const double wall_interval = cfg_.output.checkpoint_wall_interval;
   const long step_interval = cfg_.output.checkpoint_step_interval;
+  // Each module's share of the loop (compute_forces + advance), measured in this run: the ratios
+  // of docs/performance.md (e.g. the coupling's cost against the Euler step's) come from one run.
+  std::vector<double> module_wall(modules_.size(), 0.0);
+  const double loop_start = MPI_Wtime();
   while (s.t < t_end - t_tol) {
     if (cfg_.time.max_steps > 0 && s.step >= cfg_.time.max_steps) {
       summary.stop_reason = "step limit reached";
@@ -295,7 +299,11 @@ RunSummary Driver::run() {
     dt = std::min(dt, t_end - s.t);
     s.dt = dt;
     // 2. forces at x(n); 3. v(n+1/2), x(n+1)
-    for (const auto& m : modules_) m->compute_forces(s);
+    for (std::size_t i = 0; i < modules_.size(); ++i) {
+      const double w0 = MPI_Wtime();
+      modules_[i]->compute_forces(s);
+      module_wall[i] += MPI_Wtime() - w0;
+    }
     // The forces of x(n) do not depend on dt(n+1), but the step that integrates them must be
     // stable for them: springs that appeared at x(n) (contact points, docs/contact.md) enter the
     // modules' bounds only in this phase. Without this, a pile of blocks falling onto a slope took
@@ -313,7 +321,11 @@ RunSummary Driver::run() {
       s.dt = dt = inject_factor_ * dt;  // fault injection (tests): a step beyond the stable bound
       limit.who = "injected unstable step";
     }
-    for (const auto& m : modules_) m->advance(s);
+    for (std::size_t i = 0; i < modules_.size(); ++i) {
+      const double w0 = MPI_Wtime();
+      modules_[i]->advance(s);
+      module_wall[i] += MPI_Wtime() - w0;
+    }
     s.t += dt;
     s.dt_prev = dt;
     s.dt = 0;
@@ -362,6 +374,22 @@ RunSummary Driver::run() {
   summary.steps = s.step;
   summary.t = s.t;
   summary.wall_s = MPI_Wtime() - wall_start_;
+  {
+    const double loop = MPI_Wtime() - loop_start;
+    double modules_total = 0;
+    for (const double w : module_wall) modules_total += w;
+    module_wall.push_back(loop - modules_total);
+    MPI_Allreduce(MPI_IN_PLACE, module_wall.data(), int(module_wall.size()), MPI_DOUBLE, MPI_MAX, comm_);
+    std::string line;
+    for (std::size_t i = 0; i < module_wall.size(); ++i) {
+      const std::string name = i < modules_.size() ? modules_[i]->name() : "driver";
+      summary.module_wall_s.emplace_back(name, module_wall[i]);
+      line += fmt::format("{}{} {:.4g} s ({:.1f} %)", i ? ", " : "", name, module_wall[i],
+                          loop > 0 ? 100 * module_wall[i] / loop : 0.0);
+    }
+    if (rank_ == 0 && s.step > start_.step)
+      spdlog::info("wall time of the {} steps by module (largest over the ranks): {}", s.step - start_.step, line);
+  }
   summary.last_limit = limit;
   const double scale = ledger_.scale();
   summary.energy_error_rel = scale > 0 ? std::abs(ledger_.balance_error()) / scale : 0.0;

@@ -17,6 +17,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/case.hpp"
@@ -81,6 +82,10 @@ struct RunSummary {
   std::string stop_reason;
   StableStep last_limit;        ///< the bound that set the last step
   double energy_error_rel = 0;  ///< |E(t) − E(0)| / scale at the end
+  /// Wall-clock time of each module's compute_forces + advance in this run's time loop [s] (the
+  /// largest over the ranks), in the modules' order, and the rest of the loop ("driver": the stable
+  /// step, the health checks, outputs and checkpoints) last.
+  std::vector<std::pair<std::string, double>> module_wall_s;
 };
 
 class Driver {

@@ -119,7 +119,10 @@ std::string SummaryTracker::json(const RunFacts& f) const {
   const auto m = metrics(f);
   for (std::size_t i = 0; i < m.size(); ++i)
     s += fmt::format("    {}: {}{}\n", quoted(m[i].first), num(m[i].second), i + 1 < m.size() ? "," : "");
-  s += "  },\n  \"columns\": {\n";
+  s += "  },\n  \"module_wall_s\": {";
+  for (std::size_t i = 0; i < f.module_wall_s.size(); ++i)
+    s += fmt::format("{}{}: {}", i ? ", " : "", quoted(f.module_wall_s[i].first), num(f.module_wall_s[i].second));
+  s += "},\n  \"columns\": {\n";
   for (std::size_t i = 0; i < order_.size(); ++i) {
     const ColumnRecord& r = columns_.at(order_[i]);
     s += fmt::format("    {}: {{\"max\": {}, \"t_max\": {}, \"min\": {}, \"t_min\": {}, \"final\": {}}}{}\n",

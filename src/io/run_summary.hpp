@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/history.hpp"
@@ -42,6 +43,8 @@ struct RunFacts {
     double length_m = 0, width_m = 0, height_m = 0, volume_in_river_m3 = 0, volume_blocks_m3 = 0;
   };
   std::optional<Dam> dam;
+  /// Wall time of each module in this run's time loop [s] (Driver's RunSummary::module_wall_s).
+  std::vector<std::pair<std::string, double>> module_wall_s;
 };
 
 class SummaryTracker {

@@ -265,3 +265,42 @@ TEST(Driver, HistoryRowsAtTheInterval) {
   }
   EXPECT_EQ(rows, 11);
 }
+
+TEST(Driver, TheRunReportsEachModulesWallTimeAndTheyAddUpToTheLoop) {
+  // A module that spins 1 ms in every advance beside a free fall that costs microseconds: the
+  // summary's per-module times (the largest over the ranks) must give the spinner at least its
+  // 1 ms per step, the free fall less, and with the rest of the loop ("driver") add up to the
+  // loop's wall time, which lies within the run's (to the ranks' imbalance).
+  struct Spinner : rb::Module {
+    std::string name() const override { return "spinner"; }
+    bool has_dynamics() const override { return true; }
+    rb::StableStep stable_step() const override { return {1e-3, "spinner", "-"}; }
+    void advance(const rb::StepContext&) override {
+      const double t0 = MPI_Wtime();
+      while (MPI_Wtime() - t0 < 1e-3) {
+      }
+    }
+  };
+  auto cfg = make_config("module_wall", 0.05);
+  rb::io::FileOutputs out(MPI_COMM_WORLD, cfg);
+  rb::Driver d(MPI_COMM_WORLD, cfg, out);
+  auto ff = std::make_shared<FreeFall>();
+  ff->vary = false;
+  d.add(ff);
+  d.add(std::make_shared<Spinner>());
+  const rb::RunSummary s = d.run();
+  ASSERT_EQ(s.module_wall_s.size(), 3u);
+  EXPECT_EQ(s.module_wall_s[0].first, "freefall");
+  EXPECT_EQ(s.module_wall_s[1].first, "spinner");
+  EXPECT_EQ(s.module_wall_s[2].first, "driver");
+  double sum = 0;
+  for (const auto& [name, w] : s.module_wall_s) {
+    EXPECT_GE(w, 0.0) << name;
+    sum += w;
+  }
+  EXPECT_GE(s.module_wall_s[1].second, 1e-3 * double(s.steps));
+  EXPECT_LT(s.module_wall_s[0].second, s.module_wall_s[1].second);
+  // (each entry is a maximum over the ranks, whose loops the per-step reductions keep in step)
+  EXPECT_LE(sum, 1.2 * s.wall_s + 1e-3);
+  EXPECT_GE(sum, 0.5 * s.wall_s);  // the loop is the run's bulk (50 steps of >= 1 ms)
+}
