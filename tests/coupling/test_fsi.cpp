@@ -211,6 +211,54 @@ TEST(Fsi, ABlockEnteringWaterAcrossTheRankBoundaryGivesTheSameResultOnOneAndTwoR
   EXPECT_NEAR(one.mw, two.mw, 1e-12 * one.mw);
 }
 
+// Issue #6 item 2: bounded leakage — the water found inside a block entering the water stays below
+// 0.5 % of its submerged volume for entry speeds up to 10 m/s; at 40 m/s it is measured and
+// reported (docs/coupling.md). A 0.2 m cube (density 2000) shot down into a pool 0.6 m deep
+// (h = 5 cm) from 1 cm above it, at v = 2, 10 and 40 m/s, with c0 = 10 v (Mach 0.1: the tests may
+// reduce c0, issue #6), for the time of 0.3 m of travel at v (the water slows it). The leak is the
+// coupling's own measure, Σ_c max(0, W_c − (θ_c − φ_c) V), and the submerged volume the cube's part
+// below the still surface, counted from one cell deep on (below that the ratio of two small
+// numbers says nothing).
+TEST(Fsi, TheWaterInsideABlockEnteringAtUpTo10MetresPerSecondStaysBelowHalfAPercent) {
+  const double h = 0.05, a = 0.2, zs = 0.6;
+  for (const double v : {2.0, 10.0, 40.0}) {
+    auto e = rb::test::water_grid_config({16, 16, 20}, h, 10 * v, 4);
+    e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, zs});
+    e.boundaries[5] = rb::BoundaryKind::Open;
+    const Vec3 g{0, 0, -kG};
+    auto water = std::make_shared<rb::euler::WaterGrid>(MPI_COMM_WORLD, e, g);
+    const double z0 = zs + 0.01;
+    auto s = block({0.31, 0.33, z0}, {0.31 + a, 0.33 + a, z0 + a}, 2, 2000, g);
+    if (rank() == 0)
+      for (Index q = 0; q < s->n_nodes(); ++q) s->velocities().z[std::size_t(q)] = -v;
+    s->evaluate_state();
+    auto fsi = std::make_shared<rb::coupling::FsiCoupling>(MPI_COMM_WORLD, water, s);
+    double worst = 0, worst_depth = 0, depth_end = 0;
+    auto w = std::make_shared<Watch>();
+    w->after = [&](const StepContext&) {
+      double zmin = 1e9;
+      for (const double z : s->positions().z) zmin = std::min(zmin, z);
+      zmin = -rb::test::max_all(-zmin);
+      const double depth = zs - zmin;
+      depth_end = depth;
+      if (depth < h) return;
+      const double sub = a * a * std::min(a, depth), leak = fsi->leak_volume();
+      if (leak / sub > worst) worst = leak / sub, worst_depth = depth;
+    };
+    rb::test::MemoryOutputs out;
+    const CaseConfig cfg = config("leak_" + std::to_string(int(v)), 0.3 / v);  // 0.3 m of travel at the entry speed
+    Driver d(MPI_COMM_WORLD, cfg, out);
+    d.add(water), d.add(s), d.add(fsi), d.add(w);
+    const RunSummary sum = d.run();
+    if (rank() == 0)
+      std::printf("[leak] entry at %.0f m/s (c0 %.0f m/s): %ld steps, bottom %.3f m deep at the end; largest leak %.3g %% of "
+                  "the submerged volume (at %.3f m deep)\n",
+                  v, 10 * v, sum.steps, depth_end, 100 * worst, worst_depth);
+    EXPECT_GT(depth_end, 0.1) << "the cube did not enter";
+    if (v <= 10) EXPECT_LT(worst, 0.005) << "entry at " << v << " m/s";
+  }
+}
+
 TEST(Fsi, TheBlocksVolumeIsNotWaterAtTheStart) {
   // A 0.2 m cube across cell boundaries in a full tank: the initial water loses the cube's volume
   // (sampled at 2 points per cell width per axis: within 1 %), and only in the cells it occupies.
