@@ -31,7 +31,7 @@ FsiOptions fsi_options(const CouplingConfig* cfg) {
 namespace {
 
 constexpr int kGeo = 9;  // per point: x, y, z, v (3), n A (3)
-constexpr int kRes = 7;  // per point: d, ḋ, F (3, on the axes with water), |F|, F_leak (its leak part)
+constexpr int kRes = 8;  // per point: d, ḋ, F (3, on the axes with water), |F|, F_leak (its leak part), in contact (1/0)
 
 // Hexahedron faces (lagrange/block_mesh.hpp node order), each in a cyclic order.
 constexpr int kHexFace[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
@@ -75,6 +75,7 @@ struct FsiCoupling::Impl {
 
   // every rank, per point
   std::vector<double> d, geo, res;
+  std::vector<double> e_spring;  // the stored energy of each point's spring at the last evaluation [J]
   // faces written last step, per axis (local indices), and their stiffness sums
   std::array<std::vector<std::size_t>, 3> touched;
   std::array<std::vector<double>, 3> g_face;
@@ -426,6 +427,7 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
   MPI_Bcast(&np, 1, MPI_LONG, 0, comm);
   n_points_ = std::size_t(np);
   I.d.assign(n_points_, 0.0);
+  I.e_spring.assign(n_points_, 0.0);
   I.geo.assign(kGeo * n_points_, 0.0);
   I.res.assign(kRes * n_points_, 0.0);
   const auto& b = I.water->local_box();
@@ -560,18 +562,24 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     const double k = I.stiffness(A), cdamp = I.damping(k, A);
     const double Fleak = p_leak(x) * A;
     const double Fn = dpen > 0 || Fleak > 0 ? std::max(0.0, I.secant(k, dpen) * dpen + Fleak + cdamp * rel) : 0.0;
-    r[0] = dpen, r[1] = rel, r[5] = Fn, r[6] = Fn > 0 ? Fleak : 0.0;
+    r[0] = dpen, r[1] = rel, r[5] = Fn, r[6] = Fn > 0 ? Fleak : 0.0, r[7] = contact ? 1.0 : 0.0;
     // Only the axes that have water can take the force (equal and opposite on both sides).
     for (int dd = 0; dd < 3; ++dd) r[2 + dd] = st.sum[std::size_t(dd)] > 0 ? Fn * nn[std::size_t(dd)] : 0.0;
   }
   if (np > 0) MPI_Allreduce(MPI_IN_PLACE, I.res.data(), int(I.res.size()), MPI_DOUBLE, MPI_SUM, I.comm);
   // 2. Every rank: the water's share on its own faces; the stiffness for the stable step.
   Vec3 F_solid{0, 0, 0};
-  double pen_max = 0, stored = 0, damp_power = 0, leak_power = 0;
+  double pen_max = 0, stored = 0, damp_power = 0, leak_power = 0, released = 0;
   long wet = 0;
   for (std::size_t p = 0; p < np; ++p) {
     const double* r = &I.res[kRes * p];
+    // A point whose water has gone (no wet stencil, the cell beyond it drained, or no owner) forgets
+    // its penetration: the spring's energy leaves the model without doing work. It is booked as
+    // dissipated (D_fsi_damping), or the ledger would lose it (the hardening spring holds up to
+    // 17 x the linear one's energy at d = h; the river case lost 7.7e8 J of stored energy in 0.2 s).
+    if (I.d[p] > 0 && r[0] == 0 && r[7] == 0) released += I.e_spring[p];
     I.d[p] = r[0];
+    I.e_spring[p] = 0;
     const double Fx = r[2], Fy = r[3], Fz = r[4];
     const double* g = &I.geo[kGeo * p];
     const double A = norm(Vec3{g[6], g[7], g[8]});
@@ -580,7 +588,8 @@ void FsiCoupling::compute_forces(const StepContext& s) {
       ++wet;
       pen_max = std::max(pen_max, r[0]);
       const double k = I.stiffness(A);
-      stored += I.spring_energy(k, r[0]);
+      I.e_spring[p] = I.spring_energy(k, r[0]);
+      stored += I.e_spring[p];
       // The force's power on the relative motion is |F| ḋ (the axes without water carry neither
       // force nor ḋ). |F| = F_s(d) + F_leak + c ḋ: the spring's part F_s = k d (1 + (d/d_h)²) changes
       // its stored energy, the rest is the damper's (c ḋ² ≥ 0) and the leak force's. Where the clamp
@@ -635,7 +644,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
         gw[q] += 2 * k * N[a];
       }
     }
-    I.damping_J += damp_power * s.dt_mid();
+    I.damping_J += damp_power * s.dt_mid() + released;
     I.leak_work_J += leak_power * s.dt_mid();
   }
   force_ = F_solid;
@@ -710,6 +719,7 @@ double FsiCoupling::leak_volume() const {
 
 void FsiCoupling::save_state(StateWriter& w) const {
   w.array("penetration_m", p_->d);
+  w.array("spring_energy_J", p_->e_spring);
   w.per_rank("dt_bound_s", p_->dt_bound);  // this rank's faces (its "where" text is not kept)
   w.per_rank("damping_J", p_->damping_J);
   w.per_rank("stored_J", p_->stored_J);
@@ -723,6 +733,12 @@ void FsiCoupling::load_state(StateReader& r) {
     throw Error("fsi: the checkpoint has " + std::to_string(d.size()) + " coupling points, this case " +
                 std::to_string(p_->d.size()));
   p_->d = d;
+  // (checkpoints before session 8 have no spring energies: a point that loses its water in the
+  // first step after such a restart books nothing)
+  if (r.has("spring_energy_J")) {
+    const std::vector<double> e = r.array("spring_energy_J");
+    if (e.size() == d.size()) p_->e_spring = e;
+  }
   p_->dt_bound = r.per_rank_share("dt_bound_s");
   p_->dt_where = "faces of this rank (restart)";
   p_->damping_J = r.per_rank_share("damping_J");

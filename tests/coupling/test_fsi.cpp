@@ -255,7 +255,9 @@ TEST(Fsi, TheWaterInsideABlockEnteringAtUpTo10MetresPerSecondStaysBelowHalfAPerc
                   "the submerged volume (at %.3f m deep)\n",
                   v, 10 * v, sum.steps, depth_end, 100 * worst, worst_depth);
     EXPECT_GT(depth_end, 0.1) << "the cube did not enter";
-    if (v <= 10) EXPECT_LT(worst, 0.005) << "entry at " << v << " m/s";
+    if (v <= 10) {
+      EXPECT_LT(worst, 0.005) << "entry at " << v << " m/s";
+    }
   }
 }
 
@@ -376,7 +378,8 @@ TEST(Fsi, TheCouplingSpringFollowsItsHardeningLawAndItsStoredEnergyIsItsIntegral
   // d = N Δt v, and the water's force on the cube is n_b [k d (1 + (d/d_h)²) + c v] with
   // k = f K A² / h³, c = 2 ζ √(k ρ0 A h) (A the points' area, n_b of them), the stored energy
   // n_b k (d²/2 + d⁴/(4 d_h²)) — for the linear spring (hardening_depth 0) and the default
-  // d_h = h/4, with d up to 1.2 d_h.
+  // d_h = h/4, with d up to 1.2 d_h. Then the water leaves the points: their stored energy must
+  // be booked as dissipated.
   const double h = 0.05, v = 2.0, dt = 1e-4, c0 = 50;
   for (const double hd : {0.0, 0.25}) {
     auto e = rb::test::water_grid_config({12, 12, 12}, h, c0, 4);
@@ -414,6 +417,30 @@ TEST(Fsi, TheCouplingSpringFollowsItsHardeningLawAndItsStoredEnergyIsItsIntegral
           std::printf("[spring] hardening %.2f: d = %.4g m = %.2f d_h, F = %.6g N, stored %.6g J\n", hd, d, d / (0.25 * h), F, E);
         }
       }
+    }
+    // The water leaves the points (the cube is lifted out of the pool in one jump): they forget
+    // their penetration without doing work, and the ledger must book the stored energy as
+    // dissipated — stored + dissipated unchanged.
+    const auto terms = [&] {
+      Ledger L;
+      fsi->energy(L);
+      double E = 0, D = 0;
+      for (const auto& term : L.terms()) {
+        if (term.name == "E_fsi_penalty") E = term.value;
+        if (term.name == "D_fsi_damping") D = term.value;
+      }
+      return std::pair{E, D};
+    };
+    const auto [E0, D0] = terms();
+    if (rank() == 0)
+      for (Index q = 0; q < s->n_nodes(); ++q) s->positions().z[std::size_t(q)] += 0.4, s->velocities().z[std::size_t(q)] = 0;
+    ctx.step = N + 1;
+    fsi->compute_forces(ctx);
+    const auto [E1, D1] = terms();
+    EXPECT_EQ(fsi->force_on_solids()[2], 0.0);
+    if (rank() == 0) {
+      EXPECT_EQ(E1, 0.0);
+      EXPECT_NEAR(D1 - D0, E0, 1e-12 * E0) << "the spring energy of the points the water left must be booked";
     }
   }
 }
