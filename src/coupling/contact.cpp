@@ -2,8 +2,6 @@
 // docs/contact.md.
 #include "coupling/contact.hpp"
 
-#include "core/union_find.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>

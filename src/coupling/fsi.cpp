@@ -737,7 +737,10 @@ void FsiCoupling::load_state(StateReader& r) {
   // first step after such a restart books nothing)
   if (r.has("spring_energy_J")) {
     const std::vector<double> e = r.array("spring_energy_J");
-    if (e.size() == d.size()) p_->e_spring = e;
+    if (e.size() != d.size())
+      throw Error("fsi: the checkpoint has " + std::to_string(e.size()) + " spring energies for " +
+                  std::to_string(d.size()) + " coupling points");
+    p_->e_spring = e;
   }
   p_->dt_bound = r.per_rank_share("dt_bound_s");
   p_->dt_where = "faces of this rank (restart)";

@@ -715,20 +715,20 @@ void remap_sweep(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, d
           const double M_old = 0.5 * (m_old[c - sc] + m_old[c]);
           // (flux_lo − flux_hi) first: the update is then exactly mirror-symmetric in floating point.
           u_new[c] = M_new > 0 ? (M_old * uc + (flux_lo - flux_hi)) / M_new : 0.0;
-          if (M_new < s.M_min) {
-            // A (nearly) empty face: the quotient of two round-off-sized numbers is no velocity.
-            // Bound it by the velocities it mixes (moves at most M_min |Δu| of momentum).
-            u_new[c] = std::clamp(u_new[c], std::min({uc, u_lo, u_hi}), std::max({uc, u_lo, u_hi}));
-          } else if (M_new < s.M_film) {
-            // A film face (M_new < M_film = 1e-3 ρ0 h³): its control volume can pass on more mass
-            // than it held within the sweep (its fluxes are the averages of its two cells'), and the
-            // update is then no convex combination of the velocities it mixes — spray at the top
-            // of the river case's grid reached 6e4 m/s and set Δt = 3e-5 s. A gross overshoot, beyond
-            // the span of those velocities on either side, is bounded by them; the momentum this
-            // takes is at most M_film times the overshoot (mild overshoots, as in the conservation
-            // tests, are left alone: the remap stays exactly conservative there).
-            const double lo = std::min({uc, u_lo, u_hi}), hi = std::max({uc, u_lo, u_hi}), span = hi - lo;
-            if (u_new[c] < lo - span || u_new[c] > hi + span) u_new[c] = std::clamp(u_new[c], lo, hi);
+          if (M_new < std::max(s.M_min, s.M_film)) {
+            // A light face's update is bounded by the velocities it mixes, [vmin, vmax]:
+            // * a (nearly) empty face (M_new < M_min): the quotient of two round-off-sized numbers
+            //   is no velocity; always bounded (moves at most M_min |Δu| of momentum);
+            // * a film face (M_new < M_film = 1e-3 ρ0 h³): its control volume can pass on more mass
+            //   than it held within the sweep (its fluxes are the averages of its two cells'), and
+            //   the update is then no convex combination — spray at the top of the river case's grid
+            //   reached 6e4 m/s and set Δt = 3e-5 s. Only a gross overshoot, beyond the span of those
+            //   velocities on either side, is bounded; the momentum this takes is at most M_film
+            //   times the overshoot (mild overshoots, as in the conservation tests, are left alone:
+            //   the remap stays exactly conservative there).
+            const double vmin = std::min({uc, u_lo, u_hi}), vmax = std::max({uc, u_lo, u_hi}), span = vmax - vmin;
+            if (M_new < s.M_min || u_new[c] < vmin - span || u_new[c] > vmax + span)
+              u_new[c] = std::clamp(u_new[c], vmin, vmax);
           }
         }
     }

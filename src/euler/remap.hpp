@@ -149,8 +149,9 @@ struct SolverParams {
   double mu = 0;                       ///< Pa s, dynamic viscosity (Newtonian)
   double alpha_eps = 1e-9;             ///< α below this: empty for the interface reconstruction
   double alpha_full = 1e-6;            ///< α ≥ 1 − alpha_full: a full cell (it carries the EOS stress)
-  double M_film = 0;                   ///< kg; the momentum remap of a face lighter than this after the
-                                       ///< sweep is bounded by the velocities it mixes (remap_sweep; 0: M_min)
+  double M_film = 0;                   ///< kg; a face lighter than this after a sweep whose momentum update
+                                       ///< overshoots the velocities it mixes by more than their span is
+                                       ///< bounded by them (remap_sweep; 0: off)
   double M_min = 0;                    ///< kg; faces lighter than this feel no force (water films
                                        ///< of < 1e-6 of a cell, left by round-off, do not fly off)
   double open_min = 0.1;               ///< moving solids (FieldPtrs::phi): a cell whose open fraction
