@@ -135,6 +135,7 @@ add_test(NAME docs.case_reference_current
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/app/check_reference_doc.cmake)
 rb_test(test_terrain_cells SOURCES coupling/test_terrain_cells.cpp LIBS rb_coupling RANKS 2)
 rb_test(test_fsi SOURCES coupling/test_fsi.cpp LIBS rb_coupling RANKS 2)
+rb_test(test_structures SOURCES coupling/test_structures.cpp LIBS rb_coupling RANKS 2)
 # The parameter sweep (scripts/sweep, docs/sweep.md) on a tiny dry case over k = 0, 1
 # (tests/app/sweep_cli.sh): the runs, their effective k and the summary table; resume after the
 # sweep is killed with kill -9 or stopped by SIGTERM while the second case runs; the emitted

@@ -183,6 +183,39 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         lc.source_rocks.push_back(s);
       }
     }
+    if (const YAML::Node st = l["structures"]; st.IsDefined()) {
+      for (std::size_t i = 0; i < st.size(); ++i) {
+        const std::string key = "lagrange.structures[" + std::to_string(i) + "]";
+        StructureConfig s;
+        s.name = st[i]["name"].as<std::string>();
+        if (s.name.empty() || s.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") !=
+                                  std::string::npos)
+          throw InputError(file, yaml_line(st[i]["name"]), key + ".name",
+                           "'" + s.name + "' must be [A-Za-z0-9_-]+ (it names history columns)");
+        for (const auto& other : lc.structures)
+          if (other.name == s.name)
+            throw InputError(file, yaml_line(st[i]["name"]), key + ".name", "structure '" + s.name + "' is defined twice");
+        const std::string mat = st[i]["material"].as<std::string>();
+        for (std::size_t j = 0; j < lc.materials.size(); ++j)
+          if (lc.materials[j].name == mat) s.material = int(j);
+        if (s.material < 0)
+          throw InputError(file, yaml_line(st[i]["material"]), key + ".material",
+                           "unknown material '" + mat + "' (define it in lagrange.materials)");
+        s.min = vec3(st[i]["min"]);
+        s.max = vec3(st[i]["max"]);
+        for (int a = 0; a < 3; ++a)
+          if (!(s.max[std::size_t(a)] > s.min[std::size_t(a)]))
+            throw InputError(file, yaml_line(st[i]["max"]), key + ".max",
+                             std::string("max.") + "xyz"[a] + " must be greater than min." + "xyz"[a]);
+        s.cells = int3(st[i]["cells"]);
+        const double elems = double(s.cells[0]) * double(s.cells[1]) * double(s.cells[2]);
+        if (elems > 1.0e9)
+          throw InputError(file, yaml_line(st[i]["cells"]), key + ".cells", std::to_string(elems) + " elements is more than 1e9");
+        const char* faces[6] = {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
+        for (std::size_t f = 0; f < 6; ++f) s.fixed_faces[f] = st[i]["fixed_faces"][faces[f]].as<bool>();
+        lc.structures.push_back(s);
+      }
+    }
     c.lagrange = lc;
   }
 

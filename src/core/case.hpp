@@ -93,12 +93,26 @@ struct SourceRockConfig {
   double damage_displacement = 1e-6;  ///< m, δ_d: further effective separation to failure
 };
 
+/// A deformable structure held at supports (DESIGN.md §2.2: "deformable Lagrangian structures
+/// other than blocks use the same elements", the elastic glass tank of the dam break): an
+/// axis-aligned box meshed by cells[0] x cells[1] x cells[2] hexahedra, whose nodes on the faces
+/// listed in fixed_faces are held (every component). It is a body of the block mesh (its
+/// elements, coupling points and contact are those of a block) but not a block of the metrics.
+struct StructureConfig {
+  std::string name;
+  int material = -1;          ///< index into LagrangeConfig::materials
+  Vec3 min{}, max{};          ///< m, corners of the box
+  Int3 cells{1, 1, 1};        ///< hexahedra per axis
+  std::array<bool, 6> fixed_faces{};  ///< x_min, x_max, y_min, y_max, z_min, z_max: nodes held
+};
+
 struct LagrangeConfig {
   std::vector<SolidMaterial> materials;
   double bulk_linear = 0.06, bulk_quadratic = 1.2;  ///< artificial bulk viscosity c1, c2 (both 0: off)
   double gravity_ramp = 0;         ///< s, equilibrium stage: gravity ramped over this time (0: none)
   double equilibrium_damping = 0;  ///< 1/s, kinetic damping c during the stage
   std::vector<SourceRockConfig> source_rocks;
+  std::vector<StructureConfig> structures;  ///< appended to the mesh after the source rocks
 };
 
 /// One fixed terrain surface (DESIGN.md §2.2): a built-in generator or a file. The generators'

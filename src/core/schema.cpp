@@ -199,9 +199,24 @@ Spec make_schema() {
                "kinetic (mass-proportional) damping c during the ramp, force -c m v on every node (needs "
                "gravity_ramp > 0); about 2 x the lowest frequency of the source [rad/s] damps it critically"),
           0.0)});
+  std::vector<Spec> support_faces;
+  for (const char* f : {"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"})
+    support_faces.push_back(boolean(f, "false", "hold every node on this face of the box (all components)"));
+  Spec structure = list(
+      "structures", Presence::Optional,
+      "Deformable structures held at supports (DESIGN.md §2.2, the elastic glass tank of the dam break; "
+      "docs/lagrange.md \"Structures\"): an axis-aligned box of hexahedra with the same elements as the blocks; "
+      "water loads it through the coupling, blocks through contact; the history has its support reaction and "
+      "largest displacement. Not a block of the block metrics.",
+      {string("name", "", "structure name: [A-Za-z0-9_-]+, used in the history column names"),
+       string("material", "", "name of a lagrange.materials entry"), vec3("min", "", "m", "lower corner of the box"),
+       vec3("max", "", "m", "upper corner of the box (each component > min's)"),
+       ge(int3("cells", "[1, 1, 1]", "hexahedra along x, y, z (each >= 1)"), 1),
+       map("fixed_faces", Presence::Defaulted,
+           "Supports: the faces of the box whose nodes are held fixed (none: a free body).", support_faces)});
   root.push_back(map("lagrange", Presence::Optional,
                      "Lagrangian solid bodies (DESIGN.md §2.2). Absent: no solids.",
-                     {rock_material, solid_bulk, equilibrium, source}));
+                     {rock_material, solid_bulk, equilibrium, source, structure}));
 
   // Fixed terrain (DESIGN.md §2.2, docs/terrain.md): a list of generated or read surfaces.
   auto translate = [] {

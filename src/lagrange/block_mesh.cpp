@@ -143,6 +143,13 @@ void BlockMesh::add_brick(const Vec3& lo, const Vec3& hi, const std::array<long,
   block_first_elem.push_back(std::int64_t(elements()));
 }
 
+void BlockMesh::add_structure(const StructureConfig& cfg, std::int32_t index) {
+  RB_CHECK(index >= 0, "structure '" << cfg.name << "': index " << index << " must be >= 0");
+  add_brick(cfg.min, cfg.max, cfg.cells, cfg.material);
+  block_structure.resize(blocks(), -1);
+  block_structure.back() = index;
+}
+
 SolidCounts count_solids(const LagrangeConfig& cfg) {
   SolidCounts c;
   c.smallest_edge_m = INFINITY;
@@ -153,6 +160,12 @@ SolidCounts count_solids(const LagrangeConfig& cfg) {
     c.elements += nb * nb * nb * m * m * m;
     c.interface_faces += 3.0 * double(s.k) * nb * nb * m * m;
     for (int a = 0; a < 3; ++a) c.smallest_edge_m = std::min(c.smallest_edge_m, s.size[std::size_t(a)] / (nb * m));
+  }
+  for (const auto& s : cfg.structures) {
+    c.structures += 1;
+    c.nodes += double(s.cells[0] + 1) * double(s.cells[1] + 1) * double(s.cells[2] + 1);
+    c.elements += double(s.cells[0]) * double(s.cells[1]) * double(s.cells[2]);
+    for (std::size_t a = 0; a < 3; ++a) c.smallest_edge_m = std::min(c.smallest_edge_m, (s.max[a] - s.min[a]) / double(s.cells[a]));
   }
   if (!std::isfinite(c.smallest_edge_m)) c.smallest_edge_m = 0;
   return c;

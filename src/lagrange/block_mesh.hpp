@@ -20,6 +20,7 @@
 // The dynamics of the mesh (forces, time integration, outputs) is lagrange/solids.hpp.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -42,11 +43,22 @@ struct BlockMesh {
   std::vector<std::int32_t> iface_block_a, iface_block_b;
   std::vector<std::int32_t> iface_set;  ///< which set of planes (law) the face belongs to
   std::int32_t source_rocks = 0;        ///< add_source_rock calls so far (the set of their faces)
+  /// Per block: its index in lagrange.structures (add_structure), or -1 for a rock block. May be
+  /// shorter than blocks(): the missing entries are rock blocks (meshes built by add_brick alone).
+  std::vector<std::int32_t> block_structure;
 
   std::size_t nodes() const { return X.size(); }
   std::size_t elements() const { return elem_block.size(); }
   std::size_t blocks() const { return block_first_elem.empty() ? 0 : block_first_elem.size() - 1; }
   std::size_t iface_faces() const { return iface_block_a.size(); }
+  /// The structure block b is (index in lagrange.structures), or -1 for a rock block.
+  std::int32_t structure_of(std::size_t b) const { return b < block_structure.size() ? block_structure[b] : -1; }
+  /// Number of structures (1 + the largest index in block_structure).
+  std::int32_t structures() const {
+    std::int32_t n = 0;
+    for (auto s : block_structure) n = std::max(n, s + 1);
+    return n;
+  }
 
   /// Append the blocks of one source-rock body, and (cfg.cohesion) the interface faces of its
   /// planes with iface_set = the body's index among the source rocks added so far.
@@ -61,11 +73,15 @@ struct BlockMesh {
   /// (nx+1) (j + (ny+1) k), with first = nodes() before the call. Throws rb::Error unless
   /// lo < hi and every cell count ≥ 1.
   void add_brick(const Vec3& lo, const Vec3& hi, const std::array<long, 3>& cells, std::int32_t material);
+  /// Append structure number `index` (lagrange.structures[index]) as one brick marked in
+  /// block_structure. Its supports are the dynamics' (Solids holds the nodes of its fixed faces).
+  void add_structure(const StructureConfig& cfg, std::int32_t index);
 };
 
-/// Counts of a case's solids without building them (for `riverblock check`).
+/// Counts of a case's solids without building them (for `riverblock check`); blocks counts the
+/// rock blocks, nodes and elements include the structures.
 struct SolidCounts {
-  double blocks = 0, nodes = 0, elements = 0, interface_faces = 0;
+  double blocks = 0, nodes = 0, elements = 0, interface_faces = 0, structures = 0;
   double smallest_edge_m = 0;  ///< smallest element edge length
 };
 SolidCounts count_solids(const LagrangeConfig& cfg);

@@ -41,6 +41,7 @@ void bin_deposit(const BlockMesh& mesh, DamMap& map) {
   };
   const double w = std::pow(2.0 / double(n), 3);
   for (std::size_t e = 0; e < mesh.elements(); ++e) {
+    if (mesh.structure_of(std::size_t(mesh.elem_block[e])) >= 0) continue;  // a structure is not deposit
     std::array<std::array<double, 3>, 8> xa;
     for (int a = 0; a < 8; ++a) {
       const std::size_t nd = std::size_t(mesh.hex[8 * e + std::size_t(a)]);

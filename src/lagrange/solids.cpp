@@ -30,8 +30,10 @@ BlockMesh mesh_of(MPI_Comm comm, const LagrangeConfig& cfg) {
   MPI_Comm_rank(comm, &rank);
   BlockMesh mesh;
   // All blocks on rank 0 until blocks are distributed by subdomain.
-  if (rank == 0)
+  if (rank == 0) {
     for (const auto& s : cfg.source_rocks) mesh.add_source_rock(s);
+    for (std::size_t i = 0; i < cfg.structures.size(); ++i) mesh.add_structure(cfg.structures[i], std::int32_t(i));
+  }
   return mesh;
 }
 
@@ -67,11 +69,48 @@ StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& 
               fmt::format("{} block of body '{}', node {} of its {}^3 elements{}", spring.empty() ? "free" : "bonded interior",
                           s.name, node, s.m, options.bulk_viscosity ? ", with the bulk-viscosity factor" : "")};
   }
+  for (const auto& s : cfg.structures) {
+    // As a free body (its supports only raise the bound): the elements' own limit.
+    BlockMesh m;
+    m.add_brick(s.min, s.max, s.cells, 0);
+    const auto& mat = cfg.materials[std::size_t(s.material)];
+    const auto law = StVenantKirchhoff::from_young_poisson(mat.E, mat.nu, mat.rho);
+    const Hex8Reference ref({m.X, m.Y, m.Z}, m.hex);
+    std::vector<double> mass(m.nodes(), 0.0), g(m.nodes(), 0.0);
+    const ElementRange all{0, Index(m.elements())};
+    lumped_mass(ref, m.hex, law, all, mass);
+    accumulate_gershgorin(ref, m.hex, law, all, g, options.gershgorin);
+    Index node = -1;
+    double dt = stable_step_from_gershgorin(mass, g, &node);
+    if (options.bulk_viscosity) dt *= damped_factor(options.bulk_viscosity->c1);
+    if (dt < best.dt)
+      best = {dt, "lagrange.gershgorin",
+              fmt::format("structure '{}', node {} of its {} x {} x {} elements, as a free body{}", s.name, node,
+                          s.cells[0], s.cells[1], s.cells[2], options.bulk_viscosity ? ", with the bulk-viscosity factor" : "")};
+  }
   return best;
 }
 
 Solids::Solids(MPI_Comm comm, const LagrangeConfig& cfg, const SolidsOptions& options)
-    : Solids(comm, mesh_of(comm, cfg), laws_of(cfg), options) {}
+    : Solids(comm, mesh_of(comm, cfg), laws_of(cfg), options) {
+  structure_names_.clear();
+  for (const auto& st : cfg.structures) structure_names_.push_back(st.name);
+  // Supports: every node of a structure on one of its fixed faces (reference position on the face).
+  for (std::size_t n = 0; n < mesh_.nodes(); ++n) {
+    const std::int32_t i = node_structure_[n];
+    if (i < 0) continue;
+    const auto& st = cfg.structures[std::size_t(i)];
+    const double p[3] = {mesh_.X[n], mesh_.Y[n], mesh_.Z[n]};
+    bool held = false;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double tol = 1e-9 * (st.max[a] - st.min[a]);
+      held = held || (st.fixed_faces[2 * a] && std::abs(p[a] - st.min[a]) <= tol) ||
+             (st.fixed_faces[2 * a + 1] && std::abs(p[a] - st.max[a]) <= tol);
+    }
+    if (held) constrain(Index(n), kFixAll);
+  }
+  evaluate_state();
+}
 
 Solids::Solids(MPI_Comm comm, BlockMesh mesh, std::vector<StVenantKirchhoff> materials, const SolidsOptions& options)
     : comm_(comm), opt_(options), mesh_(std::move(mesh)), laws_(std::move(materials)) {
@@ -99,7 +138,9 @@ void Solids::init(MPI_Comm comm) {
              "element " << e << " has material id " << mat << ", outside [0, " << laws_.size() << ")");
     RB_CHECK(mesh_.elem_block[e] >= 0 && std::size_t(mesh_.elem_block[e]) < nb,
              "element " << e << " has block id " << mesh_.elem_block[e] << ", outside [0, " << nb << ")");
-    if (runs_.empty() || runs_.back().material != mat) runs_.push_back({{Index(e), Index(e)}, mat});
+    const bool structure = mesh_.structure_of(std::size_t(mesh_.elem_block[e])) >= 0;
+    if (runs_.empty() || runs_.back().material != mat || runs_.back().structure != structure)
+      runs_.push_back({{Index(e), Index(e)}, mat, structure});
     runs_.back().range.end = Index(e) + 1;
   }
   ref_ = Hex8Reference({mesh_.X, mesh_.Y, mesh_.Z}, mesh_.hex);
@@ -122,6 +163,10 @@ void Solids::init(MPI_Comm comm) {
     for (std::size_t a = 0; a < 8; ++a) node_block_[std::size_t(mesh_.hex[8 * e + a])] = mesh_.elem_block[e];
   block_mass_.assign(nb, 0.0);
   inv_mass_.resize(nn);
+  node_structure_.assign(nn, -1);
+  std::int32_t n_structures = mesh_.structures();
+  for (std::size_t n = 0; n < nn; ++n)
+    if (node_block_[n] >= 0) node_structure_[n] = mesh_.structure_of(std::size_t(node_block_[n]));
   for (std::size_t n = 0; n < nn; ++n) {
     RB_CHECK(node_block_[n] >= 0 && mass_[n] > 0.0,
              "node " << n << " at (" << mesh_.X[n] << ", " << mesh_.Y[n] << ", " << mesh_.Z[n]
@@ -136,8 +181,15 @@ void Solids::init(MPI_Comm comm) {
     material_id_.push_back(double(mesh_.elem_material[e]));
   }
 
+  // The block metrics' total mass: rock blocks only (a structure is not a block of the metrics).
   double local[2] = {double(ne), 0.0};
-  for (double m : mass_) local[1] += m;
+  for (std::size_t n = 0; n < nn; ++n)
+    if (node_structure_[n] < 0) local[1] += mass_[n];
+  rock_blocks_ = 0;
+  for (std::size_t b = 0; b < nb; ++b) rock_blocks_ += mesh_.structure_of(b) < 0 ? 1 : 0;
+  // Every rank names the same structures (the mesh lives on rank 0): the history columns are collective.
+  MPI_Allreduce(MPI_IN_PLACE, &n_structures, 1, MPI_INT32_T, MPI_MAX, comm);
+  for (std::int32_t i = 0; i < n_structures; ++i) structure_names_.push_back(fmt::format("structure{}", i));
   double global[2] = {0.0, 0.0};
   MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, comm);
   has_dynamics_ = global[0] > 0;
@@ -183,14 +235,18 @@ void Solids::evaluate_forces() {
   const double T = opt_.gravity_ramp_s, ramp = gravity_ramp_factor(t_n_, T);
   const Vec3 g0 = opt_.gravity_m_s2;
   const Vec3 g{ramp * g0[0], ramp * g0[1], ramp * g0[2]};
-  double ep0 = 0.0;  // −Σ m g0·(x − X): Ep at full gravity
+  double ep0 = 0.0, ep0_structures = 0.0;  // −Σ m g0·(x − X): Ep at full gravity (all nodes; structures')
   for (std::size_t n = 0; n < nn; ++n) {
     const double m = mass_[n];
     fx_ext_[n] = m * g[0], fy_ext_[n] = m * g[1], fz_ext_[n] = m * g[2];
     fx_int_[n] = 0.0, fy_int_[n] = 0.0, fz_int_[n] = 0.0;
-    ep0 -= m * (g0[0] * (mesh_.x[n] - mesh_.X[n]) + g0[1] * (mesh_.y[n] - mesh_.Y[n]) + g0[2] * (mesh_.z[n] - mesh_.Z[n]));
+    const double ep = -m * (g0[0] * (mesh_.x[n] - mesh_.X[n]) + g0[1] * (mesh_.y[n] - mesh_.Y[n]) +
+                            g0[2] * (mesh_.z[n] - mesh_.Z[n]));
+    ep0 += ep;
+    if (node_structure_[n] >= 0) ep0_structures += ep;
   }
   potential_n_ = ramp * ep0;
+  potential_structures_n_ = ramp * ep0_structures;
   // The stage: d(Ek + Ep)/dt = ṙ ep0 + (the other forces' power), so the ramp does the work ṙ ep0.
   ramp_power_ = 0.0, damp_power_ = 0.0;
   if (T > 0 && t_n_ < T) {
@@ -207,9 +263,13 @@ void Solids::evaluate_forces() {
   o.bulk_viscosity = opt_.bulk_viscosity;
   o.v = {vx_, vy_, vz_};
   Hex8ForceResult res;
-  for (const auto& r : runs_)
-    res.merge(internal_forces(ref_, mesh_.hex, laws_[std::size_t(r.material)], r.range, {mesh_.x, mesh_.y, mesh_.z},
-                              {fx_int_, fy_int_, fz_int_}, o));
+  strain_structures_n_ = 0.0;
+  for (const auto& r : runs_) {
+    const Hex8ForceResult one = internal_forces(ref_, mesh_.hex, laws_[std::size_t(r.material)], r.range,
+                                                {mesh_.x, mesh_.y, mesh_.z}, {fx_int_, fy_int_, fz_int_}, o);
+    if (r.structure) strain_structures_n_ += one.strain_energy_J;
+    res.merge(one);
+  }
   last_ = res;
 }
 
@@ -373,26 +433,31 @@ SolidsSummary Solids::summary() const {
   std::fill(block_pz_.begin(), block_pz_.end(), 0.0);
   // Full-step velocity of the ledger's state: v(n) = v(n+½) − ½ Δt(n+1) a(n)  (= v(0) before a step).
   const double h = 0.5 * dt_last_;
-  double ek = 0.0;
+  double ek = 0.0, ek_structures = 0.0;
   for (std::size_t n = 0; n < nn; ++n) {
     const double v[3] = {vx_[n] - h * acceleration(n, 0), vy_[n] - h * acceleration(n, 1),
                          vz_[n] - h * acceleration(n, 2)};
     const double m = mass_[n];
-    ek += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const double e = 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    (node_structure_[n] < 0 ? ek : ek_structures) += e;
     const auto b = std::size_t(node_block_[n]);
     block_px_[b] += m * v[0], block_py_[b] += m * v[1], block_pz_[b] += m * v[2];
   }
   double et = 0.0;
   for (std::size_t b = 0; b < block_mass_.size(); ++b) {
+    E.momentum_kg_m_s[0] += block_px_[b], E.momentum_kg_m_s[1] += block_py_[b], E.momentum_kg_m_s[2] += block_pz_[b];
+    if (mesh_.structure_of(b) >= 0) continue;
     et += 0.5 * (block_px_[b] * block_px_[b] + block_py_[b] * block_py_[b] + block_pz_[b] * block_pz_[b]) /
           block_mass_[b];
-    E.momentum_kg_m_s[0] += block_px_[b], E.momentum_kg_m_s[1] += block_py_[b], E.momentum_kg_m_s[2] += block_pz_[b];
   }
   E.kinetic = ek;
   E.translational = et;
   E.rotational = ek - et;
-  E.potential = potential_n_;
-  E.strain = last_.strain_energy_J;
+  E.potential = potential_n_ - potential_structures_n_;
+  E.strain = last_.strain_energy_J - strain_structures_n_;
+  E.kinetic_structures = ek_structures;
+  E.potential_structures = potential_structures_n_;
+  E.strain_structures = strain_structures_n_;
   E.bulk_viscosity = bulk_state_;
   E.work = work_state_;
   E.equilibrium_damping = damp_state_;
@@ -408,6 +473,12 @@ void Solids::energy(Ledger& ledger) const {
   ledger.add("Es_blocks", Ledger::Role::Stored, E.strain);
   ledger.add("bulk_viscosity_blocks", Ledger::Role::Dissipated, E.bulk_viscosity);
   ledger.add("work_prescribed_blocks", Ledger::Role::Work, E.work);
+  if (!structure_names_.empty()) {
+    // Only with structures (the columns of other runs stay as they were).
+    ledger.add("Ek_structures", Ledger::Role::Stored, E.kinetic_structures);
+    ledger.add("Ep_structures", Ledger::Role::Stored, E.potential_structures);
+    ledger.add("Es_structures", Ledger::Role::Stored, E.strain_structures);
+  }
   if (opt_.gravity_ramp_s > 0) {
     // Only with an equilibrium stage (the columns of other runs stay as they were).
     ledger.add("damping_equilibrium_blocks", Ledger::Role::Dissipated, E.equilibrium_damping);
@@ -423,12 +494,13 @@ void Solids::history(HistoryRow& row) const {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   double mx = 0, my = 0, mz = 0, front = -kInf, m_local = 0;
   for (std::size_t n = 0; n < mesh_.nodes(); ++n) {
+    if (node_structure_[n] >= 0) continue;
     const double m = mass_[n];
     m_local += m;
     mx += m * mesh_.x[n], my += m * mesh_.y[n], mz += m * mesh_.z[n];
     front = std::max(front, mesh_.x[n]);
   }
-  row.set("blocks", double(mesh_.blocks()));
+  row.set("blocks", double(rock_blocks_));
   row.set("blocks_mass_kg", m_local);
   // v̄ = √(2 Ek / m_t) over all ranks: reduced here, so every rank emits the same value (Max).
   row.set("v_bar_blocks_m_s", M > 0 ? std::sqrt(2.0 * ek_global / M) : nan, HistoryRow::Reduce::Max);
@@ -442,6 +514,31 @@ void Solids::history(HistoryRow& row) const {
   row.set("momentum_blocks_x_kg_m_s", E.momentum_kg_m_s[0]);
   row.set("momentum_blocks_y_kg_m_s", E.momentum_kg_m_s[1]);
   row.set("momentum_blocks_z_kg_m_s", E.momentum_kg_m_s[2]);
+  if (structure_names_.empty()) return;
+  // Structures: the supports' force on each (R = −(f_ext − f_int) over its held components, at
+  // the ledger's state x(n)) and its largest displacement |x − X|.
+  const std::size_t ns = structure_names_.size();
+  std::fill(structure_scratch_.begin(), structure_scratch_.end(), 0.0);
+  structure_scratch_.resize(4 * ns, 0.0);
+  for (std::size_t n = 0; n < mesh_.nodes(); ++n) {
+    const std::int32_t i = node_structure_[n];
+    if (i < 0) continue;
+    double* r = structure_scratch_.data() + 4 * std::size_t(i);
+    const std::uint8_t c = fixed_[n];
+    if (c & kFixX) r[0] -= fx_ext_[n] - fx_int_[n];
+    if (c & kFixY) r[1] -= fy_ext_[n] - fy_int_[n];
+    if (c & kFixZ) r[2] -= fz_ext_[n] - fz_int_[n];
+    const double ux = mesh_.x[n] - mesh_.X[n], uy = mesh_.y[n] - mesh_.Y[n], uz = mesh_.z[n] - mesh_.Z[n];
+    r[3] = std::max(r[3], std::sqrt(ux * ux + uy * uy + uz * uz));
+  }
+  for (std::size_t i = 0; i < ns; ++i) {
+    const double* r = structure_scratch_.data() + 4 * i;
+    const std::string& name = structure_names_[i];
+    row.set("reaction_" + name + "_x_N", r[0]);
+    row.set("reaction_" + name + "_y_N", r[1]);
+    row.set("reaction_" + name + "_z_N", r[2]);
+    row.set("displacement_max_" + name + "_m", r[3], HistoryRow::Reduce::Max);
+  }
 }
 
 void Solids::write_fields(FieldSink& sink) const {

@@ -85,7 +85,9 @@ struct SolidsSummary {
   double equilibrium_damping = 0;  ///< cumulative dissipation of the stage's kinetic damping
   double work_gravity_ramp = 0;    ///< cumulative work of the ramp, ∫ −ṙ Σ m g·(x − X) dt
   double work = 0;           ///< cumulative work of the reactions of prescribed components
-  Vec3 momentum_kg_m_s{};    ///< Σ m v(n)
+  Vec3 momentum_kg_m_s{};    ///< Σ m v(n), blocks and structures
+  // The structures (lagrange.structures), not in the block terms above.
+  double kinetic_structures = 0, potential_structures = 0, strain_structures = 0;
 };
 
 /// Stable-step bound of the case's blocks as free bodies, before the driver's factor f: 2/ω_max
@@ -121,8 +123,10 @@ class Solids final : public Module {
   std::optional<HealthFault> check_health() const override;
   void energy(Ledger& ledger) const override;
   /// Columns: blocks, blocks_mass_kg, v_bar_blocks_m_s, Ek_trans_blocks_J, Ek_rot_blocks_J,
-  /// blocks_com_{x,y,z}_m, blocks_front_x_m, momentum_blocks_{x,y,z}_kg_m_s. Collective (v̄ is
-  /// reduced over the ranks here; the ledger adds Ek_blocks_J and the other energy columns).
+  /// blocks_com_{x,y,z}_m, blocks_front_x_m, momentum_blocks_{x,y,z}_kg_m_s (rock blocks only;
+  /// the momentum includes the structures), and per structure reaction_<name>_{x,y,z}_N (the
+  /// supports' force on it) and displacement_max_<name>_m. Collective (v̄ is reduced over the
+  /// ranks here; the ledger adds Ek_blocks_J and the other energy columns).
   void history(HistoryRow& row) const override;
   /// Mesh piece "blocks": point data displacement_m, velocity_m_s; cell data block_id,
   /// material_id, cauchy_stress_Pa (xx, yy, zz, xy, yz, zx), von_mises_Pa.
@@ -183,9 +187,10 @@ class Solids final : public Module {
   void add_cell_field(std::string name, std::span<const double> values);
 
  private:
-  struct MaterialRun {  // contiguous elements of one material
+  struct MaterialRun {  // contiguous elements of one material and kind
     ElementRange range;
     std::int32_t material = 0;
+    bool structure = false;  // elements of a structure (their strain energy is booked apart)
   };
   void init(MPI_Comm comm);
   void evaluate_forces();  // f_ext, f_int, Ep, Es at the current x and v
@@ -206,16 +211,21 @@ class Solids final : public Module {
   std::vector<double> mass_, inv_mass_, mass_step_;  // mass_step_: +∞ at fully fixed nodes
   std::vector<double> g_elem_, g_work_;
   std::vector<std::int32_t> node_block_;
+  std::vector<std::int32_t> node_structure_;  // index in lagrange.structures, -1: a rock block's node
   std::vector<std::uint8_t> fixed_;
   Index n_constrained_nodes_ = 0;
   // per block
   std::vector<double> block_mass_;
+  std::size_t rock_blocks_ = 0;               // blocks that are not structures (this rank)
+  std::vector<std::string> structure_names_;  // history columns (every rank)
+  mutable std::vector<double> structure_scratch_;  // 4 per structure: reaction x, y, z [N], max |u| [m]
   // per element, for output
   std::vector<double> block_id_, material_id_;
 
   // the last force evaluation (state n) and the cumulative terms
   Hex8ForceResult last_;
   double potential_n_ = 0;         ///< J, Ep at the last evaluated state
+  double potential_structures_n_ = 0, strain_structures_n_ = 0;  ///< J, the structures' part of Ep and Es
   double dt_last_ = 0;             ///< s, Δt(n+1) of the last advance (0 before the first)
   double bulk_acc_ = 0, work_acc_ = 0;      ///< J, sums through the last advanced step
   double bulk_state_ = 0, work_state_ = 0;  ///< J, the same at the ledger's state
