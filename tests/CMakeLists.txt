@@ -100,6 +100,16 @@ foreach(mode kill9 sigterm)
                    ${RB_CKPT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_${mode}_np2 2 ${RB_MPIEXEC})
   set_tests_properties(cli.checkpoint.${mode}.np2 PROPERTIES PROCESSORS 2)
 endforeach()
+# The same kill -9 restart for a dam break against an elastic wall (lagrange.structures: its
+# support impulse and the structures' energies restart bitwise), on 1 and 2 ranks.
+set(RB_CKPT_TANK_CASE ${CMAKE_CURRENT_SOURCE_DIR}/data/checkpoint/tank_small.yaml)
+add_test(NAME cli.checkpoint.tank_kill9
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh kill9 $<TARGET_FILE:riverblock>
+                 ${RB_CKPT_TANK_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_tank_kill9)
+add_test(NAME cli.checkpoint.tank_kill9.np2
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh kill9 $<TARGET_FILE:riverblock>
+                 ${RB_CKPT_TANK_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_tank_kill9_np2 2 ${RB_MPIEXEC})
+set_tests_properties(cli.checkpoint.tank_kill9.np2 PROPERTIES PROCESSORS 2)
 # The same kill -9 and SIGTERM restarts for a dry case with block-block and block-terrain contact.
 set(RB_CKPT_CONTACT_CASE ${CMAKE_CURRENT_SOURCE_DIR}/data/checkpoint/blocks_slope_small.yaml)
 foreach(mode kill9 sigterm)

@@ -85,6 +85,12 @@ struct FsiCoupling::Impl {
   std::vector<double> sx, sy, sz, sv;           // volume samples of this step
   double damping_J = 0;  // cumulative (rank 0)
   double leak_work_J = 0;  // cumulative work of the leakage control's forces (rank 0)
+  // Cumulative work of the coupling forces on the solids and on the water (rank 0; diagnostics, not
+  // ledger terms: their sum is −(the springs' stored energy change + the damping), which the
+  // ledger has already).
+  double work_solids_J = 0, work_water_J = 0;
+  std::vector<double> f_prev;  // F(n−1) of every point (3 each, on the water), for the solids' work
+  double dt_mid_prev = 0;      // s, Δt_mid of the step that applied f_prev
   double stored_J = 0;   // Σ ½ k d² at the last evaluation (rank 0)
   double penetration_max = 0;
   long wet_points = 0;
@@ -430,6 +436,7 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
   I.e_spring.assign(n_points_, 0.0);
   I.geo.assign(kGeo * n_points_, 0.0);
   I.res.assign(kRes * n_points_, 0.0);
+  I.f_prev.assign(3 * n_points_, 0.0);
   const auto& b = I.water->local_box();
   for (auto& g : I.g_face) g.assign(b.size(), 0.0);
   // The blocks' volume is not water: remove it from the initial water.
@@ -646,6 +653,23 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     }
     I.damping_J += damp_power * s.dt_mid() + released;
     I.leak_work_J += leak_power * s.dt_mid();
+    // Work of the coupling on the solids, in the central difference's own form: the impulse F(n) Δt_mid
+    // changes the point's velocity from v(n−½) to v(n+½), so its work is F(n)·½ (v(n−½) + v(n+½)) Δt_mid,
+    // booked half now (with v(n−½)) and half at the next step (v(n+½) is then the points' velocity).
+    double w = 0;
+    for (std::size_t p = 0; p < np; ++p) {
+      const double* r = &I.res[kRes * p];
+      const double* g = &I.geo[kGeo * p];
+      double* fp = &I.f_prev[3 * p];
+      w -= 0.5 * I.dt_mid_prev * (fp[0] * g[3] + fp[1] * g[4] + fp[2] * g[5]) +
+           0.5 * s.dt_mid() * (r[2] * g[3] + r[3] * g[4] + r[4] * g[5]);
+      fp[0] = r[2], fp[1] = r[3], fp[2] = r[4];
+    }
+    I.dt_mid_prev = s.dt_mid();
+    I.work_solids_J += w;
+    // What the springs neither store nor dissipate went to the water (the coupling is a spring and
+    // a damper between the two; the springs start unloaded).
+    I.work_water_J = -I.work_solids_J - stored - I.damping_J;
   }
   force_ = F_solid;
   I.penetration_max = pen_max;
@@ -696,6 +720,8 @@ void FsiCoupling::history(HistoryRow& row) const {
   row.set("fsi_points_wet", double(p_->wet_points), HistoryRow::Reduce::Max);
   row.set("fsi_penetration_max_m", p_->penetration_max, HistoryRow::Reduce::Max);
   row.set("fsi_leak_m3", leak_volume(), HistoryRow::Reduce::Max);
+  row.set("fsi_work_on_solids_J", p_->work_solids_J, HistoryRow::Reduce::Max);
+  row.set("fsi_work_on_water_J", p_->work_water_J, HistoryRow::Reduce::Max);
 }
 
 double FsiCoupling::leak_volume() const {
@@ -724,6 +750,10 @@ void FsiCoupling::save_state(StateWriter& w) const {
   w.per_rank("damping_J", p_->damping_J);
   w.per_rank("stored_J", p_->stored_J);
   w.per_rank("leak_work_J", p_->leak_work_J);
+  w.per_rank("work_solids_J", p_->work_solids_J);
+  w.per_rank("work_water_J", p_->work_water_J);
+  w.per_rank("work_dt_mid_prev_s", p_->dt_mid_prev);
+  w.array("work_force_prev_N", p_->f_prev);
   w.array("force_on_solids_N", std::vector<double>{force_[0], force_[1], force_[2]});
 }
 
@@ -747,6 +777,17 @@ void FsiCoupling::load_state(StateReader& r) {
   p_->damping_J = r.per_rank_share("damping_J");
   p_->stored_J = r.per_rank_share("stored_J");
   p_->leak_work_J = r.per_rank_share("leak_work_J");
+  // (checkpoints before session 9 have no exchanged work: it restarts from 0)
+  if (r.has("work_solids_J")) p_->work_solids_J = r.per_rank_share("work_solids_J");
+  if (r.has("work_water_J")) p_->work_water_J = r.per_rank_share("work_water_J");
+  if (r.has("work_dt_mid_prev_s")) p_->dt_mid_prev = r.per_rank_share("work_dt_mid_prev_s");
+  if (r.has("work_force_prev_N")) {
+    const std::vector<double> f = r.array("work_force_prev_N");
+    if (f.size() != p_->f_prev.size())
+      throw Error("fsi: the checkpoint has " + std::to_string(f.size()) + " previous point forces for " +
+                  std::to_string(p_->f_prev.size() / 3) + " coupling points");
+    p_->f_prev = f;
+  }
   const std::vector<double> F = r.array("force_on_solids_N");
   if (F.size() == 3) force_ = {F[0], F[1], F[2]};
 }

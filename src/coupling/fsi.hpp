@@ -93,7 +93,10 @@ class FsiCoupling final : public Module {
   std::optional<HealthFault> check_health() const override;
   void energy(Ledger& ledger) const override;
   /// Columns: fsi_force_{x,y,z}_N (the water's force on the blocks), fsi_points_wet (points in
-  /// contact), fsi_penetration_max_m, fsi_leak_m3 (water inside the blocks, see leak_volume()).
+  /// contact), fsi_penetration_max_m, fsi_leak_m3 (water inside the blocks, see leak_volume()),
+  /// fsi_work_on_solids_J (cumulative work of the coupling forces on the solids, Σ −F(n)·½ (v(n−½) +
+  /// v(n+½)) Δt_mid over the points) and fsi_work_on_water_J (= −work on solids − E_fsi_penalty −
+  /// D_fsi_damping: what the springs pass on to the water).
   void history(HistoryRow& row) const override;
   void save_state(StateWriter& w) const override;
   void load_state(StateReader& r) override;

@@ -107,8 +107,13 @@ Solids::Solids(MPI_Comm comm, const LagrangeConfig& cfg, const SolidsOptions& op
       held = held || (st.fixed_faces[2 * a] && std::abs(p[a] - st.min[a]) <= tol) ||
              (st.fixed_faces[2 * a + 1] && std::abs(p[a] - st.max[a]) <= tol);
     }
-    if (held) constrain(Index(n), kFixAll);
+    if (held) {
+      constrain(Index(n), kFixAll);
+      held_structure_nodes_.push_back(Index(n));
+    }
   }
+  impulse_.assign(3 * structure_names_.size(), 0.0);
+  row_impulse_ = impulse_;
   evaluate_state();
 }
 
@@ -190,6 +195,8 @@ void Solids::init(MPI_Comm comm) {
   // Every rank names the same structures (the mesh lives on rank 0): the history columns are collective.
   MPI_Allreduce(MPI_IN_PLACE, &n_structures, 1, MPI_INT32_T, MPI_MAX, comm);
   for (std::int32_t i = 0; i < n_structures; ++i) structure_names_.push_back(fmt::format("structure{}", i));
+  impulse_.assign(3 * std::size_t(n_structures), 0.0);
+  row_impulse_ = impulse_;
   double global[2] = {0.0, 0.0};
   MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, comm);
   has_dynamics_ = global[0] > 0;
@@ -365,6 +372,18 @@ void Solids::advance(const StepContext& s) {
   damp_acc_ += dt_mid * damp_power_;
   work_state_ = work_acc_ + half_prev * reaction_power;
   work_acc_ += dt_mid * reaction_power;
+  // The structures' support impulse R(n) Δt_mid, R = −(f_ext − f_int) on the held components.
+  if (!held_structure_nodes_.empty()) {
+    for (const Index q : held_structure_nodes_) {
+      const auto n = std::size_t(q);
+      double* J = impulse_.data() + 3 * std::size_t(node_structure_[n]);
+      const std::uint8_t c = fixed_[n];
+      if (c & kFixX) J[0] -= dt_mid * (fx_ext_[n] - fx_int_[n]);
+      if (c & kFixY) J[1] -= dt_mid * (fy_ext_[n] - fy_int_[n]);
+      if (c & kFixZ) J[2] -= dt_mid * (fz_ext_[n] - fz_int_[n]);
+    }
+  }
+  impulse_time_ += dt_mid;
   dt_last_ = dt;
 }
 
@@ -515,8 +534,9 @@ void Solids::history(HistoryRow& row) const {
   row.set("momentum_blocks_y_kg_m_s", E.momentum_kg_m_s[1]);
   row.set("momentum_blocks_z_kg_m_s", E.momentum_kg_m_s[2]);
   if (structure_names_.empty()) return;
-  // Structures: the supports' force on each (R = −(f_ext − f_int) over its held components, at
-  // the ledger's state x(n)) and its largest displacement |x − X|.
+  // Structures: the supports' force on each (R = −(f_ext − f_int) over its held components; its
+  // mean since the previous row, from the impulse; at the first row the value at x(n)) and its
+  // largest displacement |x − X|.
   const std::size_t ns = structure_names_.size();
   std::fill(structure_scratch_.begin(), structure_scratch_.end(), 0.0);
   structure_scratch_.resize(4 * ns, 0.0);
@@ -531,6 +551,10 @@ void Solids::history(HistoryRow& row) const {
     const double ux = mesh_.x[n] - mesh_.X[n], uy = mesh_.y[n] - mesh_.Y[n], uz = mesh_.z[n] - mesh_.Z[n];
     r[3] = std::max(r[3], std::sqrt(ux * ux + uy * uy + uz * uz));
   }
+  const double span = impulse_time_ - row_impulse_time_;
+  if (span > 0)
+    for (std::size_t i = 0; i < 3 * ns; ++i) structure_scratch_[4 * (i / 3) + i % 3] = (impulse_[i] - row_impulse_[i]) / span;
+  row_impulse_ = impulse_, row_impulse_time_ = impulse_time_;
   for (std::size_t i = 0; i < ns; ++i) {
     const double* r = structure_scratch_.data() + 4 * i;
     const std::string& name = structure_names_[i];

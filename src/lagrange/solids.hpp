@@ -125,7 +125,8 @@ class Solids final : public Module {
   /// Columns: blocks, blocks_mass_kg, v_bar_blocks_m_s, Ek_trans_blocks_J, Ek_rot_blocks_J,
   /// blocks_com_{x,y,z}_m, blocks_front_x_m, momentum_blocks_{x,y,z}_kg_m_s (rock blocks only;
   /// the momentum includes the structures), and per structure reaction_<name>_{x,y,z}_N (the
-  /// supports' force on it) and displacement_max_<name>_m. Collective (v̄ is reduced over the
+  /// supports' force on it: its mean over the interval since the previous row, the impulse over the
+  /// time) and displacement_max_<name>_m. Collective (v̄ is reduced over the
   /// ranks here; the ledger adds Ek_blocks_J and the other energy columns).
   void history(HistoryRow& row) const override;
   /// Mesh piece "blocks": point data displacement_m, velocity_m_s; cell data block_id,
@@ -219,6 +220,13 @@ class Solids final : public Module {
   std::size_t rock_blocks_ = 0;               // blocks that are not structures (this rank)
   std::vector<std::string> structure_names_;  // history columns (every rank)
   mutable std::vector<double> structure_scratch_;  // 4 per structure: reaction x, y, z [N], max |u| [m]
+  std::vector<Index> held_structure_nodes_;        // structure nodes with a held component
+  // Support impulse per structure (3 each), Σ R(n) Δt_mid over the steps, and the time it spans;
+  // the history reports its mean over the interval since the previous row (a load cell's reading).
+  std::vector<double> impulse_;
+  double impulse_time_ = 0;
+  mutable std::vector<double> row_impulse_;  // impulse_ and impulse_time_ at the previous row
+  mutable double row_impulse_time_ = 0;
   // per element, for output
   std::vector<double> block_id_, material_id_;
 

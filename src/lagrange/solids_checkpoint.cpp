@@ -38,6 +38,16 @@ void Solids::save_state(StateWriter& w) const {
   std::vector<double> stage;
   if (mesh_.nodes() > 0) stage = {ramp_acc_, damp_acc_, ramp_state_, damp_state_};
   w.pieces("equilibrium_record", std::span<const double>(stage));
+  // The structures' part of the ledger and their support impulse (only with structures).
+  if (!structure_names_.empty()) {
+    std::vector<double> st;
+    if (mesh_.nodes() > 0) {
+      st = {potential_structures_n_, strain_structures_n_, impulse_time_, row_impulse_time_};
+      st.insert(st.end(), impulse_.begin(), impulse_.end());
+      st.insert(st.end(), row_impulse_.begin(), row_impulse_.end());
+    }
+    w.pieces("structures_record", std::span<const double>(st));
+  }
 }
 
 void Solids::load_state(StateReader& r) {
@@ -59,6 +69,17 @@ void Solids::load_state(StateReader& r) {
     std::vector<double> stage(mesh_.nodes() > 0 ? 4 : 0);
     r.pieces("equilibrium_record", std::span<double>(stage));
     if (!stage.empty()) ramp_acc_ = stage[0], damp_acc_ = stage[1], ramp_state_ = stage[2], damp_state_ = stage[3];
+  }
+  if (!structure_names_.empty()) {
+    const std::size_t ns = structure_names_.size();
+    std::vector<double> st(mesh_.nodes() > 0 ? 4 + 6 * ns : 0);
+    if (!r.has("structures_record")) throw Error("lagrange: the checkpoint has no structures' record, this case has structures");
+    r.pieces("structures_record", std::span<double>(st));
+    if (!st.empty()) {
+      potential_structures_n_ = st[0], strain_structures_n_ = st[1], impulse_time_ = st[2], row_impulse_time_ = st[3];
+      impulse_.assign(st.begin() + 4, st.begin() + 4 + long(3 * ns));
+      row_impulse_.assign(st.begin() + 4 + long(3 * ns), st.end());
+    }
   }
   if (record.empty()) return;
   last_.strain_energy_J = record[0];

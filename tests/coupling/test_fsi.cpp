@@ -122,6 +122,32 @@ TEST(Fsi, ABlockMovingThroughWaterConservesTheMomentumOfWaterAndBlock) {
   // Over the 49 steps: 1.2e-11 relative measured (issue #6 asks 1e-10; the per-step balance above
   // is exact, the rest is the water scheme in the wake), docs/coupling.md.
   for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(p1[std::size_t(a)] - p0[std::size_t(a)]), 1e-10 * scale) << "axis " << a;
+  // Work exchanged (issue #6 item 5). The coupling's work on the block is its change of kinetic +
+  // strain energy + bulk-viscosity dissipation (work-energy theorem; the history's first and last
+  // rows), and what the springs pass on to the water is the water's change of energy (its own
+  // ledger: kinetic + internal + remap and viscous dissipation; no gravity, closed box).
+  ASSERT_GE(out.rows.size(), 2u);
+  const auto& r0 = out.rows.front();
+  const auto& r1 = out.rows.back();
+  using rb::test::column;
+  const auto block_energy = [&](const rb::HistoryRow& r) {
+    return column(r, "Ek_blocks_J") + column(r, "Es_blocks_J") + column(r, "bulk_viscosity_blocks_J");
+  };
+  const auto water_energy = [&](const rb::HistoryRow& r) {
+    return column(r, "Ek_water_J") + column(r, "Eint_water_J") + column(r, "remap_dissipation_J") +
+           column(r, "viscous_dissipation_J");
+  };
+  const double dE_block = block_energy(r1) - block_energy(r0), dE_water = water_energy(r1) - water_energy(r0);
+  const double W_s = column(r1, "fsi_work_on_solids_J"), W_w = column(r1, "fsi_work_on_water_J");
+  if (rank() == 0)
+    std::printf("[momentum] work on the block %.6g J vs its dEk + dEs + bulk viscosity %.6g J (%.3f %%); passed on to "
+                "the water %.6g J vs its energy change %.6g J; stored %.4g J, damped %.4g J\n",
+                W_s, dE_block, 100 * (W_s / dE_block - 1), W_w, dE_water, column(r1, "E_fsi_penalty_J"),
+                column(r1, "D_fsi_damping_J"));
+  EXPECT_LT(dE_block, 0.0);
+  // (0.15 % measured: the first and last half steps, whose full-step velocities the ledger estimates)
+  EXPECT_NEAR(W_s, dE_block, 5e-3 * std::abs(dE_block));
+  EXPECT_NEAR(W_w, dE_water, 0.02 * std::abs(dE_block));
 }
 
 // Issue #6 item 7: a block crossing the boundary between two ranks' subdomains, entering the water
