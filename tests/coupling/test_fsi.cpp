@@ -144,6 +144,10 @@ TEST(Fsi, ABlockMovingThroughWaterConservesTheMomentumOfWaterAndBlock) {
                 "the water %.6g J vs its energy change %.6g J; stored %.4g J, damped %.4g J\n",
                 W_s, dE_block, 100 * (W_s / dE_block - 1), W_w, dE_water, column(r1, "E_fsi_penalty_J"),
                 column(r1, "D_fsi_damping_J"));
+  if (rank() == 0)
+    std::printf("[momentum] the water's terms at the end: Ek %.4g J, Eint %.4g J, remap %.4g J, viscous %.4g J\n",
+                column(r1, "Ek_water_J"), column(r1, "Eint_water_J"), column(r1, "remap_dissipation_J"),
+                column(r1, "viscous_dissipation_J"));
   EXPECT_LT(dE_block, 0.0);
   // (0.15 % measured: the first and last half steps, whose full-step velocities the ledger estimates)
   EXPECT_NEAR(W_s, dE_block, 5e-3 * std::abs(dE_block));

@@ -127,6 +127,48 @@ if len(series) == 3:
         order = f"{math.log2(d1 / d2):.2f}" if d1 > 0 and d2 > 0 else "-"
         lines.append(f"| {Tq:.1f} | {z[0]:.3f} | {z[1]:.3f} | {z[2]:.3f} | {order} |")
     lines.append("")
+# The elastic glass tank (issue #6 item 4) against its rigid twin at the same cell and c0, and the
+# tank's support reactions over time (tank_reaction.png).
+pairs = [("dam_break_glass_h10mm", "dam_break_c1500_h10mm"), ("dam_break_glass", "dam_break")]
+rfig, rax = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
+plotted = False
+for glass, rigid in pairs:
+    hg, hr = (os.path.join(results, n, "history.csv") for n in (glass, rigid))
+    if not (os.path.exists(hg) and os.path.exists(hr)):
+        continue
+    with open(hg) as f:
+        rg = list(csv.DictReader(f))
+    with open(hr) as f:
+        rr = list(csv.DictReader(f))
+    L = EXPERIMENTS["ko"]["L"]
+    Tg = [float(r["t_s"]) * math.sqrt(2 * g / L) for r in rg]
+    Zg = [float(r["water_front_x_m"]) / L for r in rg]
+    Tr = [float(r["t_s"]) * math.sqrt(2 * g / L) for r in rr]
+    Zr = [float(r["water_front_x_m"]) / L for r in rr]
+    d = [abs(interp(Tr, Zr, t) - z) for t, z in zip(Tg, Zg) if t <= min(Tr[-1], 3.0)]
+    lines += [f"## Elastic glass tank `{glass}` against the rigid `{rigid}`", "",
+              f"Largest |Z_glass − Z_rigid| for T ≤ {min(Tr[-1], Tg[-1], 3.0):.2f}: {max(d):.4f} "
+              f"(mean {sum(d) / len(d):.4f}, {len(d)} rows)."]
+    if "reaction_wall_right_x_N" in rg[0]:
+        t = [float(r["t_s"]) for r in rg]
+        for side, ls in (("left", "--"), ("right", "-")):
+            rax[0].plot(t, [float(r[f"reaction_wall_{side}_x_N"]) for r in rg], ls, label=f"{glass}, {side} wall")
+            rax[1].plot(t, [1e6 * float(r[f"displacement_max_wall_{side}_m"]) for r in rg], ls, label=f"{glass}, {side} wall")
+        peak = max(rg, key=lambda r: -float(r["reaction_wall_right_x_N"]))
+        lines += [f"Right wall: largest support reaction (toward -x, the surge's impact) "
+                  f"{-float(peak['reaction_wall_right_x_N']):.2f} N at t = {float(peak['t_s']):.3f} s; largest "
+                  f"displacement of either wall {max(max(float(r['displacement_max_wall_left_m']), float(r['displacement_max_wall_right_m'])) for r in rg):.3g} m."]
+    lines.append("")
+    plotted = True
+if plotted:
+    rax[0].set_ylabel("support reaction x [N] (mean per row)")
+    rax[1].set_ylabel("largest displacement [um]")
+    rax[1].set_xlabel("t [s]")
+    for a in rax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    rfig.tight_layout()
+    rfig.savefig(os.path.join(here, "tank_reaction.png"), dpi=120)
 for k, (fig, ax) in figs.items():
     ex = EXPERIMENTS[k]
     ax.set_xlabel(f"T = t sqrt(2g/{'a' if k == 'mm' else 'L'})")

@@ -3,7 +3,8 @@
 # Koshizuka & Oka (1996). Usage:
 #   validation/dam_break/run.sh [CASE.yaml ...]     (default: Koshizuka & Oka at h = 10, 5, 2.5 mm
 #                                                   with c0 = 30 m/s, at 10 mm with c0 = 1500 m/s,
-#                                                   and Martin & Moyce at h = a/29)
+#                                                   Martin & Moyce at h = a/29, and the elastic glass
+#                                                   tank at 10 and 5 mm with c0 = 1500 m/s)
 # Results: validation/dam_break/results/<case>/history.csv (copied from the run folder),
 #          validation/dam_break/front.png and front_errors.md (written by compare.py).
 # Runs under MPI with RB_NP=N. Each run is skipped when its history already reaches end_time
@@ -16,7 +17,8 @@ runs="${RB_RUN_DIR:-$top/results/validation}"
 cases=("$@")
 [ ${#cases[@]} -gt 0 ] || cases=("$top/cases/dam_break_wc_h10mm.yaml" "$top/cases/dam_break_wc.yaml"
                                  "$top/cases/dam_break_wc_h2p5mm.yaml" "$top/cases/dam_break_c1500_h10mm.yaml"
-                                 "$top/cases/dam_break_martin_moyce_wc.yaml")
+                                 "$top/cases/dam_break_martin_moyce_wc.yaml" "$top/cases/dam_break_glass_h10mm.yaml"
+                                 "$top/cases/dam_break_glass.yaml")
 np="${RB_NP:-1}"
 for c in "${cases[@]}"; do
   name="$(basename "$c" .yaml)"
