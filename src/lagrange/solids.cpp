@@ -45,6 +45,23 @@ double damped_factor(double xi) { return std::sqrt(1.0 + xi * xi) - xi; }
 }  // namespace
 
 StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& options, const BlockSprings& springs) {
+  // The bound of one free body `m` of material `mat` (2/ω_max from its Gershgorin sums, with
+  // `add_springs` adding spring stiffness to them first), and the node that sets it.
+  const auto body_step = [&](const BlockMesh& m, const SolidMaterial& mat,
+                             const std::function<void(std::span<double>)>& add_springs) {
+    const auto law = StVenantKirchhoff::from_young_poisson(mat.E, mat.nu, mat.rho);
+    const Hex8Reference ref({m.X, m.Y, m.Z}, m.hex);
+    std::vector<double> mass(m.nodes(), 0.0), g(m.nodes(), 0.0);
+    const ElementRange all{0, Index(m.elements())};
+    lumped_mass(ref, m.hex, law, all, mass);
+    accumulate_gershgorin(ref, m.hex, law, all, g, options.gershgorin);
+    if (add_springs) add_springs(g);
+    Index node = -1;
+    double dt = stable_step_from_gershgorin(mass, g, &node);
+    if (options.bulk_viscosity) dt *= damped_factor(options.bulk_viscosity->c1);
+    return std::pair{dt, node};
+  };
+  const char* bulk = options.bulk_viscosity ? ", with the bulk-viscosity factor" : "";
   StableStep best;
   for (const auto& s : cfg.source_rocks) {
     SourceRockConfig one = s;
@@ -54,39 +71,24 @@ StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& 
     BlockMesh m;
     m.add_source_rock(one);
     const auto& mat = cfg.materials[std::size_t(s.material)];
-    const auto law = StVenantKirchhoff::from_young_poisson(mat.E, mat.nu, mat.rho);
-    const Hex8Reference ref({m.X, m.Y, m.Z}, m.hex);
-    std::vector<double> mass(m.nodes(), 0.0), g(m.nodes(), 0.0);
-    const ElementRange all{0, Index(m.elements())};
-    lumped_mass(ref, m.hex, law, all, mass);
-    accumulate_gershgorin(ref, m.hex, law, all, g, options.gershgorin);
-    const std::string spring = springs ? springs(s, mat, m, g) : std::string();
-    Index node = -1;
-    double dt = stable_step_from_gershgorin(mass, g, &node);
-    if (options.bulk_viscosity) dt *= damped_factor(options.bulk_viscosity->c1);
+    std::string spring;
+    const auto [dt, node] = body_step(m, mat, [&](std::span<double> g) {
+      if (springs) spring = springs(s, mat, m, g);
+    });
     if (dt < best.dt)
       best = {dt, spring.empty() ? "lagrange.gershgorin" : "lagrange.gershgorin + " + spring,
               fmt::format("{} block of body '{}', node {} of its {}^3 elements{}", spring.empty() ? "free" : "bonded interior",
-                          s.name, node, s.m, options.bulk_viscosity ? ", with the bulk-viscosity factor" : "")};
+                          s.name, node, s.m, bulk)};
   }
   for (const auto& s : cfg.structures) {
     // As a free body (its supports only raise the bound): the elements' own limit.
     BlockMesh m;
     m.add_brick(s.min, s.max, s.cells, 0);
-    const auto& mat = cfg.materials[std::size_t(s.material)];
-    const auto law = StVenantKirchhoff::from_young_poisson(mat.E, mat.nu, mat.rho);
-    const Hex8Reference ref({m.X, m.Y, m.Z}, m.hex);
-    std::vector<double> mass(m.nodes(), 0.0), g(m.nodes(), 0.0);
-    const ElementRange all{0, Index(m.elements())};
-    lumped_mass(ref, m.hex, law, all, mass);
-    accumulate_gershgorin(ref, m.hex, law, all, g, options.gershgorin);
-    Index node = -1;
-    double dt = stable_step_from_gershgorin(mass, g, &node);
-    if (options.bulk_viscosity) dt *= damped_factor(options.bulk_viscosity->c1);
+    const auto [dt, node] = body_step(m, cfg.materials[std::size_t(s.material)], {});
     if (dt < best.dt)
       best = {dt, "lagrange.gershgorin",
               fmt::format("structure '{}', node {} of its {} x {} x {} elements, as a free body{}", s.name, node,
-                          s.cells[0], s.cells[1], s.cells[2], options.bulk_viscosity ? ", with the bulk-viscosity factor" : "")};
+                          s.cells[0], s.cells[1], s.cells[2], bulk)};
   }
   return best;
 }
