@@ -92,12 +92,24 @@ void Driver::check_health(const StepContext& s) {
   throw NumericalError(msg);
 }
 
+void Driver::same_count_on_all_ranks(std::size_t n, const char* what) const {
+  // The ledger and the history are summed over the ranks by position: every rank must hold the
+  // same list (a module that adds its terms on one rank only corrupts the sums silently).
+  long c[2] = {long(n), -long(n)};
+  MPI_Allreduce(MPI_IN_PLACE, c, 2, MPI_LONG, MPI_MAX, comm_);
+  if (c[0] != -c[1])
+    throw Error(fmt::format("driver: the ranks hold between {} and {} {} (every module must add the same ones on "
+                            "every rank)",
+                            -c[1], c[0], what));
+}
+
 void Driver::write_history(const StepContext& s) {
   ledger_.clear_values();
   for (const auto& m : modules_) m->energy(ledger_);
   // Sum the ledger over ranks (every rank has the same modules, hence the same terms in order).
   std::vector<double> v;
   for (const auto& t : ledger_.terms()) v.push_back(t.value);
+  same_count_on_all_ranks(v.size(), "energy-ledger terms");
   if (!v.empty()) MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_DOUBLE, MPI_SUM, comm_);
   for (std::size_t i = 0; i < v.size(); ++i) ledger_.terms()[i].value = v[i];
   if (s.step == 0) ledger_.set_reference();
@@ -108,6 +120,7 @@ void Driver::write_history(const StepContext& s) {
   std::vector<double> sum, mx, mn;
   for (const auto& c : row.columns())
     (c.reduce == HistoryRow::Reduce::Sum ? sum : c.reduce == HistoryRow::Reduce::Max ? mx : mn).push_back(c.value);
+  same_count_on_all_ranks(row.columns().size(), "history columns");
   if (!sum.empty()) MPI_Allreduce(MPI_IN_PLACE, sum.data(), int(sum.size()), MPI_DOUBLE, MPI_SUM, comm_);
   if (!mx.empty()) MPI_Allreduce(MPI_IN_PLACE, mx.data(), int(mx.size()), MPI_DOUBLE, MPI_MAX, comm_);
   if (!mn.empty()) MPI_Allreduce(MPI_IN_PLACE, mn.data(), int(mn.size()), MPI_DOUBLE, MPI_MIN, comm_);

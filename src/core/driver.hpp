@@ -113,6 +113,8 @@ class Driver {
   void inject_unstable_step(long from_step, double factor) { inject_from_ = from_step, inject_factor_ = factor; }
 
  private:
+  // Throws rb::Error unless every rank has n entries of `what` (collective).
+  void same_count_on_all_ranks(std::size_t n, const char* what) const;
   void write_history(const StepContext& s);
   void write_frame(const StepContext& s);
   void check_health(const StepContext& s);

@@ -704,13 +704,16 @@ std::optional<HealthFault> FsiCoupling::check_health() const {
 }
 
 void FsiCoupling::energy(Ledger& ledger) const {
-  if (p_->rank != 0) return;
-  ledger.add("E_fsi_penalty", Ledger::Role::Stored, p_->stored_J);
-  ledger.add("D_fsi_damping", Ledger::Role::Dissipated, p_->damping_J);
+  // Every rank adds the same terms (the driver sums them by position); the values are rank 0's.
+  // (Before session 9 only rank 0 added them: on 2 ranks the sum over mismatched term lists
+  // doubled E_fsi_penalty and D_fsi_damping.)
+  const bool own = p_->rank == 0;
+  ledger.add("E_fsi_penalty", Ledger::Role::Stored, own ? p_->stored_J : 0.0);
+  ledger.add("D_fsi_damping", Ledger::Role::Dissipated, own ? p_->damping_J : 0.0);
   // The net work the leakage-control pressure took from water and blocks, Σ ∫ F_leak ḋ dt: it is
   // booked as absorbed (it is not the derivative of a stored energy the ledger could evaluate);
   // negative if it gave energy back. docs/coupling.md.
-  if (p_->opt.leak_control) ledger.add("W_fsi_leak", Ledger::Role::Dissipated, p_->leak_work_J);
+  if (p_->opt.leak_control) ledger.add("W_fsi_leak", Ledger::Role::Dissipated, own ? p_->leak_work_J : 0.0);
 }
 
 void FsiCoupling::history(HistoryRow& row) const {
@@ -720,8 +723,9 @@ void FsiCoupling::history(HistoryRow& row) const {
   row.set("fsi_points_wet", double(p_->wet_points), HistoryRow::Reduce::Max);
   row.set("fsi_penetration_max_m", p_->penetration_max, HistoryRow::Reduce::Max);
   row.set("fsi_leak_m3", leak_volume(), HistoryRow::Reduce::Max);
-  row.set("fsi_work_on_solids_J", p_->work_solids_J, HistoryRow::Reduce::Max);
-  row.set("fsi_work_on_water_J", p_->work_water_J, HistoryRow::Reduce::Max);
+  // (rank 0's values, 0 elsewhere: a sum; they may be negative)
+  row.set("fsi_work_on_solids_J", p_->rank == 0 ? p_->work_solids_J : 0.0);
+  row.set("fsi_work_on_water_J", p_->rank == 0 ? p_->work_water_J : 0.0);
 }
 
 double FsiCoupling::leak_volume() const {

@@ -300,7 +300,43 @@ TEST(Driver, TheRunReportsEachModulesWallTimeAndTheyAddUpToTheLoop) {
   }
   EXPECT_GE(s.module_wall_s[1].second, 1e-3 * double(s.steps));
   EXPECT_LT(s.module_wall_s[0].second, s.module_wall_s[1].second);
-  // (each entry is a maximum over the ranks, whose loops the per-step reductions keep in step)
-  EXPECT_LE(sum, 1.2 * s.wall_s + 1e-3);
+  // Each entry is a maximum over the ranks: one entry is at most the loop's wall time, and their
+  // sum at most R times it (Σ_m max_r t_mr ≤ Σ_r Σ_m t_mr ≤ R wall). Measured on a loaded machine
+  // with 2 ranks: 1.11 x the wall time.
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  for (const auto& [name, w] : s.module_wall_s) EXPECT_LE(w, 1.05 * s.wall_s + 1e-3) << name;
+  EXPECT_LE(sum, 1.05 * ranks * s.wall_s + 1e-3);
   EXPECT_GE(sum, 0.5 * s.wall_s);  // the loop is the run's bulk (50 steps of >= 1 ms)
+}
+
+TEST(Driver, AModuleThatBooksALedgerTermOnOneRankOnlyStopsTheRun) {
+  // The ledger and the history columns are summed over the ranks by position. A module that adds
+  // a term on rank 0 only misaligns the sums (session 9: the coupling's two terms, added on rank 0
+  // only, came out doubled on 2 ranks); the driver now refuses such a ledger. On one rank there is
+  // nothing to misalign.
+  struct RankZeroOnly : rb::Module {
+    std::string name() const override { return "rank_zero_only"; }
+    bool has_dynamics() const override { return false; }
+    void energy(rb::Ledger& l) const override {
+      if (rank() == 0) l.add("only_here", rb::Ledger::Role::Stored, 1.0);
+    }
+  };
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  auto cfg = make_config("rank_zero_only", 0.01);
+  rb::io::FileOutputs out(MPI_COMM_WORLD, cfg);
+  rb::Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(std::make_shared<FreeFall>());
+  d.add(std::make_shared<RankZeroOnly>());
+  if (ranks == 1) {
+    EXPECT_NO_THROW(d.run());
+    return;
+  }
+  try {
+    d.run();
+    ADD_FAILURE() << "a ledger term on rank 0 only was accepted";
+  } catch (const rb::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("energy-ledger terms"), std::string::npos) << e.what();
+  }
 }
