@@ -18,6 +18,20 @@ namespace {
 Vec3 vec3(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
 Int3 int3(const YAML::Node& n) { return {n[0].as<long>(), n[1].as<long>(), n[2].as<long>()}; }
 
+// A name that becomes part of a history column or file name: [A-Za-z0-9_-]+.
+bool is_column_name(const std::string& s) {
+  return !s.empty() &&
+         s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos;
+}
+
+// Index of the lagrange.materials entry named by `node` (key `key`), or an InputError.
+int material_index(const LagrangeConfig& lc, const YAML::Node& node, const std::string& file, const std::string& key) {
+  const std::string mat = node.as<std::string>();
+  for (std::size_t j = 0; j < lc.materials.size(); ++j)
+    if (lc.materials[j].name == mat) return int(j);
+  throw InputError(file, yaml_line(node), key, "unknown material '" + mat + "' (define it in lagrange.materials)");
+}
+
 BoundaryKind boundary(const YAML::Node& n) {
   const std::string s = n.as<std::string>();
   if (s == "open") return BoundaryKind::Open;
@@ -117,8 +131,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
       for (std::size_t i = 0; i < gs.size(); ++i) {
         const std::string key = "euler.gauges[" + std::to_string(i) + "]";
         WaterGauge gauge{gs[i]["name"].as<std::string>(), gs[i]["x"].as<double>(), gs[i]["y"].as<double>()};
-        if (gauge.name.empty() || gauge.name.find_first_not_of(
-                                      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos)
+        if (!is_column_name(gauge.name))
           throw InputError(file, yaml_line(gs[i]["name"]), key + ".name", "a gauge name is [A-Za-z0-9_-]+");
         for (const auto& other : ec.gauges)
           if (other.name == gauge.name)
@@ -160,12 +173,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         const std::string key = "lagrange.source_rock[" + std::to_string(i) + "]";
         SourceRockConfig s;
         s.name = src[i]["name"].as<std::string>();
-        const std::string mat = src[i]["material"].as<std::string>();
-        for (std::size_t j = 0; j < lc.materials.size(); ++j)
-          if (lc.materials[j].name == mat) s.material = int(j);
-        if (s.material < 0)
-          throw InputError(file, yaml_line(src[i]["material"]), key + ".material",
-                           "unknown material '" + mat + "' (define it in lagrange.materials)");
+        s.material = material_index(lc, src[i]["material"], file, key + ".material");
         s.size = vec3(src[i]["size"]);
         s.center = vec3(src[i]["center"]);
         s.rotation_deg = vec3(src[i]["rotation"]);
@@ -188,19 +196,13 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         const std::string key = "lagrange.structures[" + std::to_string(i) + "]";
         StructureConfig s;
         s.name = st[i]["name"].as<std::string>();
-        if (s.name.empty() || s.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") !=
-                                  std::string::npos)
+        if (!is_column_name(s.name))
           throw InputError(file, yaml_line(st[i]["name"]), key + ".name",
                            "'" + s.name + "' must be [A-Za-z0-9_-]+ (it names history columns)");
         for (const auto& other : lc.structures)
           if (other.name == s.name)
             throw InputError(file, yaml_line(st[i]["name"]), key + ".name", "structure '" + s.name + "' is defined twice");
-        const std::string mat = st[i]["material"].as<std::string>();
-        for (std::size_t j = 0; j < lc.materials.size(); ++j)
-          if (lc.materials[j].name == mat) s.material = int(j);
-        if (s.material < 0)
-          throw InputError(file, yaml_line(st[i]["material"]), key + ".material",
-                           "unknown material '" + mat + "' (define it in lagrange.materials)");
+        s.material = material_index(lc, st[i]["material"], file, key + ".material");
         s.min = vec3(st[i]["min"]);
         s.max = vec3(st[i]["max"]);
         for (int a = 0; a < 3; ++a)

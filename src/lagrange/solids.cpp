@@ -95,8 +95,8 @@ StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& 
 
 Solids::Solids(MPI_Comm comm, const LagrangeConfig& cfg, const SolidsOptions& options)
     : Solids(comm, mesh_of(comm, cfg), laws_of(cfg), options) {
-  structure_names_.clear();
-  for (const auto& st : cfg.structures) structure_names_.push_back(st.name);
+  // init() named them structure0, 1, ... on every rank (their count reduced over the ranks).
+  for (std::size_t i = 0; i < cfg.structures.size(); ++i) structure_names_[i] = cfg.structures[i].name;
   // Supports: every node of a structure on one of its fixed faces (reference position on the face).
   for (std::size_t n = 0; n < mesh_.nodes(); ++n) {
     const std::int32_t i = node_structure_[n];
@@ -114,9 +114,6 @@ Solids::Solids(MPI_Comm comm, const LagrangeConfig& cfg, const SolidsOptions& op
       held_structure_nodes_.push_back(Index(n));
     }
   }
-  impulse_.assign(3 * structure_names_.size(), 0.0);
-  row_impulse_ = impulse_;
-  evaluate_state();
 }
 
 Solids::Solids(MPI_Comm comm, BlockMesh mesh, std::vector<StVenantKirchhoff> materials, const SolidsOptions& options)
@@ -319,6 +316,13 @@ void Solids::compute_forces(const StepContext& s) {
   }
 }
 
+void Solids::add_support_force(std::size_t n, double scale, double* R) const {
+  const std::uint8_t c = fixed_[n];
+  if (c & kFixX) R[0] -= scale * (fx_ext_[n] - fx_int_[n]);
+  if (c & kFixY) R[1] -= scale * (fy_ext_[n] - fy_int_[n]);
+  if (c & kFixZ) R[2] -= scale * (fz_ext_[n] - fz_int_[n]);
+}
+
 double Solids::acceleration(std::size_t n, int axis) const {
   // Constrained components have a prescribed (constant) velocity: a = 0.
   if (fixed_[n] & (1u << axis)) return 0.0;
@@ -376,14 +380,8 @@ void Solids::advance(const StepContext& s) {
   work_acc_ += dt_mid * reaction_power;
   // The structures' support impulse R(n) Δt_mid, R = −(f_ext − f_int) on the held components.
   if (!held_structure_nodes_.empty()) {
-    for (const Index q : held_structure_nodes_) {
-      const auto n = std::size_t(q);
-      double* J = impulse_.data() + 3 * std::size_t(node_structure_[n]);
-      const std::uint8_t c = fixed_[n];
-      if (c & kFixX) J[0] -= dt_mid * (fx_ext_[n] - fx_int_[n]);
-      if (c & kFixY) J[1] -= dt_mid * (fy_ext_[n] - fy_int_[n]);
-      if (c & kFixZ) J[2] -= dt_mid * (fz_ext_[n] - fz_int_[n]);
-    }
+    for (const Index q : held_structure_nodes_)
+      add_support_force(std::size_t(q), dt_mid, impulse_.data() + 3 * std::size_t(node_structure_[std::size_t(q)]));
   }
   impulse_time_ += dt_mid;
   dt_last_ = dt;
@@ -546,16 +544,15 @@ void Solids::history(HistoryRow& row) const {
     const std::int32_t i = node_structure_[n];
     if (i < 0) continue;
     double* r = structure_scratch_.data() + 4 * std::size_t(i);
-    const std::uint8_t c = fixed_[n];
-    if (c & kFixX) r[0] -= fx_ext_[n] - fx_int_[n];
-    if (c & kFixY) r[1] -= fy_ext_[n] - fy_int_[n];
-    if (c & kFixZ) r[2] -= fz_ext_[n] - fz_int_[n];
     const double ux = mesh_.x[n] - mesh_.X[n], uy = mesh_.y[n] - mesh_.Y[n], uz = mesh_.z[n] - mesh_.Z[n];
     r[3] = std::max(r[3], std::sqrt(ux * ux + uy * uy + uz * uz));
   }
   const double span = impulse_time_ - row_impulse_time_;
   if (span > 0)
     for (std::size_t i = 0; i < 3 * ns; ++i) structure_scratch_[4 * (i / 3) + i % 3] = (impulse_[i] - row_impulse_[i]) / span;
+  else  // no step since the previous row (the first one): the force itself
+    for (const Index q : held_structure_nodes_)
+      add_support_force(std::size_t(q), 1.0, structure_scratch_.data() + 4 * std::size_t(node_structure_[std::size_t(q)]));
   row_impulse_ = impulse_, row_impulse_time_ = impulse_time_;
   for (std::size_t i = 0; i < ns; ++i) {
     const double* r = structure_scratch_.data() + 4 * i;

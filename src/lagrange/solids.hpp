@@ -196,6 +196,8 @@ class Solids final : public Module {
   void init(MPI_Comm comm);
   void evaluate_forces();  // f_ext, f_int, Ep, Es at the current x and v
   double acceleration(std::size_t n, int axis) const;
+  // R += scale × the support's force on node n, −(f_ext − f_int) on its held components.
+  void add_support_force(std::size_t n, double scale, double* R) const;
 
   MPI_Comm comm_;
   SolidsOptions opt_;
