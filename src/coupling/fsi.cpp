@@ -576,15 +576,14 @@ void FsiCoupling::compute_forces(const StepContext& s) {
   if (np > 0) MPI_Allreduce(MPI_IN_PLACE, I.res.data(), int(I.res.size()), MPI_DOUBLE, MPI_SUM, I.comm);
   // 2. Every rank: the water's share on its own faces; the stiffness for the stable step.
   Vec3 F_solid{0, 0, 0};
-  double pen_max = 0, stored = 0, damp_power = 0, leak_power = 0, released = 0;
+  double pen_max = 0, stored = 0, leak_power = 0;
   long wet = 0;
   for (std::size_t p = 0; p < np; ++p) {
     const double* r = &I.res[kRes * p];
     // A point whose water has gone (no wet stencil, the cell beyond it drained, or no owner) forgets
-    // its penetration: the spring's energy leaves the model without doing work. It is booked as
-    // dissipated (D_fsi_damping), or the ledger would lose it (the hardening spring holds up to
-    // 17 x the linear one's energy at d = h; the river case lost 7.7e8 J of stored energy in 0.2 s).
-    if (I.d[p] > 0 && r[0] == 0 && r[7] == 0) released += I.e_spring[p];
+    // its penetration: the spring's energy leaves the model without doing work, and the measured
+    // D_fsi_damping (below) books it as dissipated (the hardening spring holds up to 17 x the linear
+    // one's energy at d = h; the river case lost 7.7e8 J of stored energy in 0.2 s before it was).
     I.d[p] = r[0];
     I.e_spring[p] = 0;
     const double Fx = r[2], Fy = r[3], Fz = r[4];
@@ -597,11 +596,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
       const double k = I.stiffness(A);
       I.e_spring[p] = I.spring_energy(k, r[0]);
       stored += I.e_spring[p];
-      // The force's power on the relative motion is |F| ḋ (the axes without water carry neither
-      // force nor ḋ). |F| = F_s(d) + F_leak + c ḋ: the spring's part F_s = k d (1 + (d/d_h)²) changes
-      // its stored energy, the rest is the damper's (c ḋ² ≥ 0) and the leak force's. Where the clamp
-      // F ≥ 0 holds (|F| = 0) the spring's energy change −F_s ḋ > 0 is dissipated: the same formula.
-      damp_power += (Fn - I.secant(k, r[0]) * r[0] - r[6]) * r[1], leak_power += r[6] * r[1];
+      leak_power += r[6] * r[1];  // the leak force's power on the relative motion (F_leak ḋ)
     }
     F_solid[0] -= Fx, F_solid[1] -= Fy, F_solid[2] -= Fz;
     if (Fx == 0 && Fy == 0 && Fz == 0) continue;
@@ -613,7 +608,9 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     for (int dd = 0; dd < 3; ++dd)
       for (int c = 0; c < 8; ++c) {
         const double w = st.w[std::size_t(dd)][std::size_t(c)];
-        if (!(w > 0) || !st.own[std::size_t(dd)][std::size_t(c)]) continue;
+        // (F[dd] = 0: the face takes nothing, and is not marked touched — a face marked with a zero
+        // stiffness sum would be listed again by the next point, and counted twice in advance())
+        if (!(w > 0) || F[dd] == 0 || !st.own[std::size_t(dd)][std::size_t(c)]) continue;
         const std::size_t q = st.c[std::size_t(dd)][std::size_t(c)];
         if (I.g_face[std::size_t(dd)][q] == 0) I.touched[std::size_t(dd)].push_back(q);
         fext[std::size_t(dd)][q] += w * F[dd];  // the water scales it to the impulse F Δt_mid
@@ -651,30 +648,58 @@ void FsiCoupling::compute_forces(const StepContext& s) {
         gw[q] += 2 * k * N[a];
       }
     }
-    I.damping_J += damp_power * s.dt_mid() + released;
     I.leak_work_J += leak_power * s.dt_mid();
     // Work of the coupling on the solids, in the central difference's own form: the impulse F(n) Δt_mid
     // changes the point's velocity from v(n−½) to v(n+½), so its work is F(n)·½ (v(n−½) + v(n+½)) Δt_mid,
-    // booked half now (with v(n−½)) and half at the next step (v(n+½) is then the points' velocity).
+    // booked half in advance() (with v(n−½)) and half here at the next step (v(n+½) is then the
+    // points' velocity).
     double w = 0;
     for (std::size_t p = 0; p < np; ++p) {
-      const double* r = &I.res[kRes * p];
       const double* g = &I.geo[kGeo * p];
-      double* fp = &I.f_prev[3 * p];
-      w -= 0.5 * I.dt_mid_prev * (fp[0] * g[3] + fp[1] * g[4] + fp[2] * g[5]) +
-           0.5 * s.dt_mid() * (r[2] * g[3] + r[3] * g[4] + r[4] * g[5]);
-      fp[0] = r[2], fp[1] = r[3], fp[2] = r[4];
+      const double* fp = &I.f_prev[3 * p];
+      w -= 0.5 * I.dt_mid_prev * (fp[0] * g[3] + fp[1] * g[4] + fp[2] * g[5]);
     }
-    I.dt_mid_prev = s.dt_mid();
     I.work_solids_J += w;
-    // What the springs neither store nor dissipate went to the water (the coupling is a spring and
-    // a damper between the two; the springs start unloaded).
-    I.work_water_J = -I.work_solids_J - stored - I.damping_J;
+    // The coupling is springs and dampers between the solids and the water, which start unloaded:
+    // what the forces took from both bodies over the steps so far and the springs do not hold now
+    // was dissipated. Measured from the two works, each exact in its integrator's own form
+    // (advance()), so the ledger closes whatever the dampers' law (a negative value would be energy
+    // the coupling made). The leak control's work is its own term.
+    I.damping_J = 0.0 - (I.work_solids_J + I.work_water_J + stored + I.leak_work_J);  // (0 − 0: +0, not −0)
   }
   force_ = F_solid;
   I.penetration_max = pen_max;
   I.wet_points = wet;
   I.stored_J = stored;
+}
+
+void FsiCoupling::advance(const StepContext& s) {
+  Impl& I = *p_;
+  const std::size_t np = n_points_;
+  if (np == 0) return;
+  // The water's faces took the impulse F Δt_mid (scaled in place to F Δt_mid / Δt by the water's
+  // advance, which ran before this module) at their time-centred velocity ub: its work is exact in
+  // the water's own kinetic-energy update, ½ M (u(n+1)² − u(n)²) = M (u(n+1) − u(n)) ub.
+  const euler::FieldPtrs f = I.water->fields();
+  auto fext = I.water->external_face_force();
+  double ww = 0;
+  for (int d = 0; d < 3; ++d)
+    for (const std::size_t c : I.touched[std::size_t(d)]) ww += fext[std::size_t(d)][c] * f.ub[std::size_t(d)][c] * s.dt;
+  MPI_Allreduce(MPI_IN_PLACE, &ww, 1, MPI_DOUBLE, MPI_SUM, I.comm);
+  if (I.rank != 0) return;
+  I.work_water_J += ww;
+  // The first half of the solids' work of this step, with the final Δt_mid (the step may have
+  // shrunk after the forces): −½ F(n)·v(n−½) Δt_mid.
+  double w = 0;
+  for (std::size_t p = 0; p < np; ++p) {
+    const double* r = &I.res[kRes * p];
+    const double* g = &I.geo[kGeo * p];
+    double* fp = &I.f_prev[3 * p];
+    w -= 0.5 * s.dt_mid() * (r[2] * g[3] + r[3] * g[4] + r[4] * g[5]);
+    fp[0] = r[2], fp[1] = r[3], fp[2] = r[4];
+  }
+  I.dt_mid_prev = s.dt_mid();
+  I.work_solids_J += w;
 }
 
 std::optional<HealthFault> FsiCoupling::check_health() const {

@@ -88,6 +88,9 @@ class FsiCoupling final : public Module {
   bool has_dynamics() const override { return true; }
   StableStep stable_step() const override;
   void compute_forces(const StepContext& s) override;
+  /// Books the work of this step's coupling forces on the water (exact) and the first half of
+  /// their work on the solids; runs after the water and the solids have advanced.
+  void advance(const StepContext& s) override;
   /// NaN/Inf in a coupling point's penetration, or a penetration deeper than one Euler cell (the
   /// water has passed through the block's face): the point, its block face nodes and position.
   std::optional<HealthFault> check_health() const override;
@@ -95,8 +98,9 @@ class FsiCoupling final : public Module {
   /// Columns: fsi_force_{x,y,z}_N (the water's force on the blocks), fsi_points_wet (points in
   /// contact), fsi_penetration_max_m, fsi_leak_m3 (water inside the blocks, see leak_volume()),
   /// fsi_work_on_solids_J (cumulative work of the coupling forces on the solids, Σ −F(n)·½ (v(n−½) +
-  /// v(n+½)) Δt_mid over the points) and fsi_work_on_water_J (= −work on solids − E_fsi_penalty −
-  /// D_fsi_damping: what the springs pass on to the water).
+  /// v(n+½)) Δt_mid over the points) and fsi_work_on_water_J (Σ F_w·u_b Δt over the water's faces, u_b
+  /// their time-centred velocity: the work the coupling did on the water). D_fsi_damping is
+  /// −(both works) − E_fsi_penalty.
   void history(HistoryRow& row) const override;
   void save_state(StateWriter& w) const override;
   void load_state(StateReader& r) override;

@@ -145,13 +145,20 @@ TEST(Fsi, ABlockMovingThroughWaterConservesTheMomentumOfWaterAndBlock) {
                 W_s, dE_block, 100 * (W_s / dE_block - 1), W_w, dE_water, column(r1, "E_fsi_penalty_J"),
                 column(r1, "D_fsi_damping_J"));
   if (rank() == 0)
-    std::printf("[momentum] the water's terms at the end: Ek %.4g J, Eint %.4g J, remap %.4g J, viscous %.4g J\n",
+    std::printf("[momentum] the water's terms at the end: Ek %.4g J, Eint %.4g J, remap %.4g J, viscous %.4g J, "
+                "free-surface work %.4g J\n",
                 column(r1, "Ek_water_J"), column(r1, "Eint_water_J"), column(r1, "remap_dissipation_J"),
-                column(r1, "viscous_dissipation_J"));
+                column(r1, "viscous_dissipation_J"), column(r1, "free_surface_work_water_J"));
   EXPECT_LT(dE_block, 0.0);
   // (0.15 % measured: the first and last half steps, whose full-step velocities the ledger estimates)
   EXPECT_NEAR(W_s, dE_block, 5e-3 * std::abs(dE_block));
-  EXPECT_NEAR(W_w, dE_water, 0.02 * std::abs(dE_block));
+  // The water's work is Σ F·u_b Δt over its faces, exact in its own kinetic-energy update, and its
+  // Lagrange phase exchanges kinetic and internal energy exactly: its ledger changes by that work
+  // (measured 1e-7 J of 0.1 J; before session 10 the work was inferred from the dampers' model and
+  // differed by 4e-3 J).
+  EXPECT_NEAR(W_w, dE_water, 1e-5 * std::abs(dE_block));
+  // The coupling's dissipation is what the two works leave beyond the springs' energy: ≥ 0.
+  EXPECT_GE(column(r1, "D_fsi_damping_J"), 0.0);
 }
 
 // Issue #6 item 7: a block crossing the boundary between two ranks' subdomains, entering the water
