@@ -506,6 +506,7 @@ void Contact::update_geometry() {
 
 void Contact::build_lists() {
   grid_.find_pairs(vbox_, bb_pairs_);
+  bb_excluded_stale_ = true;
   bt_pairs_.clear();
   if (!tgrid_.empty())
     for (std::size_t b = 0; b < node0_.size(); ++b) {
@@ -1097,9 +1098,14 @@ void Contact::compute_forces(const StepContext& st) {
   prev_epoch_ = cur_epoch_, cur_epoch_ = list_epoch_;
   index_prev();
   stats_.pair_evaluations = 0;
+  if (bb_excluded_stale_) {
+    bb_excluded_.resize(bb_pairs_.size());
+    for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
+      bb_excluded_[p] = !excluded_.empty() && excluded_block_pair(bb_pairs_[p].first, bb_pairs_[p].second);
+    bb_excluded_stale_ = false;
+  }
   for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
-    if (excluded_.empty() || !excluded_block_pair(bb_pairs_[p].first, bb_pairs_[p].second))
-      block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
+    if (!bb_excluded_[p]) block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
   const std::size_t n_bb = cur_.size();
   for (std::size_t r = 0; r < bt_pairs_.size();) {
     std::size_t e = r;
@@ -1312,12 +1318,14 @@ void Contact::exclude_block_pair(std::int32_t a, std::int32_t b) {
   const std::int64_t k = pair_key(a, b);
   const auto it = std::lower_bound(excluded_.begin(), excluded_.end(), k);
   if (it == excluded_.end() || *it != k) excluded_.insert(it, k);
+  bb_excluded_stale_ = true;
 }
 
 void Contact::include_block_pair(std::int32_t a, std::int32_t b) {
   const std::int64_t k = pair_key(a, b);
   const auto it = std::lower_bound(excluded_.begin(), excluded_.end(), k);
   if (it != excluded_.end() && *it == k) excluded_.erase(it);
+  bb_excluded_stale_ = true;
 }
 
 void Contact::exclude_block_pairs(const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs) {
@@ -1326,6 +1334,7 @@ void Contact::exclude_block_pairs(const std::vector<std::pair<std::int32_t, std:
   std::sort(excluded_.begin() + std::ptrdiff_t(n0), excluded_.end());
   std::inplace_merge(excluded_.begin(), excluded_.begin() + std::ptrdiff_t(n0), excluded_.end());
   excluded_.erase(std::unique(excluded_.begin(), excluded_.end()), excluded_.end());
+  bb_excluded_stale_ = true;
 }
 
 void Contact::include_block_pairs(const std::vector<std::pair<std::int32_t, std::int32_t>>& pairs) {
@@ -1337,6 +1346,7 @@ void Contact::include_block_pairs(const std::vector<std::pair<std::int32_t, std:
   kept.reserve(excluded_.size());
   std::set_difference(excluded_.begin(), excluded_.end(), keys.begin(), keys.end(), std::back_inserter(kept));
   excluded_.swap(kept);
+  bb_excluded_stale_ = true;
 }
 
 bool Contact::excluded_block_pair(std::int32_t a, std::int32_t b) const {

@@ -300,6 +300,11 @@ class Contact final : public Module {
   std::vector<std::int64_t> mem_nodes_;
 
   std::vector<std::int64_t> excluded_;  // sorted keys min(a, b) · 2^31 + max(a, b) of bonded pairs
+  // Per pair of bb_pairs_: 1 if excluded (bonded). Refreshed when the list or the excluded set
+  // changed: a binary search over the ~10⁵ bonded keys per listed pair and step was a third of a
+  // k = 19 step.
+  std::vector<unsigned char> bb_excluded_;
+  bool bb_excluded_stale_ = true;
 
   // energies
   double e_pen_ = 0, d_fric_ = 0, d_damp_ = 0;

@@ -167,6 +167,7 @@ void Contact::load_state(StateReader& r) {
   r.pieces("node_loaded_step", std::span<std::int64_t>(node_loaded_));
   mem_nodes_ = ints("memory_nodes", n_mem);
   excluded_ = ints("excluded_pairs", n_ex);
+  bb_excluded_stale_ = true;
   count_ = mine ? sizes[kCount] : 0;
 
   e_pen_ = r.per_rank_share("penalty_energy_J");
