@@ -129,7 +129,8 @@ if len(series) == 3:
     lines.append("")
 # The elastic glass tank (issue #6 item 4) against its rigid twin at the same cell and c0, and the
 # tank's support reactions over time (tank_reaction.png).
-pairs = [("dam_break_glass_h10mm", "dam_break_c1500_h10mm"), ("dam_break_glass", "dam_break")]
+pairs = [("dam_break_glass_h10mm", "dam_break_c1500_h10mm"), ("dam_break_glass", "dam_break"),
+         ("dam_break_glass_1elem_session9", "dam_break")]  # session 9: one element across the 5 mm slab
 rfig, rax = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
 plotted = False
 for glass, rigid in pairs:
