@@ -30,11 +30,11 @@ lagrange:
       material: glass
       min: [-0.02, 0, 0]
       max: [0, 0.02, 0.584]
-      cells: [1, 1, 29]
+      cells: [1, 2, 29]      # two elements across the 0.02 m slab (one: the front runs ahead, docs/validation.md)
       fixed_faces: {z_min: true}
     - name: wall_right
       material: glass
       min: [0.585, 0, 0]
       max: [0.605, 0.02, 0.584]
-      cells: [1, 1, 29]
+      cells: [1, 2, 29]      # two elements across the 0.02 m slab (one: the front runs ahead, docs/validation.md)
       fixed_faces: {z_min: true}
