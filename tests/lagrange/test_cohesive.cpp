@@ -754,6 +754,71 @@ TEST(Cohesive, EdgeAndCornerNeighboursOfABondedBodyReturnToContactAtItsFirstRele
   EXPECT_EQ(count(1, true), 0);
 }
 
+TEST(Cohesive, AReleaseHandsBackOnlyTheEdgeAndCornerPairsItsInterfaceHolds) {
+  // A 4 × 4 × 4 lattice of blocks (the source rock of k = 3): interfaces join face neighbours; the
+  // Verlet pairs are all 26-neighbours. The touching pairs (edge and corner neighbours) are, by
+  // counting, 3 planes × 2 diagonals × 3² × 4 = 216 edge pairs and 4 diagonals × 3³ = 108 corner
+  // pairs. Releasing one interface must hand back every touching pair that the interface helps to
+  // hold (a bond path of length 2 for an edge pair, 3 for a corner pair, inside the pair's 2×2×2
+  // box, runs through it) and no pair far from it; over all releases each pair comes back once.
+  const int n = 4;
+  const auto id = [&](int i, int j, int k) { return std::int32_t((k * n + j) * n + i); };
+  std::vector<std::pair<std::int32_t, std::int32_t>> joined, verlet;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        for (int dk = -1; dk <= 1; ++dk)
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di) {
+              const int I = i + di, J = j + dj, K = k + dk;
+              if (I < 0 || J < 0 || K < 0 || I >= n || J >= n || K >= n || id(I, J, K) <= id(i, j, k)) continue;
+              verlet.push_back({id(i, j, k), id(I, J, K)});
+              if (std::abs(di) + std::abs(dj) + std::abs(dk) == 1) joined.push_back({id(i, j, k), id(I, J, K)});
+            }
+  coupling::TouchingPairs tp(joined, verlet);
+  ASSERT_EQ(tp.pairs().size(), 216u + 108u);
+  const auto ijk = [&](std::int32_t b) { return std::array<int, 3>{b % n, (b / n) % n, b / (n * n)}; };
+  // Does the bond (p, q) lie inside the 2×2×2 box of the pair (a, b)?
+  const auto in_box = [&](std::pair<std::int32_t, std::int32_t> pr, std::int32_t p, std::int32_t q) {
+    const auto A = ijk(pr.first), B = ijk(pr.second), P = ijk(p), Q = ijk(q);
+    for (int d = 0; d < 3; ++d) {
+      const int lo = std::min(A[d], B[d]), hi = std::max(A[d], B[d]);
+      if (P[d] < lo || P[d] > hi || Q[d] < lo || Q[d] > hi) return false;
+    }
+    return true;
+  };
+  const auto dist = [&](std::int32_t a, std::int32_t b) {  // lattice (Chebyshev) distance
+    const auto A = ijk(a), B = ijk(b);
+    return std::max({std::abs(A[0] - B[0]), std::abs(A[1] - B[1]), std::abs(A[2] - B[2])});
+  };
+  // The first release: an interior bond (1,1,1)–(2,1,1).
+  const std::int32_t p = id(1, 1, 1), q = id(2, 1, 1);
+  const auto back = tp.release(p, q);
+  std::printf("[touching] %zu touching pairs; the release of one interior interface hands back %zu\n",
+              tp.pairs().size(), back.size());
+  const auto handed = [&](std::pair<std::int32_t, std::int32_t> pr) {
+    return std::find(back.begin(), back.end(), pr) != back.end();
+  };
+  int held = 0;
+  for (const auto& pr : tp.pairs()) {
+    if (in_box(pr, p, q)) {
+      ++held;
+      EXPECT_TRUE(handed(pr)) << pr.first << "-" << pr.second;
+    }
+    if (std::min({dist(pr.first, p), dist(pr.first, q), dist(pr.second, p), dist(pr.second, q)}) >= 3)
+      EXPECT_FALSE(handed(pr)) << pr.first << "-" << pr.second;
+  }
+  // The bond lies in 2 squares of each of the 2 planes through it (2 edge pairs each) and in 4
+  // cubes of 2×2×2 (4 corner pairs each; every edge of a cube lies on a shortest path between
+  // opposite corners): 8 + 16.
+  EXPECT_EQ(held, 8 + 16);
+  EXPECT_LT(back.size(), tp.pairs().size() / 2);
+  EXPECT_TRUE(tp.release(p, q).empty());  // each pair comes back once
+  std::size_t total = back.size();
+  for (const auto& [a, b] : joined) total += tp.release(a, b).size();
+  EXPECT_EQ(total, tp.pairs().size());
+}
+
 TEST(Cohesive, TheCheckEstimateOfTheStepIsTheBondedRunsFirstBound) {
   // `riverblock check` estimates the step from one bonded interior block (all 6 faces joined);
   // the first bound of the real body (k = 2: the centre block is such a block) must be the same.
