@@ -100,8 +100,7 @@ inline void link_cohesive_contact(lagrange::Cohesive& cohesive, const std::share
     if (!cohesive.released(q)) bonded.push_back(joined[q]);
   contact->exclude_block_pairs(bonded);
 
-  auto touching = std::make_shared<TouchingPairs>(
-      std::vector<std::pair<std::int32_t, std::int32_t>>(joined.begin(), joined.end()), contact->block_pairs());
+  auto touching = std::make_shared<TouchingPairs>(joined, contact->block_pairs());
   // A restart: the pairs next to interfaces released before it are contact's already.
   for (std::size_t q = 0; q < joined.size(); ++q)
     if (cohesive.released(q)) touching->release(joined[q].first, joined[q].second);

@@ -805,8 +805,9 @@ TEST(Cohesive, AReleaseHandsBackOnlyTheEdgeAndCornerPairsItsInterfaceHolds) {
       ++held;
       EXPECT_TRUE(handed(pr)) << pr.first << "-" << pr.second;
     }
-    if (std::min({dist(pr.first, p), dist(pr.first, q), dist(pr.second, p), dist(pr.second, q)}) >= 3)
+    if (std::min({dist(pr.first, p), dist(pr.first, q), dist(pr.second, p), dist(pr.second, q)}) >= 3) {
       EXPECT_FALSE(handed(pr)) << pr.first << "-" << pr.second;
+    }
   }
   // The bond lies in 2 squares of each of the 2 planes through it (2 edge pairs each) and in 4
   // cubes of 2×2×2 (4 corner pairs each; every edge of a cube lies on a shortest path between
