@@ -229,6 +229,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   ex_.resize(12 * nb), ey_.resize(12 * nb), ez_.resize(12 * nb);
   box_.resize(nb), vbox_.resize(nb);
   node_k_.assign(m.nodes(), 0.0), node_c_.assign(m.nodes(), 0.0);
+  node_manifolds_.assign(m.nodes(), 0), node_last_manifold_.assign(m.nodes(), -1);
   node_kmem_.assign(m.nodes(), 0.0), node_cmem_.assign(m.nodes(), 0.0);
   node_loaded_.assign(m.nodes(), 0);
 
@@ -1120,6 +1121,21 @@ void Contact::compute_forces(const StepContext& st) {
   Points& P = cur_;
   const std::size_t np = P.size();
   for (std::size_t i = 0; i < np; ++i) ++manifold_count_[std::size_t(P.manifold[i])];
+  // The manifolds acting on each node (a point's nodes of weight ≠ 0, its partner's too). The
+  // points of one manifold are consecutive (made pair by pair), so a node counts a manifold once.
+  for (const auto node : manifold_nodes_) node_manifolds_[std::size_t(node)] = 0, node_last_manifold_[std::size_t(node)] = -1;
+  manifold_nodes_.clear();
+  const auto count_node = [&](std::int64_t node, double w, std::int32_t manifold) {
+    const auto j = std::size_t(node);
+    if (w == 0 || node_last_manifold_[j] == manifold) return;
+    if (node_manifolds_[j] == 0) manifold_nodes_.push_back(node);
+    node_last_manifold_[j] = manifold, ++node_manifolds_[j];
+  };
+  for (std::size_t i = 0; i < np; ++i) {
+    const std::int32_t mf = P.manifold[i];
+    for (int q = 0; q < P.na[i]; ++q) count_node(P.node_a[4 * i + std::size_t(q)], P.w_a[4 * i + std::size_t(q)], mf);
+    for (int q = 0; q < P.nb[i]; ++q) count_node(P.node_b[4 * i + std::size_t(q)], P.w_b[4 * i + std::size_t(q)], mf);
+  }
 
   const auto v = solids_->velocities();
   const auto mass = solids_->nodal_mass();
@@ -1150,7 +1166,14 @@ void Contact::compute_forces(const StepContext& st) {
     const bool bb = P.kind[i] <= kEdgeEdge;
     const double zeta = bb ? zeta_bb_ : zeta_bt_;
     const double m_eff = P.m_eff[i] / double(manifold_count_[std::size_t(P.manifold[i])]);
-    const double c = 2.0 * zeta * std::sqrt(k * m_eff);
+    // The node budget: n manifolds on one node act in parallel there (their springs add to n k);
+    // the dashpot giving that parallel spring the ratio ζ is √n c, so each of them takes c / √n.
+    std::int32_t n_node = 1;
+    for (int q = 0; q < ca; ++q)
+      if (wa[q] != 0) n_node = std::max(n_node, node_manifolds_[std::size_t(na[q])]);
+    for (int q = 0; q < cb; ++q)
+      if (wb[q] != 0) n_node = std::max(n_node, node_manifolds_[std::size_t(nbn[q])]);
+    const double c = 2.0 * zeta * std::sqrt(k * m_eff / double(n_node));
     const double vn = dot(vr, n), d_dot = -vn;
     const double d_dot_n = d_dot;
     const double Fd = c * d_dot_n;
@@ -1275,6 +1298,7 @@ void Contact::compute_forces(const StepContext& st) {
   }
   loaded_nodes_.clear();
   if (apply) {
+    double xi_max = 0;
     std::size_t keep = 0;
     for (std::size_t q = 0; q < mem_nodes_.size(); ++q) {
       const auto j = std::size_t(mem_nodes_[q]);
@@ -1282,6 +1306,7 @@ void Contact::compute_forces(const StepContext& st) {
       const double xi = node_cmem_[j] > 0 ? node_cmem_[j] / (2.0 * std::sqrt(gt * mass[j])) : 0.0;
       const double phi = std::sqrt(1.0 + xi * xi) - xi;
       g[j] = gt / (phi * phi);
+      xi_max = std::max(xi_max, xi);
       // The memory holds for kHoldSteps after the node's stiffness last reached it, then fades by
       // 1 % a step: a step that followed the open and closed phases of a chattering contact would
       // pump energy into it (a time step that depends on the state breaks the central difference's
@@ -1296,6 +1321,7 @@ void Contact::compute_forces(const StepContext& st) {
       }
     }
     mem_nodes_.resize(keep);
+    stats_.max_node_damping_ratio = xi_max;
     ++count_;
   }
   e_pen_ = e_pen;
@@ -1375,6 +1401,7 @@ void Contact::history(HistoryRow& row) const {
   row.set("contact_area_blocks_terrain_m2", stats_.area_block_terrain_m2);
   row.set("contact_max_penetration_m", stats_.max_depth_m, HistoryRow::Reduce::Max);
   row.set("contact_max_penetration_rel", stats_.max_depth_rel, HistoryRow::Reduce::Max);
+  row.set("contact_max_node_damping_ratio", stats_.max_node_damping_ratio, HistoryRow::Reduce::Max);
   int rank = 0;
   MPI_Comm_rank(comm_, &rank);
   struct {

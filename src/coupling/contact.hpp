@@ -53,6 +53,9 @@
 //   block's material, V_e its element volume; block–block: the smaller k_p of the two)
 //   c = 2 ζ √(k_p m_eff),  ζ = −ln e / √(π² + ln² e)   (e: coefficient of restitution)
 //   m_eff = M_A M_B / (M_A + M_B) / n_pair, or M_B / n_B on the terrain (n: points of the manifold)
+//   c ← c / √n_node when the point's nodes are acted on by up to n_node manifolds (pairs) at once:
+//   their springs act in parallel on the node (n k), and the dashpot that gives that parallel
+//   spring the damping ratio ζ is √n c, not n c (docs/contact.md); an isolated pair keeps c.
 //   The damping may pull while d > 0: then a linear spring–dashpot rebounds with exactly e.
 // Tangential law (elastic spring k_t = k_p with a return mapping onto the Coulomb cone):
 //   s_trial = R s_old + Δu_t,  Δu_t = (v_rel − (v_rel·n) n) Δt(n)
@@ -141,6 +144,9 @@ struct ContactStats {
   double max_depth_m = 0, max_depth_rel = 0;  ///< deepest point, and its depth / block side
   Vec3 max_depth_at{};                  ///< m
   std::int32_t max_depth_block = -1;
+  /// The largest contact damping ratio ξ = c_c / (2 √((g + k_c) m)) of a node's highest mode (its
+  /// damping factor φ = √(1+ξ²) − ξ multiplies that node's stable step), from the memory.
+  double max_node_damping_ratio = 0;
 };
 
 class Contact final : public Module {
@@ -157,7 +163,8 @@ class Contact final : public Module {
   std::optional<HealthFault> check_health() const override;
   void energy(Ledger& ledger) const override;
   /// Columns: contacts, contacts_block_terrain, contacts_edge, contact_area_blocks_terrain_m2,
-  /// contact_max_penetration_m, contact_max_penetration_rel, contact_max_penetration_{x,y,z}_m.
+  /// contact_max_penetration_m, contact_max_penetration_rel, contact_max_penetration_{x,y,z}_m,
+  /// contact_max_node_damping_ratio.
   /// Collective.
   void history(HistoryRow& row) const override;
   /// The terrain (piece "terrain"; rank 0 holds it, the others an empty piece). Collective.
@@ -293,6 +300,10 @@ class Contact final : public Module {
   };
   std::vector<PieceBest> piece_best_;
   std::vector<double> node_k_, node_c_;     // per node: contact stiffness and damping of this step
+  // per node: the manifolds acting on it this step, and the last manifold counted (the dashpots'
+  // shared budget, docs/contact.md "Damping at a node shared by several manifolds")
+  std::vector<std::int32_t> node_manifolds_, node_last_manifold_;
+  std::vector<std::int64_t> manifold_nodes_;  // the nodes with node_manifolds_ > 0
   std::vector<std::int64_t> loaded_nodes_;
   std::vector<double> node_kmem_, node_cmem_;  // per node: remembered contact stiffness, damping
   std::vector<std::int64_t> node_loaded_;      // per node: the last step (count_) its stiffness reached the memory

@@ -291,6 +291,10 @@ StableStep Solids::stable_step() const {
   const auto n = std::size_t(node);
   s.where = fmt::format("node {} (block {}) at ({:.6g}, {:.6g}, {:.6g}) m", node, node_block_[n], mesh_.x[n],
                         mesh_.y[n], mesh_.z[n]);
+  // What the other modules added to the node's sum (cohesive and contact springs, the contact
+  // dashpots' factor 1/φ²): the step there is √(g_elements / g) of the elements' own.
+  if (g_elem_[n] > 0 && g_work_[n] > g_elem_[n] * (1 + 1e-12))
+    s.where += fmt::format(", x {:.4f} for springs and contact damping", std::sqrt(g_elem_[n] / g_work_[n]));
   if (opt_.bulk_viscosity) {
     // Damping lowers the central-difference limit to (2/ω)(√(1+ξ²) − ξ); ξ ≥ c1 in any element
     // that compresses, and ξ_max of the last evaluation (one step old) beyond that.

@@ -384,7 +384,8 @@ TEST(Contact, StackOfTwoCubesWithoutDampingOrFrictionKeepsItsEnergy) {
 TEST(Contact, PileOfBlocksFallingOntoASlopeKeepsItsLedger) {
   // A 7.5 m cube of 3 x 3 x 3 separate 2.5 m blocks falls 2 m onto a 30° plane (μ = 0.2, e = 0.5)
   // and breaks up on it. Truth: the ledger closes (released potential = kinetic + strain + contact
-  // energy + friction + damping). The blocks' contacts appear at the impact, when the step is still
+  // energy + friction + damping), and the damping ratio of a block corner touched by several
+  // neighbours at once stays within the bound of one manifold (below). The blocks' contacts appear at the impact, when the step is still
   // the free-flight one: the step must shrink in the same step (measured: 12 % of the energy gained
   // in the first impact step when it did not).
   const double EC = 10e9, theta = std::numbers::pi / 6;
@@ -403,17 +404,30 @@ TEST(Contact, PileOfBlocksFallingOntoASlopeKeepsItsLedger) {
   PlaneParams pp;
   pp.normal = n, pp.half_size = {60, 60};
   auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock(EC)}, make_plane(pp), o);
+  double xi_max = 0;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext&) { xi_max = std::max(xi_max, c->stats().max_node_damping_ratio); };
   MemoryOutputs out;
   const CaseConfig cfg = config("falling_pile", 1.0);
   Driver d(MPI_COMM_WORLD, cfg, out);
-  d.add(s), d.add(c);
+  d.add(s), d.add(c), d.add(w);
   const RunSummary sum = d.run();
   if (rank() != 0) return;
-  std::printf("[falling pile] %ld steps; friction %.3g J, damping %.3g J; ledger error %.2e\n", sum.steps,
-              c->friction_dissipation(), c->damping_dissipation(), sum.energy_error_rel);
+  std::printf("[falling pile] %ld steps; friction %.3g J, damping %.3g J; ledger error %.2e; largest node damping "
+              "ratio %.3f (zeta %.3f)\n",
+              sum.steps, c->friction_dissipation(), c->damping_dissipation(), sum.energy_error_rel, xi_max,
+              damping_ratio_from_restitution(0.5));
   EXPECT_GT(c->damping_dissipation(), 1e6);  // the impact happened
-  // Measured 1.6e-2 (0.18 with the step of the free flight in the impact's first step).
+  // Measured 1.6e-2 (0.18 with the step of the free flight in the impact's first step); 8e-4
+  // with the dashpots of a node shared by its manifolds.
   EXPECT_LT(sum.energy_error_rel, 0.03);
+  // The node's damping ratio does not grow with the number of manifolds acting on it. With
+  // c_i = 2 ζ √(k_i m_i / n) over the n manifolds on a node (Cauchy–Schwarz, Σ S k_i ≤ g + k_c):
+  // ξ ≤ ζ √(Σ_i S_i m_i / (n m)) ≤ ζ √(S m_i / m) for one point of each manifold at the node; for
+  // these equal single-element blocks the largest, S = 4 (a residual point) and a single-point
+  // pair's m_i = M/2 = 4 m, gives 4 ζ. Each dashpot sized alone gives up to √n times more:
+  // measured 1.53 (7.1 ζ; 2303 steps), and 0.69 with the shared budget (2014 steps).
+  EXPECT_LT(xi_max, 4.0 * damping_ratio_from_restitution(0.5));
 }
 
 TEST(Contact, TumblingCubesOverASlopeBreakKeepTheirLedger) {
