@@ -136,7 +136,32 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   }
   std::shared_ptr<rb::lagrange::Solids> solids;
   if (cfg.lagrange) {
-    solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, rb::lagrange::solids_options(cfg));
+    // Blocks owned by the ranks (docs/lagrange.md "Parallel") where every module on them supports
+    // it: the blocks and their contact do; cohesive interfaces, the water coupling and structures
+    // keep every block on rank 0 for now.
+    rb::lagrange::SolidsOptions so = rb::lagrange::solids_options(cfg);
+    {
+      bool cohesion = false;
+      for (const auto& r : cfg.lagrange->source_rocks) cohesion = cohesion || (r.cohesion && r.k > 0);
+      const bool water = cfg.coupling && cfg.euler;
+      const bool structures = !cfg.lagrange->structures.empty();
+      so.distribute = size > 1 && !cohesion && !water && !structures;
+      // Each rank's checkpoint holds its copy of every block and its own contact points: such a
+      // run continues on the rank count that wrote it.
+      if (ckpt && !cohesion && !water && !structures && ckpt->header().ranks != size &&
+          std::max(size, ckpt->header().ranks) > 1)
+        throw rb::InputError(ro.checkpoint, "",
+                             fmt::format("written on {} rank(s) with the blocks owned by the ranks; restart it on {} rank(s) "
+                                         "(mpirun -n {})",
+                                         ckpt->header().ranks, ckpt->header().ranks, ckpt->header().ranks));
+      if (so.distribute)
+        spdlog::info("blocks: owned by the {} ranks in slabs of about equal element counts, each rank holding a copy "
+                     "of every block", size);
+      else if (size > 1)
+        spdlog::info("blocks: all on rank 0 of {} ({} not distributed yet)", size,
+                     cohesion ? "cohesive interfaces are" : water ? "the water coupling is" : "structures are");
+    }
+    solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, so);
     driver.add(solids);
     if (cfg.lagrange->gravity_ramp > 0)
       spdlog::info("equilibrium stage: gravity ramped as g (1 - cos(pi t / {0:.4g} s)) / 2 until t = {0:.4g} s{1}, then "
@@ -228,7 +253,10 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
     MPI_Reduce(&rss, &facts.peak_rss_max_bytes, 1, MPI_DOUBLE, MPI_MAX, 0, comm);
     MPI_Reduce(&rss, &facts.peak_rss_sum_bytes, 1, MPI_DOUBLE, MPI_SUM, 0, comm);
     if (with_dam && cfg.metrics.dam && solids) {
-      const rb::lagrange::DamMap dam = rb::lagrange::dam_map(comm, solids->mesh(), *cfg.metrics.dam);
+      // Distributed blocks: every rank holds every block; rank 0's copy alone is binned.
+      static const rb::lagrange::BlockMesh no_blocks;
+      const rb::lagrange::DamMap dam = rb::lagrange::dam_map(
+          comm, solids->distributed() && rank != 0 ? no_blocks : solids->mesh(), *cfg.metrics.dam);
       if (rank == 0) {
         rb::io::write_dam_files(cfg.output.dir, dam);
         const rb::lagrange::DamSummary d = rb::lagrange::dam_summary(dam);

@@ -1105,12 +1105,23 @@ void Contact::compute_forces(const StepContext& st) {
       bb_excluded_[p] = !excluded_.empty() && excluded_block_pair(bb_pairs_[p].first, bb_pairs_[p].second);
     bb_excluded_stale_ = false;
   }
+  // Distributed blocks (lagrange::Solids::distributed): a rank evaluates every pair with a block
+  // of its own, so a pair across two ranks is evaluated on both, identically (the same x, v and
+  // history); each applies the forces to its own nodes only, and a point's energy, dissipation and
+  // statistics are counted by the rank owning the point's side-A block (P.block).
+  const bool all_own = !solids_->distributed();
+  const auto own_block = [&](std::int32_t b) { return all_own || solids_->owns_block(std::size_t(b)); };
   for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
-    if (!bb_excluded_[p]) block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
+    if (!bb_excluded_[p] && (own_block(bb_pairs_[p].first) || own_block(bb_pairs_[p].second)))
+      block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
   const std::size_t n_bb = cur_.size();
   for (std::size_t r = 0; r < bt_pairs_.size();) {
     std::size_t e = r;
     while (e < bt_pairs_.size() && bt_pairs_[e].first == bt_pairs_[r].first) ++e;
+    if (!own_block(std::int32_t(bt_pairs_[r].first))) {
+      r = e;
+      continue;
+    }
     block_terrain_vertices(bt_pairs_[r].first, r, e);
     for (std::size_t q = r; q < e; ++q) block_terrain_edges(bt_pairs_[q].first, bt_pairs_[q].second);
     r = e;
@@ -1123,7 +1134,13 @@ void Contact::compute_forces(const StepContext& st) {
   for (std::size_t i = 0; i < np; ++i) ++manifold_count_[std::size_t(P.manifold[i])];
   // The manifolds acting on each node (a point's nodes of weight ≠ 0, its partner's too). The
   // points of one manifold are consecutive (made pair by pair), so a node counts a manifold once.
-  for (const auto node : manifold_nodes_) node_manifolds_[std::size_t(node)] = 0, node_last_manifold_[std::size_t(node)] = -1;
+  const bool all_nodes_own = !solids_->distributed();
+  if (all_nodes_own) {
+    for (const auto node : manifold_nodes_) node_manifolds_[std::size_t(node)] = 0, node_last_manifold_[std::size_t(node)] = -1;
+  } else {  // the exchange below fills every node's count
+    std::fill(node_manifolds_.begin(), node_manifolds_.end(), 0);
+    std::fill(node_last_manifold_.begin(), node_last_manifold_.end(), -1);
+  }
   manifold_nodes_.clear();
   const auto count_node = [&](std::int64_t node, double w, std::int32_t manifold) {
     const auto j = std::size_t(node);
@@ -1136,16 +1153,24 @@ void Contact::compute_forces(const StepContext& st) {
     for (int q = 0; q < P.na[i]; ++q) count_node(P.node_a[4 * i + std::size_t(q)], P.w_a[4 * i + std::size_t(q)], mf);
     for (int q = 0; q < P.nb[i]; ++q) count_node(P.node_b[4 * i + std::size_t(q)], P.w_b[4 * i + std::size_t(q)], mf);
   }
+  // Distributed blocks: a rank sees every manifold on its own nodes (each involves one of its
+  // blocks) but not all of those on another rank's nodes; the owners' counts are exchanged, so
+  // that both ranks evaluating a pair give its points the same dashpot.
+  if (!all_nodes_own)
+    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, node_manifolds_.data(), solids_->rank_node_counts().data(),
+                   solids_->rank_node_firsts().data(), MPI_INT32_T, solids_->comm());
 
   const auto v = solids_->velocities();
   const auto mass = solids_->nodal_mass();
   auto f = solids_->external_force();
   auto g = solids_->gershgorin_workspace();
   const bool apply = st.dt > 0;  // the constructor's evaluation of x(0) applies nothing
+  const auto [own_n0, own_n1] = solids_->owned_nodes();
+  const auto own_node = [n0 = own_n0, n1 = own_n1](std::int64_t j) { return std::size_t(j) >= n0 && std::size_t(j) < n1; };
   const double dt_u = st.dt_prev, kt_ratio = opt_.tangential_ratio;
   double e_pen = 0, d_slip = 0, d_damp = 0, area = 0;
   stats_.max_depth_m = 0, stats_.max_depth_rel = 0, stats_.max_depth_block = -1;
-  std::size_t edges = 0;
+  std::size_t edges = 0, counted = 0, counted_bb = 0;
   for (std::size_t i = 0; i < np; ++i) {
     const std::int64_t* na = &P.node_a[4 * i];
     const std::int64_t* nbn = &P.node_b[4 * i];
@@ -1178,8 +1203,9 @@ void Contact::compute_forces(const StepContext& st) {
     const double d_dot_n = d_dot;
     const double Fd = c * d_dot_n;
     const double Fn = k * d + Fd;
+    const double acc = own_block(P.block[i]) ? 1.0 : 0.0;  // this rank counts the point's energy
     // Work of the damping force over the step just done (trapezoidal, as the kinetic energy).
-    d_damp += 0.5 * (P.fd_prev[i] + Fd) * d_dot * dt_u;
+    d_damp += acc * 0.5 * (P.fd_prev[i] + Fd) * d_dot * dt_u;
     P.ddot[i] = d_dot, P.fd[i] = Fd;
     // Coulomb friction: elastic predictor, return mapping onto the cone.
     const V3 s0{P.sx[i], P.sy[i], P.sz[i]};  // the spring of x(n−1), turned into this tangent plane
@@ -1195,11 +1221,11 @@ void Contact::compute_forces(const StepContext& st) {
       // what the bodies lost minus what the spring stores, ½ k_t (s0 + s)·slip. (μ F_n(n) |slip|,
       // the force of x(n) alone, missed it whenever F_n changed: 1.3e-3 of the work of a block
       // sliding to rest on its rocking corners.)
-      d_slip += 0.5 * kt * dot(s0 + s_new, slip);
+      d_slip += acc * 0.5 * kt * dot(s0 + s_new, slip);
       Ft = Fs, s = s_new;
     }
     P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
-    e_pen += 0.5 * k * d * d + 0.5 * kt * dot(s, s);
+    e_pen += acc * (0.5 * k * d * d + 0.5 * kt * dot(s, s));
     const V3 F = Fn * n + Ft;
     // S = Σ |c| of the spring's node vector c (the Gershgorin row sum of k c cᵀ is k |c_i| S): 2 for
     // two sides, 1 on the terrain, 4 for a residual point with its partner (c holds both points'
@@ -1214,6 +1240,7 @@ void Contact::compute_forces(const StepContext& st) {
       for (int q = 0; q < P.na[jp]; ++q) {
         const auto j = std::size_t(P.node_a[4 * jp + std::size_t(q)]);
         const double wq = P.w_a[4 * jp + std::size_t(q)];
+        if (!own_node(std::int64_t(j))) continue;
         f.x[j] += wq * Fp.x, f.y[j] += wq * Fp.y, f.z[j] += wq * Fp.z;
         if (node_k_[j] == 0) loaded_nodes_.push_back(std::int64_t(j));
         node_k_[j] += std::abs(wq) * kg;
@@ -1221,6 +1248,7 @@ void Contact::compute_forces(const StepContext& st) {
       for (int q = 0; q < P.nb[jp]; ++q) {
         const auto j = std::size_t(P.node_b[4 * jp + std::size_t(q)]);
         const double wq = P.w_b[4 * jp + std::size_t(q)];
+        if (!own_node(std::int64_t(j))) continue;
         f.x[j] -= wq * Fp.x, f.y[j] -= wq * Fp.y, f.z[j] -= wq * Fp.z;
         if (node_k_[j] == 0) loaded_nodes_.push_back(std::int64_t(j));
         node_k_[j] += std::abs(wq) * kg;
@@ -1229,18 +1257,23 @@ void Contact::compute_forces(const StepContext& st) {
     if (apply) {
       for (int q = 0; q < ca; ++q) {
         const auto j = std::size_t(na[q]);
+        if (!own_node(na[q])) continue;
         f.x[j] += wa[q] * F.x, f.y[j] += wa[q] * F.y, f.z[j] += wa[q] * F.z;
         if (node_k_[j] == 0) loaded_nodes_.push_back(na[q]);
         node_k_[j] += std::abs(wa[q]) * kg, node_c_[j] += std::abs(wa[q]) * cg;
       }
       for (int q = 0; q < cb; ++q) {
         const auto j = std::size_t(nbn[q]);
+        if (!own_node(nbn[q])) continue;
         f.x[j] -= wb[q] * F.x, f.y[j] -= wb[q] * F.y, f.z[j] -= wb[q] * F.z;
         if (node_k_[j] == 0) loaded_nodes_.push_back(nbn[q]);
         node_k_[j] += std::abs(wb[q]) * kg, node_c_[j] += std::abs(wb[q]) * cg;
       }
     }
     // Statistics.
+    if (acc == 0) continue;
+    ++counted;
+    if (i < n_bb) ++counted_bb;
     const auto blk = std::size_t(P.block[i]);
     const double rel = d / side_[blk];
     if (rel > stats_.max_depth_rel)
@@ -1267,7 +1300,7 @@ void Contact::compute_forces(const StepContext& st) {
   // error of the integrator itself (docs/contact.md).
   if (apply)
     for (std::size_t j = 0; j < prev_.size(); ++j) {
-      if (prev_.matched[j]) continue;
+      if (prev_.matched[j] || !own_block(prev_.block[j])) continue;
       V3 vrj{0, 0, 0};
       for (int q = 0; q < prev_.na[j]; ++q) {
         const auto jj = std::size_t(prev_.node_a[4 * j + std::size_t(q)]);
@@ -1326,7 +1359,7 @@ void Contact::compute_forces(const StepContext& st) {
   }
   e_pen_ = e_pen;
   if (apply) d_fric_ += d_slip, d_damp_ += d_damp;
-  stats_.points = np, stats_.points_block_block = n_bb, stats_.points_block_terrain = np - n_bb;
+  stats_.points = counted, stats_.points_block_block = counted_bb, stats_.points_block_terrain = counted - counted_bb;
   stats_.edge_points = edges;
   stats_.pairs_block_block = bb_pairs_.size(), stats_.pairs_block_terrain = bt_pairs_.size();
   stats_.area_block_terrain_m2 = area;

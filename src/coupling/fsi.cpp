@@ -347,6 +347,8 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
     : p_(std::make_unique<Impl>()) {
   Impl& I = *p_;
   I.comm = comm;
+  RB_CHECK(!solids || !solids->distributed(),
+           "fsi: the blocks are owned by several ranks; the water coupling needs them on rank 0 (not distributed yet)");
   MPI_Comm_rank(comm, &I.rank);
   I.water = std::move(water);
   I.solids = std::move(solids);

@@ -64,6 +64,7 @@ Cohesive::Cohesive(MPI_Comm comm, std::shared_ptr<Solids> solids, std::vector<Co
                    const CohesiveOptions& options)
     : comm_(comm), solids_(std::move(solids)), laws_(std::move(laws)), opt_(options) {
   RB_CHECK(solids_, "cohesive: no solids");
+  RB_CHECK(!solids_->distributed(), "cohesive: the blocks are owned by several ranks; cohesive interfaces need them on rank 0 (not distributed yet)");
   for (std::size_t s = 0; s < laws_.size(); ++s) {
     const auto& L = laws_[s];
     RB_CHECK(L.K_Pa_m > 0 && L.tn0_Pa > 0 && L.ts0_Pa > 0 && L.delta_d_m > 0 && L.friction >= 0,

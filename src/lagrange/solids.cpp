@@ -25,12 +25,12 @@ std::vector<StVenantKirchhoff> laws_of(const LagrangeConfig& cfg) {
   return laws;
 }
 
-BlockMesh mesh_of(MPI_Comm comm, const LagrangeConfig& cfg) {
+BlockMesh mesh_of(MPI_Comm comm, const LagrangeConfig& cfg, bool every_rank) {
   int rank = 0;
   MPI_Comm_rank(comm, &rank);
   BlockMesh mesh;
-  // All blocks on rank 0 until blocks are distributed by subdomain.
-  if (rank == 0) {
+  // All blocks on rank 0, or the whole mesh on every rank when the blocks are distributed.
+  if (rank == 0 || every_rank) {
     for (const auto& s : cfg.source_rocks) mesh.add_source_rock(s);
     for (std::size_t i = 0; i < cfg.structures.size(); ++i) mesh.add_structure(cfg.structures[i], std::int32_t(i));
   }
@@ -94,7 +94,7 @@ StableStep estimate_stable_step(const LagrangeConfig& cfg, const SolidsOptions& 
 }
 
 Solids::Solids(MPI_Comm comm, const LagrangeConfig& cfg, const SolidsOptions& options)
-    : Solids(comm, mesh_of(comm, cfg), laws_of(cfg), options) {
+    : Solids(comm, mesh_of(comm, cfg, options.distribute), laws_of(cfg), options) {
   // init() named them structure0, 1, ... on every rank (their count reduced over the ranks).
   for (std::size_t i = 0; i < cfg.structures.size(); ++i) structure_names_[i] = cfg.structures[i].name;
   // Supports: every node of a structure on one of its fixed faces (reference position on the face).
@@ -111,7 +111,7 @@ Solids::Solids(MPI_Comm comm, const LagrangeConfig& cfg, const SolidsOptions& op
     }
     if (held) {
       constrain(Index(n), kFixAll);
-      held_structure_nodes_.push_back(Index(n));
+      if (owns_node(n)) held_structure_nodes_.push_back(Index(n));  // its reaction: the owner's
     }
   }
 }
@@ -149,6 +149,35 @@ void Solids::init(MPI_Comm comm) {
   }
   ref_ = Hex8Reference({mesh_.X, mesh_.Y, mesh_.Z}, mesh_.hex);
 
+  // Ownership: contiguous block ranges of about equal element counts (SolidsOptions::distribute).
+  int size = 1, rank = 0;
+  MPI_Comm_size(comm, &size);
+  MPI_Comm_rank(comm, &rank);
+  distributed_ = opt_.distribute && size > 1;
+  rank_first_block_.assign(std::size_t(size) + 1, nb);
+  rank_first_block_[0] = 0;
+  if (distributed_) {
+    for (int r = 1; r < size; ++r) {
+      // The first block whose middle element lies at or past r/size of the elements.
+      std::size_t b = rank_first_block_[std::size_t(r - 1)];
+      while (b < nb && 2 * std::size_t(mesh_.block_first_elem[b]) + std::size_t(mesh_.block_first_elem[b + 1] -
+                                                                                 mesh_.block_first_elem[b]) <
+                           2 * ne * std::size_t(r) / std::size_t(size))
+        ++b;
+      rank_first_block_[std::size_t(r)] = b;
+    }
+    own_b0_ = rank_first_block_[std::size_t(rank)], own_b1_ = rank_first_block_[std::size_t(rank) + 1];
+  } else {
+    own_b0_ = 0, own_b1_ = nb;
+  }
+  own_e0_ = nb > 0 ? std::size_t(mesh_.block_first_elem[own_b0_]) : 0;
+  own_e1_ = nb > 0 ? std::size_t(mesh_.block_first_elem[own_b1_]) : 0;
+  runs_own_.clear();
+  for (const auto& r : runs_) {
+    const Index b = std::max(r.range.begin, Index(own_e0_)), e = std::min(r.range.end, Index(own_e1_));
+    if (b < e) runs_own_.push_back({{b, e}, r.material, r.structure});
+  }
+
   vx_.assign(nn, 0.0), vy_.assign(nn, 0.0), vz_.assign(nn, 0.0);
   fx_int_.assign(nn, 0.0), fy_int_.assign(nn, 0.0), fz_int_.assign(nn, 0.0);
   fx_ext_.assign(nn, 0.0), fy_ext_.assign(nn, 0.0), fz_ext_.assign(nn, 0.0);
@@ -179,6 +208,26 @@ void Solids::init(MPI_Comm comm) {
     block_mass_[std::size_t(node_block_[n])] += mass_[n];
   }
   mass_step_ = mass_;
+  // The owned nodes: the nodes of the owned blocks, which must be contiguous (the mesh numbers
+  // them block by block).
+  own_n0_ = 0, own_n1_ = nn;
+  rank_node_first_.assign(std::size_t(size) + 1, 0);
+  rank_node_count_.assign(std::size_t(size), 0);
+  if (distributed_) {
+    int prev = 0;
+    for (std::size_t n = 0; n < nn; ++n) {
+      const int r = owner_of_block(std::size_t(node_block_[n]));
+      RB_CHECK(r >= prev, "distributed blocks: node " << n << " of block " << node_block_[n]
+                                                       << " is not numbered with its block's rank (the mesh must number nodes block by block)");
+      prev = r;
+      ++rank_node_count_[std::size_t(r)];
+    }
+    for (int r = 0; r < size; ++r)
+      rank_node_first_[std::size_t(r) + 1] = rank_node_first_[std::size_t(r)] + rank_node_count_[std::size_t(r)];
+    own_n0_ = std::size_t(rank_node_first_[std::size_t(rank)]), own_n1_ = std::size_t(rank_node_first_[std::size_t(rank) + 1]);
+  } else {
+    rank_node_count_[std::size_t(rank)] = int(nn);
+  }
   block_px_.assign(nb, 0.0), block_py_.assign(nb, 0.0), block_pz_.assign(nb, 0.0);
   for (std::size_t e = 0; e < ne; ++e) {
     block_id_.push_back(double(mesh_.elem_block[e]));
@@ -186,11 +235,11 @@ void Solids::init(MPI_Comm comm) {
   }
 
   // The block metrics' total mass: rock blocks only (a structure is not a block of the metrics).
-  double local[2] = {double(ne), 0.0};
-  for (std::size_t n = 0; n < nn; ++n)
+  double local[2] = {double(own_e1_ - own_e0_), 0.0};
+  for (std::size_t n = own_n0_; n < own_n1_; ++n)
     if (node_structure_[n] < 0) local[1] += mass_[n];
   rock_blocks_ = 0;
-  for (std::size_t b = 0; b < nb; ++b) rock_blocks_ += mesh_.structure_of(b) < 0 ? 1 : 0;
+  for (std::size_t b = own_b0_; b < own_b1_; ++b) rock_blocks_ += mesh_.structure_of(b) < 0 ? 1 : 0;
   // Every rank names the same structures (the mesh lives on rank 0): the history columns are collective.
   MPI_Allreduce(MPI_IN_PLACE, &n_structures, 1, MPI_INT32_T, MPI_MAX, comm);
   for (std::int32_t i = 0; i < n_structures; ++i) structure_names_.push_back(fmt::format("structure{}", i));
@@ -242,7 +291,9 @@ void Solids::evaluate_forces() {
   const Vec3 g0 = opt_.gravity_m_s2;
   const Vec3 g{ramp * g0[0], ramp * g0[1], ramp * g0[2]};
   double ep0 = 0.0, ep0_structures = 0.0;  // −Σ m g0·(x − X): Ep at full gravity (all nodes; structures')
-  for (std::size_t n = 0; n < nn; ++n) {
+  // The owned nodes only (all of them when not distributed): the others are the owners' copies.
+  (void)nn;
+  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
     const double m = mass_[n];
     fx_ext_[n] = m * g[0], fy_ext_[n] = m * g[1], fz_ext_[n] = m * g[2];
     fx_int_[n] = 0.0, fy_int_[n] = 0.0, fz_int_[n] = 0.0;
@@ -259,7 +310,7 @@ void Solids::evaluate_forces() {
     ramp_power_ = 0.5 * std::numbers::pi / T * std::sin(std::numbers::pi * t_n_ / T) * ep0;
     const double c = opt_.equilibrium_damping_1_s;
     if (c > 0)
-      for (std::size_t n = 0; n < nn; ++n) {
+      for (std::size_t n = own_n0_; n < own_n1_; ++n) {
         const double cm = c * mass_[n];
         fx_ext_[n] -= cm * vx_[n], fy_ext_[n] -= cm * vy_[n], fz_ext_[n] -= cm * vz_[n];
         damp_power_ += cm * (vx_[n] * vx_[n] + vy_[n] * vy_[n] + vz_[n] * vz_[n]);
@@ -270,7 +321,7 @@ void Solids::evaluate_forces() {
   o.v = {vx_, vy_, vz_};
   Hex8ForceResult res;
   strain_structures_n_ = 0.0;
-  for (const auto& r : runs_) {
+  for (const auto& r : runs_own_) {
     const Hex8ForceResult one = internal_forces(ref_, mesh_.hex, laws_[std::size_t(r.material)], r.range,
                                                 {mesh_.x, mesh_.y, mesh_.z}, {fx_int_, fy_int_, fz_int_}, o);
     if (r.structure) strain_structures_n_ += one.strain_energy_J;
@@ -283,10 +334,17 @@ void Solids::evaluate_forces() {
 
 StableStep Solids::stable_step() const {
   StableStep s;
+  // The bulk viscosity's ξ: the largest over all ranks' elements when distributed, so that the
+  // step does not depend on the rank count (collective: before any return).
+  double xi = opt_.bulk_viscosity ? std::max(opt_.bulk_viscosity->c1, last_.max_damping_ratio) : 0.0;
+  if (distributed_) MPI_Allreduce(MPI_IN_PLACE, &xi, 1, MPI_DOUBLE, MPI_MAX, comm_);
   if (mesh_.nodes() == 0) return s;
   Index node = -1;
-  s.dt = stable_step_from_gershgorin(mass_step_, g_work_, &node);
+  const std::size_t n_own = own_n1_ - own_n0_;
+  s.dt = stable_step_from_gershgorin(std::span<const double>(mass_step_).subspan(own_n0_, n_own),
+                                     std::span<const double>(g_work_).subspan(own_n0_, n_own), &node);
   if (node < 0) return s;  // nothing stiff: no limit from the solids
+  node += Index(own_n0_);
   s.who = "lagrange.gershgorin";
   const auto n = std::size_t(node);
   s.where = fmt::format("node {} (block {}) at ({:.6g}, {:.6g}, {:.6g}) m", node, node_block_[n], mesh_.x[n],
@@ -298,7 +356,6 @@ StableStep Solids::stable_step() const {
   if (opt_.bulk_viscosity) {
     // Damping lowers the central-difference limit to (2/ω)(√(1+ξ²) − ξ); ξ ≥ c1 in any element
     // that compresses, and ξ_max of the last evaluation (one step old) beyond that.
-    const double xi = std::max(opt_.bulk_viscosity->c1, last_.max_damping_ratio);
     s.dt *= damped_factor(xi);
     s.where += fmt::format(", x {:.4f} for bulk viscosity (xi = {:.3g})", damped_factor(xi), xi);
   }
@@ -342,7 +399,8 @@ void Solids::advance(const StepContext& s) {
   double* y = mesh_.y.data();
   double* z = mesh_.z.data();
   double reaction_power = 0.0;  // W, Σ R·v̄ of the prescribed components at x(n), R = −(f_ext − f_int)
-  for (std::size_t n = 0; n < nn; ++n) {
+  (void)nn;
+  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
     const std::uint8_t c = fixed_[n];
     const double k = dt_mid * inv_mass_[n];
     const double Fx = fx_ext_[n] - fx_int_[n], Fy = fy_ext_[n] - fy_int_[n], Fz = fz_ext_[n] - fz_int_[n];
@@ -389,6 +447,19 @@ void Solids::advance(const StepContext& s) {
   }
   impulse_time_ += dt_mid;
   dt_last_ = dt;
+  if (distributed_) exchange_owned();
+}
+
+int Solids::owner_of_block(std::size_t b) const {
+  const auto it = std::upper_bound(rank_first_block_.begin(), rank_first_block_.end() - 1, b);
+  return int(it - rank_first_block_.begin()) - 1;
+}
+
+void Solids::exchange_owned() {
+  // Every rank's owned nodes are one contiguous range: gather them in place, array by array.
+  for (auto* a : {&mesh_.x, &mesh_.y, &mesh_.z, &vx_, &vy_, &vz_})
+    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, a->data(), rank_node_count_.data(), rank_node_first_.data(),
+                   MPI_DOUBLE, comm_);
 }
 
 std::optional<HealthFault> Solids::check_health() const {
@@ -396,11 +467,12 @@ std::optional<HealthFault> Solids::check_health() const {
   // Branch-free scan first (NaN and ±Inf fail |a| <= max), then locate.
   bool bad = false;
   const double big = std::numeric_limits<double>::max();
-  for (std::size_t n = 0; n < nn; ++n)
+  (void)nn;
+  for (std::size_t n = own_n0_; n < own_n1_; ++n)
     bad |= !(std::abs(mesh_.x[n]) <= big) | !(std::abs(mesh_.y[n]) <= big) | !(std::abs(mesh_.z[n]) <= big) |
            !(std::abs(vx_[n]) <= big) | !(std::abs(vy_[n]) <= big) | !(std::abs(vz_[n]) <= big);
   if (bad)
-    for (std::size_t n = 0; n < nn; ++n) {
+    for (std::size_t n = own_n0_; n < own_n1_; ++n) {
       const double p[3] = {mesh_.x[n], mesh_.y[n], mesh_.z[n]}, v[3] = {vx_[n], vy_[n], vz_[n]};
       for (int a = 0; a < 3; ++a) {
         const bool bp = !std::isfinite(p[a]), bv = !std::isfinite(v[a]);
@@ -457,7 +529,8 @@ SolidsSummary Solids::summary() const {
   // Full-step velocity of the ledger's state: v(n) = v(n+½) − ½ Δt(n+1) a(n)  (= v(0) before a step).
   const double h = 0.5 * dt_last_;
   double ek = 0.0, ek_structures = 0.0;
-  for (std::size_t n = 0; n < nn; ++n) {
+  (void)nn;
+  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
     const double v[3] = {vx_[n] - h * acceleration(n, 0), vy_[n] - h * acceleration(n, 1),
                          vz_[n] - h * acceleration(n, 2)};
     const double m = mass_[n];
@@ -467,7 +540,7 @@ SolidsSummary Solids::summary() const {
     block_px_[b] += m * v[0], block_py_[b] += m * v[1], block_pz_[b] += m * v[2];
   }
   double et = 0.0;
-  for (std::size_t b = 0; b < block_mass_.size(); ++b) {
+  for (std::size_t b = own_b0_; b < own_b1_; ++b) {
     E.momentum_kg_m_s[0] += block_px_[b], E.momentum_kg_m_s[1] += block_py_[b], E.momentum_kg_m_s[2] += block_pz_[b];
     if (mesh_.structure_of(b) >= 0) continue;
     et += 0.5 * (block_px_[b] * block_px_[b] + block_py_[b] * block_py_[b] + block_pz_[b] * block_pz_[b]) /
@@ -516,7 +589,7 @@ void Solids::history(HistoryRow& row) const {
   const double M = mass_total_global_;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   double mx = 0, my = 0, mz = 0, front = -kInf, m_local = 0;
-  for (std::size_t n = 0; n < mesh_.nodes(); ++n) {
+  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
     if (node_structure_[n] >= 0) continue;
     const double m = mass_[n];
     m_local += m;
@@ -544,7 +617,7 @@ void Solids::history(HistoryRow& row) const {
   const std::size_t ns = structure_names_.size();
   std::fill(structure_scratch_.begin(), structure_scratch_.end(), 0.0);
   structure_scratch_.resize(4 * ns, 0.0);
-  for (std::size_t n = 0; n < mesh_.nodes(); ++n) {
+  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
     const std::int32_t i = node_structure_[n];
     if (i < 0) continue;
     double* r = structure_scratch_.data() + 4 * std::size_t(i);
@@ -569,6 +642,27 @@ void Solids::history(HistoryRow& row) const {
 }
 
 void Solids::write_fields(FieldSink& sink) const {
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  if (distributed_ && rank != 0) {
+    // Rank 0 holds every block's x and v after the exchange and writes the whole mesh; the others
+    // give an empty piece with the same arrays.
+    MeshPiece p;
+    p.name = "blocks";
+    const std::span<const double> none;
+    p.point_data = {{"displacement_m", {none, none, none}}, {"velocity_m_s", {none, none, none}}};
+    p.cell_data = {{"block_id", {none}},
+                   {"material_id", {none}},
+                   {"cauchy_stress_Pa", {none, none, none, none, none, none}},
+                   {"von_mises_Pa", {none}}};
+    for (const auto& a : extra_cells_) {
+      FieldArray e = a;
+      for (auto& c : e.components) c = none;
+      p.cell_data.push_back(e);
+    }
+    sink.mesh(p);
+    return;
+  }
   const std::size_t nn = mesh_.nodes(), ne = mesh_.elements();
   if (out_ux_.size() != nn) out_ux_.resize(nn), out_uy_.resize(nn), out_uz_.resize(nn);
   if (out_vm_.size() != ne)

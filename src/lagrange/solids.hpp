@@ -31,8 +31,14 @@
 //   W(n)   = same sum of Σ_constrained R·v̄,  R = −(f_ext − f_int)  (reaction of a prescribed dof)
 // Positions written as history columns and fields are those of x(n+1), velocities v(n+½).
 //
-// All blocks live on rank 0 in this version (the other ranks hold an empty mesh); every method
-// works on the local part and every collective one is called on all ranks.
+// Blocks on ranks: by default a rank's mesh is its own part (a case puts all blocks on rank 0).
+// With SolidsOptions::distribute every rank holds the whole mesh and owns a contiguous range of
+// blocks (equal element counts; the source rocks' blocks are numbered in lattice order, so a
+// range is a slab of the rock: ownership by initial position). A rank computes the forces of its
+// own elements, integrates its own nodes, and after each step every rank receives every owned
+// node's x and v (the halo is the whole mesh; docs/lagrange.md "Parallel"). The energies,
+// momentum, history and health are sums over the owned part; every collective method is called
+// on all ranks.
 //
 // References: T. Belytschko, W. K. Liu, B. Moran, "Nonlinear Finite Elements for Continua and
 // Structures", Wiley 2000, §6.2 (central difference with a variable step, Box 6.1 flow chart,
@@ -66,6 +72,11 @@ struct SolidsOptions {
   double gravity_ramp_s = 0;
   /// Kinetic (mass-proportional) damping during the stage, f = −c m v(n−½) for t < T [1/s].
   double equilibrium_damping_1_s = 0;
+  /// Blocks owned by the ranks (docs/lagrange.md "Parallel"): every rank holds the whole mesh (the
+  /// same on every rank), owns a contiguous range of its blocks, of about equal element counts,
+  /// and integrates only those; after each step the owned nodes' x and v are exchanged. Off: the
+  /// mesh given to a rank is its own part (all blocks on rank 0 for a case).
+  bool distribute = false;
 };
 
 /// r(t) of the gravity ramp [-].
@@ -182,6 +193,23 @@ class Solids final : public Module {
   /// Energies and momentum of the ledger's state (see the header comment), this rank's part.
   SolidsSummary summary() const;
 
+  // ---- ownership (SolidsOptions::distribute) ----------------------------------------------------
+  /// True when the blocks are distributed: every rank holds every block and owns a range of them.
+  bool distributed() const { return distributed_; }
+  /// This rank's blocks, nodes and elements, [first, second): all of the local mesh when not
+  /// distributed. Forces on other nodes are not used; their x and v are the owners' copies.
+  std::pair<std::size_t, std::size_t> owned_blocks() const { return {own_b0_, own_b1_}; }
+  std::pair<std::size_t, std::size_t> owned_nodes() const { return {own_n0_, own_n1_}; }
+  bool owns_block(std::size_t b) const { return b >= own_b0_ && b < own_b1_; }
+  bool owns_node(std::size_t n) const { return n >= own_n0_ && n < own_n1_; }
+  /// The rank that owns block b.
+  int owner_of_block(std::size_t b) const;
+  /// Every rank's owned node count and first node (for exchanging per-node arrays as exchange_owned
+  /// does), and the communicator.
+  std::span<const int> rank_node_counts() const { return rank_node_count_; }
+  std::span<const int> rank_node_firsts() const { return rank_node_first_; }
+  MPI_Comm comm() const { return comm_; }
+
   /// One more cell array of the piece "blocks", owned by another module (the cohesive damage per
   /// element): `values` holds one entry per element and must stay valid, at the same address,
   /// for the life of this object; its owner updates it before this module writes a frame.
@@ -203,10 +231,17 @@ class Solids final : public Module {
   SolidsOptions opt_;
   BlockMesh mesh_;
   std::vector<StVenantKirchhoff> laws_;
-  std::vector<MaterialRun> runs_;
+  std::vector<MaterialRun> runs_;      // every element of the local mesh (the output's stress)
+  std::vector<MaterialRun> runs_own_;  // the owned elements (the forces)
   Hex8Reference ref_;
   bool has_dynamics_ = false;
   double mass_total_global_ = 0;  ///< kg, all ranks
+  // ownership: this rank's blocks, nodes, elements; every rank's first block and node (size + 1)
+  bool distributed_ = false;
+  std::size_t own_b0_ = 0, own_b1_ = 0, own_n0_ = 0, own_n1_ = 0, own_e0_ = 0, own_e1_ = 0;
+  std::vector<std::size_t> rank_first_block_;
+  std::vector<int> rank_node_count_, rank_node_first_;
+  void exchange_owned();  // every rank's owned x and v to every rank
 
   // per node
   std::vector<double> vx_, vy_, vz_;

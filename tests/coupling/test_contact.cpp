@@ -17,6 +17,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -804,4 +805,93 @@ TEST(BroadPhase, TerrainGridReturnsEveryTriangleNearABox) {
     }
     EXPECT_TRUE(std::adjacent_find(got.begin(), got.end()) == got.end()) << "a triangle returned twice";
   }
+}
+
+// ---- blocks owned by the ranks ---------------------------------------------------------------------
+
+TEST(Contact, BlocksOwnedByTheRanksFollowTheOneRankTrajectory) {
+  // Issue #4 item 8: a 125-block pile (a 12.5 m cube of 5 x 5 x 5 separate 2.5 m blocks) is thrown
+  // onto a 30° plane (μ = 0.2, e = 0.5) and breaks up on it, 200 steps. Run once with every block
+  // on one rank (MPI_COMM_SELF on rank 0) and once with the blocks owned by all ranks
+  // (SolidsOptions::distribute: each rank integrates a slab of the pile and evaluates every pair
+  // with a block of its own). Truth: the ranks only split the work, so the centre of mass, the
+  // step sequence and the ledger agree to round-off (the issue asks ≤ 1e-9 relative); contact
+  // forces on a node are summed in the same order on its owner, so the difference measured is
+  // ~1e-14. On one rank the two runs are the same run.
+  const double EC = 10e9, theta = std::numbers::pi / 6;
+  const Vec3 n{std::sin(theta), 0, std::cos(theta)};
+  const auto pile = [&] {
+    BlockMesh mesh;
+    SourceRockConfig sr;
+    sr.material = 0, sr.size = {12.5, 12.5, 12.5}, sr.k = 4, sr.m = 1;
+    sr.center = {6.26 * n[0], 0, 6.26 * n[2]};  // 1 cm above the plane
+    sr.rotation_deg = {0, 30, 0};
+    sr.cohesion = false;
+    mesh.add_source_rock(sr);
+    return mesh;
+  };
+  struct Run {
+    std::vector<std::array<double, 4>> rows;  // t, centre of mass x, y, z
+    long steps = 0;
+    double error_rel = 0, friction = 0;
+  };
+  const auto run = [&](MPI_Comm comm, bool distribute) {
+    SolidsOptions so = gravity({0, 0, -kG});
+    so.distribute = distribute;
+    auto s = std::make_shared<Solids>(comm, pile(), std::vector{rock(EC)}, so);
+    // Thrown at the plane at 8 m/s, sliding 4 m/s across the slope and spinning: the impact breaks
+    // the pile up within the 200 steps.
+    const Vec3 c0{6.26 * n[0], 0, 6.26 * n[2]};
+    set_velocity(*s, {-8 * n[0], 4.0, -8 * n[2]}, {0.3, 0.2, 0.5}, c0);
+    ContactOptions o;
+    o.restitution_block_block = o.restitution_block_terrain = 0.5;
+    PlaneParams pp;
+    pp.normal = n, pp.half_size = {60, 60};
+    auto c = std::make_shared<Contact>(comm, s, std::vector{rock(EC)}, make_plane(pp), o);
+    MemoryOutputs out;
+    CaseConfig cfg = rb::test::run_config("rb_test_contact_", distribute ? "owned_np" : "owned_self", 1.0, 200);
+    cfg.output.history_interval = 1e-9;  // every step
+    Driver d(comm, cfg, out);
+    d.add(s), d.add(c);
+    const RunSummary sum = d.run();
+    Run r;
+    for (const auto& row : out.rows)
+      r.rows.push_back({column(row, "t_s"), column(row, "blocks_com_x_m"), column(row, "blocks_com_y_m"),
+                        column(row, "blocks_com_z_m")});
+    double fr = c->friction_dissipation();
+    MPI_Allreduce(MPI_IN_PLACE, &fr, 1, MPI_DOUBLE, MPI_SUM, comm);
+    r.steps = sum.steps, r.error_rel = sum.energy_error_rel, r.friction = fr;
+    if (distribute) {
+      int size = 1;
+      MPI_Comm_size(comm, &size);
+      const auto [b0, b1] = s->owned_blocks();
+      EXPECT_EQ(s->distributed(), size > 1);
+      if (size > 1) {
+        EXPECT_LT(b1 - b0, std::size_t(125));  // this rank owns a part only
+      }
+    }
+    return r;
+  };
+  Run self;
+  if (rank() == 0) self = run(MPI_COMM_SELF, false);
+  const Run all = run(MPI_COMM_WORLD, true);
+  if (rank() != 0) return;
+  ASSERT_EQ(self.steps, 200);
+  ASSERT_EQ(all.steps, self.steps);
+  ASSERT_EQ(all.rows.size(), self.rows.size());
+  double worst = 0, moved = 0;
+  for (std::size_t i = 0; i < self.rows.size(); ++i) {
+    EXPECT_EQ(all.rows[i][0], self.rows[i][0]) << "row " << i;  // the same steps
+    const double d = std::hypot(all.rows[i][1] - self.rows[i][1], all.rows[i][2] - self.rows[i][2],
+                                all.rows[i][3] - self.rows[i][3]);
+    worst = std::max(worst, d / std::hypot(self.rows[i][1], self.rows[i][2], self.rows[i][3]));
+    moved = std::max(moved, std::hypot(self.rows[i][1] - self.rows[0][1], self.rows[i][3] - self.rows[0][3]));
+  }
+  std::printf("[owned blocks] %ld steps, centre of mass moved %.3f m; largest relative difference %.2e; friction "
+              "%.6g / %.6g J; ledger error %.2e / %.2e\n",
+              self.steps, moved, worst, self.friction, all.friction, self.error_rel, all.error_rel);
+  EXPECT_GT(self.friction, 0.0);  // the pile reached the plane within the 200 steps
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_NEAR(all.friction, self.friction, 1e-9 * self.friction);
+  EXPECT_NEAR(all.error_rel, self.error_rel, 1e-9);
 }

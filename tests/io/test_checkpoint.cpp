@@ -368,9 +368,10 @@ TEST(Checkpoint, BondedBlocksBreakingIntoContactContinueBitwiseFromACheckpoint) 
     std::printf("[bonded] pairs released: %lld at step 100, %lld of %zu at step 240\n",
                 (long long)released_at_restart, (long long)a.cohesive->stats().pairs_released,
                 a.cohesive->block_pairs().size());
+    // Releases before the checkpoint and after it (bonded pairs are left at the checkpoint).
     EXPECT_GT(released_at_restart, 0);
+    EXPECT_LT(released_at_restart, std::int64_t(a.cohesive->block_pairs().size()));
     EXPECT_GT(a.cohesive->stats().pairs_released, released_at_restart);
-    EXPECT_LT(a.cohesive->stats().pairs_released, std::int64_t(a.cohesive->block_pairs().size()));
   }
 }
 
