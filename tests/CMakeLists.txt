@@ -121,6 +121,12 @@ add_test(NAME cli.checkpoint.contact_kill9.np2
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh kill9 $<TARGET_FILE:riverblock>
                  ${RB_CKPT_CONTACT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_contact_kill9_np2 2 ${RB_MPIEXEC})
 set_tests_properties(cli.checkpoint.contact_kill9.np2 PROPERTIES PROCESSORS 2)
+# The same blocks bonded by weak cohesive planes that break across the checkpoint, owned by 2 ranks.
+add_test(NAME cli.checkpoint.bonded_kill9.np2
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh kill9 $<TARGET_FILE:riverblock>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/checkpoint/blocks_slope_small_bonded.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_bonded_kill9_np2 2 ${RB_MPIEXEC})
+set_tests_properties(cli.checkpoint.bonded_kill9.np2 PROPERTIES PROCESSORS 2)
 # Numerical faults from the command line (tests/app/fault_cli.sh, docs/robustness.md): a step
 # forced beyond the stable bound (--inject-unstable-step) blows up the water and inverts an
 # element of the blocks; a block pressed through another stops the contact. Each run exits with 3

@@ -64,7 +64,6 @@ Cohesive::Cohesive(MPI_Comm comm, std::shared_ptr<Solids> solids, std::vector<Co
                    const CohesiveOptions& options)
     : comm_(comm), solids_(std::move(solids)), laws_(std::move(laws)), opt_(options) {
   RB_CHECK(solids_, "cohesive: no solids");
-  RB_CHECK(!solids_->distributed(), "cohesive: the blocks are owned by several ranks; cohesive interfaces need them on rank 0 (not distributed yet)");
   for (std::size_t s = 0; s < laws_.size(); ++s) {
     const auto& L = laws_[s];
     RB_CHECK(L.K_Pa_m > 0 && L.tn0_Pa > 0 && L.ts0_Pa > 0 && L.delta_d_m > 0 && L.friction >= 0,
@@ -153,10 +152,23 @@ void Cohesive::evaluate(bool update) {
   double stored = 0, d_damage = 0, d_friction = 0, max_damage = 0;
   std::int64_t n_damaged = 0, n_failed = 0, faces_failed = 0;
   bool changed = false;
+  // Distributed blocks (Solids::distributed): a rank evaluates the faces of every pair with a block
+  // of its own, so a pair across two ranks is evaluated on both, identically; each applies the
+  // forces to its own nodes, and the rank owning the pair's first block counts its energy and
+  // statistics. Releases are exchanged so that every rank knows every released pair.
+  const bool all_own = !solids_->distributed();
+  const auto [own_n0, own_n1] = solids_->owned_nodes();
+  const auto own_node = [n0 = own_n0, n1 = own_n1](std::size_t j) { return j >= n0 && j < n1; };
+  const auto evaluated = [&](std::size_t q) {
+    return all_own || solids_->owns_block(std::size_t(pairs_[q].first)) || solids_->owns_block(std::size_t(pairs_[q].second));
+  };
+  const auto counted = [&](std::size_t q) { return all_own || solids_->owns_block(std::size_t(pairs_[q].first)); };
   for (std::size_t fc = 0; fc < nf; ++fc) {
     const auto pair = std::size_t(face_pair_[fc]);
+    if (!evaluated(pair)) continue;
+    const bool acc = counted(pair);
     if (pair_released_[pair]) {
-      n_failed += 4, faces_failed += 1, max_damage = 1;
+      if (acc) n_failed += 4, faces_failed += 1, max_damage = 1;
       continue;
     }
     const CohesiveLaw& L = laws_[std::size_t(face_set_[fc])];
@@ -200,7 +212,7 @@ void Cohesive::evaluate(bool update) {
         }
         if (update) {
           // Trapezoidal work of the damaged tractions minus their stored energy's change.
-          d_damage += 0.5 * K * (an_[p] * an + a1_[p] * d1 + a2_[p] * d2) * (D - D_old) * A;
+          if (acc) d_damage += 0.5 * K * (an_[p] * an + a1_[p] * d1 + a2_[p] * d2) * (D - D_old) * A;
           an_[p] = an, a1_[p] = d1, a2_[p] = d2;
           if (D > D_old) D_[p] = D, changed = true;
           if (D >= 1) sp1_[p] = d1, sp2_[p] = d2;  // failed: the friction spring starts unstretched
@@ -211,13 +223,13 @@ void Cohesive::evaluate(bool update) {
         e = 0.5 * s * K * (an * an + ds2) + (dn < 0 ? 0.5 * K * dn * dn : 0.0);
         bonded = bonded || D < 1;
         pressed = pressed || (D >= 1 && dn < 0);  // failed now, still compressed: not yet contact's
-        if (D >= 1) ++face_failed_points, ++n_failed;
-        else if (D > 0) ++n_damaged;
-        max_damage = std::max(max_damage, D);
+        if (D >= 1) ++face_failed_points, n_failed += acc;
+        else if (D > 0) n_damaged += acc;
+        if (acc) max_damage = std::max(max_damage, D);
       } else {
         // Failed: compression and Coulomb friction only, until the pair is handed to contact.
-        ++face_failed_points, ++n_failed;
-        max_damage = 1;
+        ++face_failed_points, n_failed += acc;
+        if (acc) max_damage = 1;
         if (dn < 0) {
           tn = K * dn;
           double r1 = d1 - sp1_[p], r2 = d2 - sp2_[p];
@@ -226,7 +238,7 @@ void Cohesive::evaluate(bool update) {
             const double c = trial > 0 ? limit / trial : 0.0;
             r1 *= c, r2 *= c;
             if (update) {
-              d_friction += limit * (trial - limit) / K * A;
+              if (acc) d_friction += limit * (trial - limit) / K * A;
               sp1_[p] = d1 - r1, sp2_[p] = d2 - r2;
             }
           }
@@ -236,27 +248,29 @@ void Cohesive::evaluate(bool update) {
           slid = slid || std::sqrt(d1 * d1 + d2 * d2) > slide;
         } else if (update) {
           // Opened: the friction spring's energy is released (the cone closed on it).
-          d_friction += 0.5 * (t1_[p] * t1_[p] + t2_[p] * t2_[p]) / K * A;
+          if (acc) d_friction += 0.5 * (t1_[p] * t1_[p] + t2_[p] * t2_[p]) / K * A;
           sp1_[p] = d1, sp2_[p] = d2;
         }
       }
       tn_[p] = tn, t1_[p] = t1, t2_[p] = t2;
-      stored += e * A;
+      if (acc) stored += e * A;
       e_pair += e * A;
       const auto a = std::size_t(na[i]), b = std::size_t(nb[i]);
+      const bool own_a = own_node(a), own_b = own_node(b);
       if (update) {
         // Traction on A towards B (t resists the separation Δ = x_b − x_a), the opposite on B.
         const V3 F = A * (tn * n + t1 * e1 + t2 * e2);
-        f.x[a] += F.x, f.y[a] += F.y, f.z[a] += F.z;
-        f.x[b] -= F.x, f.y[b] -= F.y, f.z[b] -= F.z;
+        if (own_a) f.x[a] += F.x, f.y[a] += F.y, f.z[a] += F.z;
+        if (own_b) f.x[b] -= F.x, f.y[b] -= F.y, f.z[b] -= F.z;
       }
       if (stiffen) {
         const double k2 = 2.0 * K * A;
-        g[a] += k2, g[b] += k2;
+        if (own_a) g[a] += k2;
+        if (own_b) g[b] += k2;
       }
     }
     if (face_failed_points == 4) {
-      ++faces_failed;
+      faces_failed += acc;
       if (update && std::isnan(break_t_[fc])) {
         const V3 c = 0.25 * (mid[0] + mid[1] + mid[2] + mid[3]);
         break_t_[fc] = t_now_, break_x_[fc] = c.x, break_y_[fc] = c.y, break_z_[fc] = c.z;
@@ -269,18 +283,46 @@ void Cohesive::evaluate(bool update) {
   }
   std::int64_t released = 0;
   bool released_now = false;
-  for (std::size_t q = 0; q < pairs_.size(); ++q) {
-    if (update && !pair_released_[q] && !pair_bonded_[q] && (!pair_pressed_[q] || pair_slid_[q])) {
-      // Handed over: the springs of a compressed, slid pair vanish with it (ledger term handover).
-      pair_released_[q] = 1;
-      released_now = true;
-      handover_acc_ += pair_energy_[q];
-      stored -= pair_energy_[q];
-      changed = true;
-      if (release_hook_) release_hook_(pairs_[q].first, pairs_[q].second);
+  new_releases_.clear();
+  if (update)
+    for (std::size_t q = 0; q < pairs_.size(); ++q)
+      if (evaluated(q) && !pair_released_[q] && !pair_bonded_[q] && (!pair_pressed_[q] || pair_slid_[q]))
+        new_releases_.push_back(std::int64_t(q));
+  if (update && !all_own) {
+    // Every rank's releases (a pair across two ranks is found on both), and whether any rank's
+    // damage changed (the block damage is then reduced, collectively).
+    int size = 1;
+    MPI_Comm_size(comm_, &size);
+    int mine[2] = {int(new_releases_.size()), changed ? 1 : 0};
+    release_counts_.resize(2 * std::size_t(size));
+    MPI_Allgather(mine, 2, MPI_INT, release_counts_.data(), 2, MPI_INT, comm_);
+    std::vector<int> counts(static_cast<std::size_t>(size), 0), first(static_cast<std::size_t>(size) + 1, 0);
+    bool any_changed = false;
+    for (int r = 0; r < size; ++r) {
+      counts[std::size_t(r)] = release_counts_[2 * std::size_t(r)];
+      first[std::size_t(r) + 1] = first[std::size_t(r)] + counts[std::size_t(r)];
+      any_changed = any_changed || release_counts_[2 * std::size_t(r) + 1] != 0;
     }
-    released += pair_released_[q];
+    if (first.back() > 0) {
+      all_releases_.resize(std::size_t(first.back()));
+      MPI_Allgatherv(new_releases_.data(), mine[0], MPI_INT64_T, all_releases_.data(), counts.data(), first.data(),
+                     MPI_INT64_T, comm_);
+      std::sort(all_releases_.begin(), all_releases_.end());
+      all_releases_.erase(std::unique(all_releases_.begin(), all_releases_.end()), all_releases_.end());
+      new_releases_.swap(all_releases_);
+    }
+    changed = changed || any_changed || first.back() > 0;
   }
+  for (const std::int64_t r : new_releases_) {
+    const auto q = std::size_t(r);
+    // Handed over: the springs of a compressed, slid pair vanish with it (ledger term handover).
+    pair_released_[q] = 1;
+    released_now = true;
+    if (counted(q)) handover_acc_ += pair_energy_[q], stored -= pair_energy_[q];
+    changed = true;
+    if (release_hook_) release_hook_(pairs_[q].first, pairs_[q].second);
+  }
+  for (std::size_t q = 0; q < pairs_.size(); ++q) released += counted(q) ? pair_released_[q] : 0;
   if (released_now)
     for (std::size_t p = 0; p < D_.size(); ++p)
       if (pair_released_[std::size_t(face_pair_[p / 4])]) tn_[p] = 0, t1_[p] = 0, t2_[p] = 0;
@@ -305,6 +347,12 @@ void Cohesive::update_block_damage() {
   }
   for (std::size_t b = 0; b < block_damage_.size(); ++b)
     block_damage_[b] = block_area_[b] > 0 ? block_damage_[b] / block_area_[b] : 0.0;
+  if (solids_->distributed()) {
+    // A block's faces are all evaluated on its owner: the owners' values, to every rank.
+    for (std::size_t b = 0; b < block_damage_.size(); ++b)
+      if (!solids_->owns_block(b)) block_damage_[b] = 0.0;
+    MPI_Allreduce(MPI_IN_PLACE, block_damage_.data(), int(block_damage_.size()), MPI_DOUBLE, MPI_SUM, comm_);
+  }
   const auto& elem_block = solids_->mesh().elem_block;
   for (std::size_t e = 0; e < elem_damage_.size(); ++e) elem_damage_[e] = block_damage_[std::size_t(elem_block[e])];
 }
@@ -383,17 +431,32 @@ void Cohesive::write_fields(FieldSink& sink) const {
     tri_released_[2 * fc] = tri_released_[2 * fc + 1] = rel ? 1.0 : 0.0;
     tri_break_t_[2 * fc] = tri_break_t_[2 * fc + 1] = std::isnan(break_t_[fc]) ? -1.0 : break_t_[fc];
   }
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  if (solids_->distributed()) {
+    // A face's damage is current on the ranks that evaluate it and never decreases: the largest
+    // over the ranks is the current one (its break time too: -1 where it has none). Rank 0 writes.
+    for (auto* v : {&tri_damage_, &tri_released_, &tri_break_t_})
+      MPI_Allreduce(MPI_IN_PLACE, v->data(), int(v->size()), MPI_DOUBLE, MPI_MAX, comm_);
+  }
+  const bool write = !solids_->distributed() || rank == 0;
   const auto x = solids_->positions();
   MeshPiece p;
   p.name = "interfaces";
   p.cell_type = MeshPiece::CellType::Triangle;
-  p.x = x.x, p.y = x.y, p.z = x.z;
-  p.connectivity = tri_;
-  p.cell_data = {{"damage", {tri_damage_}},
-                 {"released", {tri_released_}},
-                 {"block_a", {tri_block_a_}},
-                 {"block_b", {tri_block_b_}},
-                 {"break_time_s", {tri_break_t_}}};
+  const std::span<const double> none;
+  if (write) {
+    p.x = x.x, p.y = x.y, p.z = x.z;
+    p.connectivity = tri_;
+    p.cell_data = {{"damage", {tri_damage_}},
+                   {"released", {tri_released_}},
+                   {"block_a", {tri_block_a_}},
+                   {"block_b", {tri_block_b_}},
+                   {"break_time_s", {tri_break_t_}}};
+  } else {
+    p.cell_data = {{"damage", {none}}, {"released", {none}}, {"block_a", {none}}, {"block_b", {none}},
+                   {"break_time_s", {none}}};
+  }
   sink.mesh(p);
 }
 

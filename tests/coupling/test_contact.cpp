@@ -31,7 +31,9 @@
 #include "core/field_sink.hpp"
 #include "core/history.hpp"
 #include "coupling/broad_phase.hpp"
+#include "coupling/cohesive_contact.hpp"
 #include "coupling/contact.hpp"
+#include "lagrange/cohesive.hpp"
 #include "lagrange/solids.hpp"
 #include "lagrange/terrain.hpp"
 #include "../support/test_helpers.hpp"
@@ -809,7 +811,9 @@ TEST(BroadPhase, TerrainGridReturnsEveryTriangleNearABox) {
 
 // ---- blocks owned by the ranks ---------------------------------------------------------------------
 
-TEST(Contact, BlocksOwnedByTheRanksFollowTheOneRankTrajectory) {
+class OwnedBlocks : public ::testing::TestWithParam<bool> {};
+
+TEST_P(OwnedBlocks, FollowTheOneRankTrajectory) {
   // Issue #4 item 8: a 125-block pile (a 12.5 m cube of 5 x 5 x 5 separate 2.5 m blocks) is thrown
   // onto a 30° plane (μ = 0.2, e = 0.5) and breaks up on it, 200 steps. Run once with every block
   // on one rank (MPI_COMM_SELF on rank 0) and once with the blocks owned by all ranks
@@ -817,7 +821,11 @@ TEST(Contact, BlocksOwnedByTheRanksFollowTheOneRankTrajectory) {
   // with a block of its own). Truth: the ranks only split the work, so the centre of mass, the
   // step sequence and the ledger agree to round-off (the issue asks ≤ 1e-9 relative); contact
   // forces on a node are summed in the same order on its owner, so the difference measured is
-  // ~1e-14. On one rank the two runs are the same run.
+  // ~1e-14. On one rank the two runs are the same run. The bonded variant joins the blocks by
+  // cohesive planes of 5 MPa, which the 8 m/s impact partly breaks (measured: 209 of the 300 pairs
+  // released). Releases found on either rank reach both (Cohesive::evaluate), so the same pairs
+  // are released at the same steps.
+  const bool bonded = GetParam();
   const double EC = 10e9, theta = std::numbers::pi / 6;
   const Vec3 n{std::sin(theta), 0, std::cos(theta)};
   const auto pile = [&] {
@@ -826,14 +834,16 @@ TEST(Contact, BlocksOwnedByTheRanksFollowTheOneRankTrajectory) {
     sr.material = 0, sr.size = {12.5, 12.5, 12.5}, sr.k = 4, sr.m = 1;
     sr.center = {6.26 * n[0], 0, 6.26 * n[2]};  // 1 cm above the plane
     sr.rotation_deg = {0, 30, 0};
-    sr.cohesion = false;
+    sr.cohesion = bonded;
     mesh.add_source_rock(sr);
     return mesh;
   };
   struct Run {
     std::vector<std::array<double, 4>> rows;  // t, centre of mass x, y, z
+    std::vector<double> released;             // released pairs per row
     long steps = 0;
     double error_rel = 0, friction = 0;
+    std::size_t pairs = 0;
   };
   const auto run = [&](MPI_Comm comm, bool distribute) {
     SolidsOptions so = gravity({0, 0, -kG});
@@ -848,16 +858,29 @@ TEST(Contact, BlocksOwnedByTheRanksFollowTheOneRankTrajectory) {
     PlaneParams pp;
     pp.normal = n, pp.half_size = {60, 60};
     auto c = std::make_shared<Contact>(comm, s, std::vector{rock(EC)}, make_plane(pp), o);
+    std::shared_ptr<Cohesive> coh;
+    if (bonded) {
+      CohesiveLaw L;
+      L.tn0_Pa = L.ts0_Pa = 5e6;
+      coh = std::make_shared<Cohesive>(comm, s, std::vector{L});
+      link_cohesive_contact(*coh, c);
+    }
     MemoryOutputs out;
-    CaseConfig cfg = rb::test::run_config("rb_test_contact_", distribute ? "owned_np" : "owned_self", 1.0, 200);
+    CaseConfig cfg = rb::test::run_config("rb_test_contact_", std::string(distribute ? "owned_np" : "owned_self") +
+                                                                  (bonded ? "_bonded" : ""), 1.0, 200);
     cfg.output.history_interval = 1e-9;  // every step
     Driver d(comm, cfg, out);
-    d.add(s), d.add(c);
+    d.add(s);
+    if (coh) d.add(coh);
+    d.add(c);
     const RunSummary sum = d.run();
     Run r;
-    for (const auto& row : out.rows)
+    for (const auto& row : out.rows) {
       r.rows.push_back({column(row, "t_s"), column(row, "blocks_com_x_m"), column(row, "blocks_com_y_m"),
                         column(row, "blocks_com_z_m")});
+      r.released.push_back(bonded ? column(row, "interface_pairs_released") : 0.0);
+    }
+    if (coh) r.pairs = coh->block_pairs().size();
     double fr = c->friction_dissipation();
     MPI_Allreduce(MPI_IN_PLACE, &fr, 1, MPI_DOUBLE, MPI_SUM, comm);
     r.steps = sum.steps, r.error_rel = sum.energy_error_rel, r.friction = fr;
@@ -887,11 +910,20 @@ TEST(Contact, BlocksOwnedByTheRanksFollowTheOneRankTrajectory) {
     worst = std::max(worst, d / std::hypot(self.rows[i][1], self.rows[i][2], self.rows[i][3]));
     moved = std::max(moved, std::hypot(self.rows[i][1] - self.rows[0][1], self.rows[i][3] - self.rows[0][3]));
   }
-  std::printf("[owned blocks] %ld steps, centre of mass moved %.3f m; largest relative difference %.2e; friction "
-              "%.6g / %.6g J; ledger error %.2e / %.2e\n",
-              self.steps, moved, worst, self.friction, all.friction, self.error_rel, all.error_rel);
+  std::printf("[owned blocks%s] %ld steps, centre of mass moved %.3f m; largest relative difference %.2e; friction "
+              "%.6g / %.6g J; ledger error %.2e / %.2e; pairs released %g / %g of %zu\n",
+              bonded ? ", bonded" : "", self.steps, moved, worst, self.friction, all.friction, self.error_rel,
+              all.error_rel, self.released.back(), all.released.back(), self.pairs);
+  EXPECT_EQ(all.released, self.released);  // the same pairs released at the same steps
+  if (bonded) {
+    EXPECT_GT(self.released.back(), 0.0);  // the impact breaks planes …
+    EXPECT_LT(self.released.back(), double(self.pairs));  // … not all of them
+  }
   EXPECT_GT(self.friction, 0.0);  // the pile reached the plane within the 200 steps
   EXPECT_LT(worst, 1e-9);
   EXPECT_NEAR(all.friction, self.friction, 1e-9 * self.friction);
   EXPECT_NEAR(all.error_rel, self.error_rel, 1e-9);
 }
+
+INSTANTIATE_TEST_SUITE_P(Contact, OwnedBlocks, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "Bonded" : "Separate"; });
