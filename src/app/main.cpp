@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <memory>
 #include <optional>
 #include <string>
@@ -161,6 +162,12 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
     }
     solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, so);
     driver.add(solids);
+    if (solids->distributed()) {
+      std::vector<long> owned(std::size_t(size), 0);
+      owned[std::size_t(rank)] = long(solids->owned_block_count());
+      MPI_Allreduce(MPI_IN_PLACE, owned.data(), size, MPI_LONG, MPI_SUM, comm);
+      spdlog::info("blocks per rank: {}", fmt::join(owned, ", "));
+    }
     if (cfg.lagrange->gravity_ramp > 0)
       spdlog::info("equilibrium stage: gravity ramped as g (1 - cos(pi t / {0:.4g} s)) / 2 until t = {0:.4g} s{1}, then "
                    "the blocks are released (DESIGN.md 2.3)",

@@ -1156,17 +1156,15 @@ void Contact::compute_forces(const StepContext& st) {
   // Distributed blocks: a rank sees every manifold on its own nodes (each involves one of its
   // blocks) but not all of those on another rank's nodes; the owners' counts are exchanged, so
   // that both ranks evaluating a pair give its points the same dashpot.
-  if (!all_nodes_own)
-    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, node_manifolds_.data(), solids_->rank_node_counts().data(),
-                   solids_->rank_node_firsts().data(), MPI_INT32_T, solids_->comm());
+  if (!all_nodes_own) solids_->exchange_owned_counts(node_manifolds_);
 
   const auto v = solids_->velocities();
   const auto mass = solids_->nodal_mass();
   auto f = solids_->external_force();
   auto g = solids_->gershgorin_workspace();
   const bool apply = st.dt > 0;  // the constructor's evaluation of x(0) applies nothing
-  const auto [own_n0, own_n1] = solids_->owned_nodes();
-  const auto own_node = [n0 = own_n0, n1 = own_n1](std::int64_t j) { return std::size_t(j) >= n0 && std::size_t(j) < n1; };
+  const std::span<const std::uint8_t> owned = solids_->node_owned();
+  const auto own_node = [owned](std::int64_t j) { return owned[std::size_t(j)] != 0; };
   const double dt_u = st.dt_prev, kt_ratio = opt_.tangential_ratio;
   double e_pen = 0, d_slip = 0, d_damp = 0, area = 0;
   stats_.max_depth_m = 0, stats_.max_depth_rel = 0, stats_.max_depth_block = -1;

@@ -157,8 +157,8 @@ void Cohesive::evaluate(bool update) {
   // forces to its own nodes, and the rank owning the pair's first block counts its energy and
   // statistics. Releases are exchanged so that every rank knows every released pair.
   const bool all_own = !solids_->distributed();
-  const auto [own_n0, own_n1] = solids_->owned_nodes();
-  const auto own_node = [n0 = own_n0, n1 = own_n1](std::size_t j) { return j >= n0 && j < n1; };
+  const std::span<const std::uint8_t> owned = solids_->node_owned();
+  const auto own_node = [owned](std::size_t j) { return owned[j] != 0; };
   const auto evaluated = [&](std::size_t q) {
     return all_own || solids_->owns_block(std::size_t(pairs_[q].first)) || solids_->owns_block(std::size_t(pairs_[q].second));
   };

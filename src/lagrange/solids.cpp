@@ -2,8 +2,10 @@
 #include "lagrange/solids.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fmt/format.h>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <utility>
@@ -149,34 +151,39 @@ void Solids::init(MPI_Comm comm) {
   }
   ref_ = Hex8Reference({mesh_.X, mesh_.Y, mesh_.Z}, mesh_.hex);
 
-  // Ownership: contiguous block ranges of about equal element counts (SolidsOptions::distribute).
+  // Ownership (SolidsOptions::distribute): contiguous ranges of block ids of about equal element
+  // counts. The source rocks number their blocks in lattice order, so a range is a slab of the
+  // rock (ownership by initial position). A recursive coordinate bisection of the centroids was
+  // measured slower on 2 ranks (docs/lagrange.md "Parallel"): its ranks' blocks interleave in
+  // memory. The runs below take any assignment.
   int size = 1, rank = 0;
   MPI_Comm_size(comm, &size);
   MPI_Comm_rank(comm, &rank);
+  rank_ = rank;
   distributed_ = opt_.distribute && size > 1;
-  rank_first_block_.assign(std::size_t(size) + 1, nb);
-  rank_first_block_[0] = 0;
-  if (distributed_) {
-    for (int r = 1; r < size; ++r) {
-      // The first block whose middle element lies at or past r/size of the elements.
-      std::size_t b = rank_first_block_[std::size_t(r - 1)];
-      while (b < nb && 2 * std::size_t(mesh_.block_first_elem[b]) + std::size_t(mesh_.block_first_elem[b + 1] -
-                                                                                 mesh_.block_first_elem[b]) <
-                           2 * ne * std::size_t(r) / std::size_t(size))
-        ++b;
-      rank_first_block_[std::size_t(r)] = b;
+  block_owner_.assign(nb, 0);
+  if (distributed_)
+    for (std::size_t b = 0; b < nb; ++b) {
+      // The rank whose share of the elements holds the block's middle element.
+      const std::size_t mid2 = std::size_t(mesh_.block_first_elem[b] + mesh_.block_first_elem[b + 1]);  // 2 × middle
+      block_owner_[b] = int(std::min<std::size_t>(std::size_t(size) - 1, mid2 * std::size_t(size) / (2 * ne)));
     }
-    own_b0_ = rank_first_block_[std::size_t(rank)], own_b1_ = rank_first_block_[std::size_t(rank) + 1];
-  } else {
-    own_b0_ = 0, own_b1_ = nb;
+  // The owned elements as runs of consecutive ids (a block's elements are consecutive).
+  own_elem_runs_.clear();
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (block_owner_[b] != rank) continue;
+    const auto e0 = std::size_t(mesh_.block_first_elem[b]), e1 = std::size_t(mesh_.block_first_elem[b + 1]);
+    if (!own_elem_runs_.empty() && own_elem_runs_.back().second == e0) own_elem_runs_.back().second = e1;
+    else own_elem_runs_.push_back({e0, e1});
   }
-  own_e0_ = nb > 0 ? std::size_t(mesh_.block_first_elem[own_b0_]) : 0;
-  own_e1_ = nb > 0 ? std::size_t(mesh_.block_first_elem[own_b1_]) : 0;
   runs_own_.clear();
-  for (const auto& r : runs_) {
-    const Index b = std::max(r.range.begin, Index(own_e0_)), e = std::min(r.range.end, Index(own_e1_));
-    if (b < e) runs_own_.push_back({{b, e}, r.material, r.structure});
-  }
+  for (const auto& r : runs_)
+    for (const auto& [e0, e1] : own_elem_runs_) {
+      const Index b = std::max(r.range.begin, Index(e0)), e = std::min(r.range.end, Index(e1));
+      if (b < e) runs_own_.push_back({{b, e}, r.material, r.structure});
+    }
+  std::sort(runs_own_.begin(), runs_own_.end(),
+            [](const MaterialRun& a, const MaterialRun& b) { return a.range.begin < b.range.begin; });
 
   vx_.assign(nn, 0.0), vy_.assign(nn, 0.0), vz_.assign(nn, 0.0);
   fx_int_.assign(nn, 0.0), fy_int_.assign(nn, 0.0), fz_int_.assign(nn, 0.0);
@@ -208,26 +215,21 @@ void Solids::init(MPI_Comm comm) {
     block_mass_[std::size_t(node_block_[n])] += mass_[n];
   }
   mass_step_ = mass_;
-  // The owned nodes: the nodes of the owned blocks, which must be contiguous (the mesh numbers
-  // them block by block).
-  own_n0_ = 0, own_n1_ = nn;
-  rank_node_first_.assign(std::size_t(size) + 1, 0);
+  // The owned nodes (those of the owned blocks) as runs of consecutive ids, for every rank (the
+  // exchange unpacks the others' runs).
+  node_owned_.assign(nn, 0);
+  rank_node_runs_.assign(std::size_t(size), {});
   rank_node_count_.assign(std::size_t(size), 0);
-  if (distributed_) {
-    int prev = 0;
-    for (std::size_t n = 0; n < nn; ++n) {
-      const int r = owner_of_block(std::size_t(node_block_[n]));
-      RB_CHECK(r >= prev, "distributed blocks: node " << n << " of block " << node_block_[n]
-                                                       << " is not numbered with its block's rank (the mesh must number nodes block by block)");
-      prev = r;
-      ++rank_node_count_[std::size_t(r)];
-    }
-    for (int r = 0; r < size; ++r)
-      rank_node_first_[std::size_t(r) + 1] = rank_node_first_[std::size_t(r)] + rank_node_count_[std::size_t(r)];
-    own_n0_ = std::size_t(rank_node_first_[std::size_t(rank)]), own_n1_ = std::size_t(rank_node_first_[std::size_t(rank) + 1]);
-  } else {
-    rank_node_count_[std::size_t(rank)] = int(nn);
+  for (std::size_t n = 0; n < nn; ++n) {
+    const int r = block_owner_[std::size_t(node_block_[n])];
+    node_owned_[n] = std::uint8_t(r == rank);
+    auto& runs = rank_node_runs_[std::size_t(r)];
+    if (!runs.empty() && runs.back().second == n) ++runs.back().second;
+    else runs.push_back({n, n + 1});
+    ++rank_node_count_[std::size_t(r)];
   }
+  own_node_runs_ = rank_node_runs_[std::size_t(rank)];
+  n_owned_nodes_ = std::size_t(rank_node_count_[std::size_t(rank)]);
   block_px_.assign(nb, 0.0), block_py_.assign(nb, 0.0), block_pz_.assign(nb, 0.0);
   for (std::size_t e = 0; e < ne; ++e) {
     block_id_.push_back(double(mesh_.elem_block[e]));
@@ -235,11 +237,13 @@ void Solids::init(MPI_Comm comm) {
   }
 
   // The block metrics' total mass: rock blocks only (a structure is not a block of the metrics).
-  double local[2] = {double(own_e1_ - own_e0_), 0.0};
-  for (std::size_t n = own_n0_; n < own_n1_; ++n)
+  double local[2] = {0.0, 0.0};
+  for (const auto& [e0, e1] : own_elem_runs_) local[0] += double(e1 - e0);
+  for_owned_nodes([&](std::size_t n) {
     if (node_structure_[n] < 0) local[1] += mass_[n];
+  });
   rock_blocks_ = 0;
-  for (std::size_t b = own_b0_; b < own_b1_; ++b) rock_blocks_ += mesh_.structure_of(b) < 0 ? 1 : 0;
+  for (std::size_t b = 0; b < nb; ++b) rock_blocks_ += owns_block(b) && mesh_.structure_of(b) < 0 ? 1 : 0;
   // Every rank names the same structures (the mesh lives on rank 0): the history columns are collective.
   MPI_Allreduce(MPI_IN_PLACE, &n_structures, 1, MPI_INT32_T, MPI_MAX, comm);
   for (std::int32_t i = 0; i < n_structures; ++i) structure_names_.push_back(fmt::format("structure{}", i));
@@ -293,7 +297,7 @@ void Solids::evaluate_forces() {
   double ep0 = 0.0, ep0_structures = 0.0;  // −Σ m g0·(x − X): Ep at full gravity (all nodes; structures')
   // The owned nodes only (all of them when not distributed): the others are the owners' copies.
   (void)nn;
-  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
+  for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
     const double m = mass_[n];
     fx_ext_[n] = m * g[0], fy_ext_[n] = m * g[1], fz_ext_[n] = m * g[2];
     fx_int_[n] = 0.0, fy_int_[n] = 0.0, fz_int_[n] = 0.0;
@@ -310,7 +314,7 @@ void Solids::evaluate_forces() {
     ramp_power_ = 0.5 * std::numbers::pi / T * std::sin(std::numbers::pi * t_n_ / T) * ep0;
     const double c = opt_.equilibrium_damping_1_s;
     if (c > 0)
-      for (std::size_t n = own_n0_; n < own_n1_; ++n) {
+      for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
         const double cm = c * mass_[n];
         fx_ext_[n] -= cm * vx_[n], fy_ext_[n] -= cm * vy_[n], fz_ext_[n] -= cm * vz_[n];
         damp_power_ += cm * (vx_[n] * vx_[n] + vy_[n] * vy_[n] + vz_[n] * vz_[n]);
@@ -340,11 +344,14 @@ StableStep Solids::stable_step() const {
   if (distributed_) MPI_Allreduce(MPI_IN_PLACE, &xi, 1, MPI_DOUBLE, MPI_MAX, comm_);
   if (mesh_.nodes() == 0) return s;
   Index node = -1;
-  const std::size_t n_own = own_n1_ - own_n0_;
-  s.dt = stable_step_from_gershgorin(std::span<const double>(mass_step_).subspan(own_n0_, n_own),
-                                     std::span<const double>(g_work_).subspan(own_n0_, n_own), &node);
+  s.dt = kInf;
+  for (const auto& [n0, n1] : own_node_runs_) {
+    Index who = -1;
+    const double dt = stable_step_from_gershgorin(std::span<const double>(mass_step_).subspan(n0, n1 - n0),
+                                                  std::span<const double>(g_work_).subspan(n0, n1 - n0), &who);
+    if (who >= 0 && dt < s.dt) s.dt = dt, node = who + Index(n0);
+  }
   if (node < 0) return s;  // nothing stiff: no limit from the solids
-  node += Index(own_n0_);
   s.who = "lagrange.gershgorin";
   const auto n = std::size_t(node);
   s.where = fmt::format("node {} (block {}) at ({:.6g}, {:.6g}, {:.6g}) m", node, node_block_[n], mesh_.x[n],
@@ -400,7 +407,7 @@ void Solids::advance(const StepContext& s) {
   double* z = mesh_.z.data();
   double reaction_power = 0.0;  // W, Σ R·v̄ of the prescribed components at x(n), R = −(f_ext − f_int)
   (void)nn;
-  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
+  for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
     const std::uint8_t c = fixed_[n];
     const double k = dt_mid * inv_mass_[n];
     const double Fx = fx_ext_[n] - fx_int_[n], Fy = fy_ext_[n] - fy_int_[n], Fz = fz_ext_[n] - fz_int_[n];
@@ -450,16 +457,50 @@ void Solids::advance(const StepContext& s) {
   if (distributed_) exchange_owned();
 }
 
-int Solids::owner_of_block(std::size_t b) const {
-  const auto it = std::upper_bound(rank_first_block_.begin(), rank_first_block_.end() - 1, b);
-  return int(it - rank_first_block_.begin()) - 1;
+template <class T>
+void Solids::exchange_node_arrays(std::initializer_list<T*> arrays, MPI_Datatype type, std::vector<T>& send,
+                                  std::vector<T>& recv) const {
+  // Pack this rank's runs (array by array), gather every rank's packs, unpack the others' runs.
+  const std::size_t na = arrays.size();
+  send.resize(na * n_owned_nodes_);
+  std::size_t k = 0;
+  for (T* a : arrays)
+    for (const auto& [n0, n1] : own_node_runs_)
+      for (std::size_t n = n0; n < n1; ++n) send[k++] = a[n];
+  const int size = int(rank_node_runs_.size());
+  exchange_counts_.resize(std::size_t(size)), exchange_firsts_.resize(std::size_t(size));
+  int total = 0;
+  for (int r = 0; r < size; ++r) {
+    exchange_counts_[std::size_t(r)] = int(na) * rank_node_count_[std::size_t(r)];
+    exchange_firsts_[std::size_t(r)] = total;
+    total += exchange_counts_[std::size_t(r)];
+  }
+  recv.resize(std::size_t(total));
+  MPI_Allgatherv(send.data(), int(send.size()), type, recv.data(), exchange_counts_.data(), exchange_firsts_.data(), type,
+                 comm_);
+  for (int r = 0; r < size; ++r) {
+    if (r == rank_) continue;
+    std::size_t q = std::size_t(exchange_firsts_[std::size_t(r)]);
+    for (T* a : arrays)
+      for (const auto& [n0, n1] : rank_node_runs_[std::size_t(r)])
+        for (std::size_t n = n0; n < n1; ++n) a[n] = recv[q++];
+  }
+}
+
+std::size_t Solids::owned_block_count() const {
+  std::size_t k = 0;
+  for (const int r : block_owner_) k += r == rank_ ? 1 : 0;
+  return k;
 }
 
 void Solids::exchange_owned() {
-  // Every rank's owned nodes are one contiguous range: gather them in place, array by array.
-  for (auto* a : {&mesh_.x, &mesh_.y, &mesh_.z, &vx_, &vy_, &vz_})
-    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, a->data(), rank_node_count_.data(), rank_node_first_.data(),
-                   MPI_DOUBLE, comm_);
+  exchange_node_arrays<double>({mesh_.x.data(), mesh_.y.data(), mesh_.z.data(), vx_.data(), vy_.data(), vz_.data()},
+                               MPI_DOUBLE, send_d_, recv_d_);
+}
+
+void Solids::exchange_owned_counts(std::span<std::int32_t> per_node) const {
+  if (!distributed_) return;
+  exchange_node_arrays<std::int32_t>({per_node.data()}, MPI_INT32_T, send_i_, recv_i_);
 }
 
 std::optional<HealthFault> Solids::check_health() const {
@@ -468,11 +509,11 @@ std::optional<HealthFault> Solids::check_health() const {
   bool bad = false;
   const double big = std::numeric_limits<double>::max();
   (void)nn;
-  for (std::size_t n = own_n0_; n < own_n1_; ++n)
+  for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n)
     bad |= !(std::abs(mesh_.x[n]) <= big) | !(std::abs(mesh_.y[n]) <= big) | !(std::abs(mesh_.z[n]) <= big) |
            !(std::abs(vx_[n]) <= big) | !(std::abs(vy_[n]) <= big) | !(std::abs(vz_[n]) <= big);
   if (bad)
-    for (std::size_t n = own_n0_; n < own_n1_; ++n) {
+    for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
       const double p[3] = {mesh_.x[n], mesh_.y[n], mesh_.z[n]}, v[3] = {vx_[n], vy_[n], vz_[n]};
       for (int a = 0; a < 3; ++a) {
         const bool bp = !std::isfinite(p[a]), bv = !std::isfinite(v[a]);
@@ -530,7 +571,7 @@ SolidsSummary Solids::summary() const {
   const double h = 0.5 * dt_last_;
   double ek = 0.0, ek_structures = 0.0;
   (void)nn;
-  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
+  for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
     const double v[3] = {vx_[n] - h * acceleration(n, 0), vy_[n] - h * acceleration(n, 1),
                          vz_[n] - h * acceleration(n, 2)};
     const double m = mass_[n];
@@ -540,7 +581,8 @@ SolidsSummary Solids::summary() const {
     block_px_[b] += m * v[0], block_py_[b] += m * v[1], block_pz_[b] += m * v[2];
   }
   double et = 0.0;
-  for (std::size_t b = own_b0_; b < own_b1_; ++b) {
+  for (std::size_t b = 0; b < block_mass_.size(); ++b) {
+    if (!owns_block(b)) continue;
     E.momentum_kg_m_s[0] += block_px_[b], E.momentum_kg_m_s[1] += block_py_[b], E.momentum_kg_m_s[2] += block_pz_[b];
     if (mesh_.structure_of(b) >= 0) continue;
     et += 0.5 * (block_px_[b] * block_px_[b] + block_py_[b] * block_py_[b] + block_pz_[b] * block_pz_[b]) /
@@ -589,7 +631,7 @@ void Solids::history(HistoryRow& row) const {
   const double M = mass_total_global_;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   double mx = 0, my = 0, mz = 0, front = -kInf, m_local = 0;
-  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
+  for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
     if (node_structure_[n] >= 0) continue;
     const double m = mass_[n];
     m_local += m;
@@ -617,7 +659,7 @@ void Solids::history(HistoryRow& row) const {
   const std::size_t ns = structure_names_.size();
   std::fill(structure_scratch_.begin(), structure_scratch_.end(), 0.0);
   structure_scratch_.resize(4 * ns, 0.0);
-  for (std::size_t n = own_n0_; n < own_n1_; ++n) {
+  for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
     const std::int32_t i = node_structure_[n];
     if (i < 0) continue;
     double* r = structure_scratch_.data() + 4 * std::size_t(i);

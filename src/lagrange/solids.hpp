@@ -33,12 +33,12 @@
 //
 // Blocks on ranks: by default a rank's mesh is its own part (a case puts all blocks on rank 0).
 // With SolidsOptions::distribute every rank holds the whole mesh and owns a contiguous range of
-// blocks (equal element counts; the source rocks' blocks are numbered in lattice order, so a
-// range is a slab of the rock: ownership by initial position). A rank computes the forces of its
-// own elements, integrates its own nodes, and after each step every rank receives every owned
-// node's x and v (the halo is the whole mesh; docs/lagrange.md "Parallel"). The energies,
-// momentum, history and health are sums over the owned part; every collective method is called
-// on all ranks.
+// block ids of about equal element counts (stored as runs of ids, so any assignment works). The
+// source rocks number their blocks in lattice order, so a range is a slab of the rock: ownership
+// by initial position. A rank computes the forces of its own elements, integrates its own nodes,
+// and after each step every rank receives every owned node's x and v (the halo is the whole
+// mesh; docs/lagrange.md "Parallel"). The energies, momentum, history and health are sums over
+// the owned part; every collective method is called on all ranks.
 //
 // References: T. Belytschko, W. K. Liu, B. Moran, "Nonlinear Finite Elements for Continua and
 // Structures", Wiley 2000, §6.2 (central difference with a variable step, Box 6.1 flow chart,
@@ -49,9 +49,11 @@
 
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "core/case.hpp"
@@ -73,7 +75,7 @@ struct SolidsOptions {
   /// Kinetic (mass-proportional) damping during the stage, f = −c m v(n−½) for t < T [1/s].
   double equilibrium_damping_1_s = 0;
   /// Blocks owned by the ranks (docs/lagrange.md "Parallel"): every rank holds the whole mesh (the
-  /// same on every rank), owns a contiguous range of its blocks, of about equal element counts,
+  /// same on every rank), owns a contiguous range of its block ids, of about equal element counts,
   /// and integrates only those; after each step the owned nodes' x and v are exchanged. Off: the
   /// mesh given to a rank is its own part (all blocks on rank 0 for a case).
   bool distribute = false;
@@ -196,19 +198,19 @@ class Solids final : public Module {
   // ---- ownership (SolidsOptions::distribute) ----------------------------------------------------
   /// True when the blocks are distributed: every rank holds every block and owns a range of them.
   bool distributed() const { return distributed_; }
-  /// This rank's blocks, nodes and elements, [first, second): all of the local mesh when not
-  /// distributed. Forces on other nodes are not used; their x and v are the owners' copies.
-  std::pair<std::size_t, std::size_t> owned_blocks() const { return {own_b0_, own_b1_}; }
-  std::pair<std::size_t, std::size_t> owned_nodes() const { return {own_n0_, own_n1_}; }
-  bool owns_block(std::size_t b) const { return b >= own_b0_ && b < own_b1_; }
-  bool owns_node(std::size_t n) const { return n >= own_n0_ && n < own_n1_; }
+  /// Whether this rank owns block b / node n (every one when not distributed). Forces on other
+  /// nodes are not used; their x and v are the owners' copies.
+  bool owns_block(std::size_t b) const { return block_owner_[b] == rank_; }
+  bool owns_node(std::size_t n) const { return node_owned_[n] != 0; }
+  /// Per node: 1 if this rank owns it.
+  std::span<const std::uint8_t> node_owned() const { return node_owned_; }
   /// The rank that owns block b.
-  int owner_of_block(std::size_t b) const;
-  /// Every rank's owned node count and first node (for exchanging per-node arrays as exchange_owned
-  /// does), and the communicator.
-  std::span<const int> rank_node_counts() const { return rank_node_count_; }
-  std::span<const int> rank_node_firsts() const { return rank_node_first_; }
-  MPI_Comm comm() const { return comm_; }
+  int owner_of_block(std::size_t b) const { return block_owner_[b]; }
+  /// The number of blocks this rank owns.
+  std::size_t owned_block_count() const;
+  /// Give every rank the owners' values of a per-node count (collective; a no-op when not
+  /// distributed).
+  void exchange_owned_counts(std::span<std::int32_t> per_node) const;
 
   /// One more cell array of the piece "blocks", owned by another module (the cohesive damage per
   /// element): `values` holds one entry per element and must stay valid, at the same address,
@@ -238,9 +240,25 @@ class Solids final : public Module {
   double mass_total_global_ = 0;  ///< kg, all ranks
   // ownership: this rank's blocks, nodes, elements; every rank's first block and node (size + 1)
   bool distributed_ = false;
-  std::size_t own_b0_ = 0, own_b1_ = 0, own_n0_ = 0, own_n1_ = 0, own_e0_ = 0, own_e1_ = 0;
-  std::vector<std::size_t> rank_first_block_;
-  std::vector<int> rank_node_count_, rank_node_first_;
+  int rank_ = 0;
+  std::vector<int> block_owner_;              // per block: its rank
+  std::vector<std::uint8_t> node_owned_;      // per node: 1 if this rank owns it
+  using Runs = std::vector<std::pair<std::size_t, std::size_t>>;  // [first, last) id runs
+  Runs own_node_runs_, own_elem_runs_;
+  std::vector<Runs> rank_node_runs_;          // every rank's node runs (the exchange unpacks them)
+  std::vector<int> rank_node_count_;
+  std::size_t n_owned_nodes_ = 0;
+  mutable std::vector<int> exchange_counts_, exchange_firsts_;
+  mutable std::vector<double> send_d_, recv_d_;
+  mutable std::vector<std::int32_t> send_i_, recv_i_;
+  template <class F>
+  void for_owned_nodes(F&& f) const {
+    for (const auto& [n0, n1] : own_node_runs_)
+      for (std::size_t n = n0; n < n1; ++n) f(n);
+  }
+  template <class T>
+  void exchange_node_arrays(std::initializer_list<T*> arrays, MPI_Datatype type, std::vector<T>& send,
+                            std::vector<T>& recv) const;
   void exchange_owned();  // every rank's owned x and v to every rank
 
   // per node

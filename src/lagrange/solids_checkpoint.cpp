@@ -24,11 +24,17 @@ void Solids::save_state(StateWriter& w) const {
       {"vy_m_s", &vy_},        {"vz_m_s", &vz_},        {"fx_int_N", &fx_int_},  {"fy_int_N", &fy_int_},
       {"fz_int_N", &fz_int_},  {"fx_ext_N", &fx_ext_},  {"fy_ext_N", &fy_ext_},  {"fz_ext_N", &fz_ext_},
       {"gershgorin_N_m", &g_work_}};
-  // The owned nodes (all of the local mesh when not distributed): in rank order they are every
-  // node once, in the mesh's order, as on one rank; the other ranks' copies come back by exchange.
-  const std::size_t n0 = own_n0_, nn = own_n1_ - own_n0_;
-  for (const auto& [name, v] : node_arrays) w.pieces(name, std::span<const double>(*v).subspan(n0, nn));
-  std::vector<std::int64_t> fixed(fixed_.begin() + std::ptrdiff_t(n0), fixed_.begin() + std::ptrdiff_t(n0 + nn));
+  // The owned nodes (all of the local mesh when not distributed), in id order: every node once
+  // over the ranks; the other ranks' copies come back by exchange.
+  std::vector<double> own;
+  own.reserve(n_owned_nodes_);
+  for (const auto& [name, v] : node_arrays) {
+    own.clear();
+    for_owned_nodes([&](std::size_t n) { own.push_back((*v)[n]); });
+    w.pieces(name, std::span<const double>(own));
+  }
+  std::vector<std::int64_t> fixed;
+  for_owned_nodes([&](std::size_t n) { fixed.push_back(fixed_[n]); });
   w.pieces("constraints", std::span<const std::int64_t>(fixed));
   std::vector<double> record;
   if (mesh_.nodes() > 0)
@@ -59,15 +65,19 @@ void Solids::load_state(StateReader& r) {
       {"vy_m_s", &vy_},        {"vz_m_s", &vz_},        {"fx_int_N", &fx_int_},  {"fy_int_N", &fy_int_},
       {"fz_int_N", &fz_int_},  {"fx_ext_N", &fx_ext_},  {"fy_ext_N", &fy_ext_},  {"fz_ext_N", &fz_ext_},
       {"gershgorin_N_m", &g_work_}};
-  const std::size_t n0 = own_n0_, nn = own_n1_ - own_n0_;
-  for (const auto& [name, v] : node_arrays) r.pieces(name, std::span<double>(*v).subspan(n0, nn));
-  std::vector<std::int64_t> fixed(nn);
-  r.pieces("constraints", std::span<std::int64_t>(fixed));
-  for (std::size_t i = 0; i < fixed.size(); ++i) {
-    const std::size_t n = n0 + i;
-    fixed_[n] = std::uint8_t(fixed[i] & kFixAll);
-    mass_step_[n] = fixed_[n] == kFixAll ? std::numeric_limits<double>::infinity() : mass_[n];
+  std::vector<double> own(n_owned_nodes_);
+  for (const auto& [name, v] : node_arrays) {
+    r.pieces(name, std::span<double>(own));
+    std::size_t i = 0;
+    for_owned_nodes([&](std::size_t n) { (*v)[n] = own[i++]; });
   }
+  std::vector<std::int64_t> fixed(n_owned_nodes_);
+  r.pieces("constraints", std::span<std::int64_t>(fixed));
+  std::size_t i = 0;
+  for_owned_nodes([&](std::size_t n) {
+    fixed_[n] = std::uint8_t(fixed[i++] & kFixAll);
+    mass_step_[n] = fixed_[n] == kFixAll ? std::numeric_limits<double>::infinity() : mass_[n];
+  });
   if (distributed_) exchange_owned();  // x and v of the other ranks' nodes
   std::vector<double> record(mesh_.nodes() > 0 ? kRecord : 0);
   r.pieces("state_record", std::span<double>(record));

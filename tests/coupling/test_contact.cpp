@@ -887,10 +887,9 @@ TEST_P(OwnedBlocks, FollowTheOneRankTrajectory) {
     if (distribute) {
       int size = 1;
       MPI_Comm_size(comm, &size);
-      const auto [b0, b1] = s->owned_blocks();
       EXPECT_EQ(s->distributed(), size > 1);
       if (size > 1) {
-        EXPECT_LT(b1 - b0, std::size_t(125));  // this rank owns a part only
+        EXPECT_LT(s->owned_block_count(), std::size_t(125));  // this rank owns a part only
       }
     }
     return r;
