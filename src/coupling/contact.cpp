@@ -1169,6 +1169,7 @@ void Contact::compute_forces(const StepContext& st) {
   double e_pen = 0, d_slip = 0, d_damp = 0, area = 0;
   stats_.max_depth_m = 0, stats_.max_depth_rel = 0, stats_.max_depth_block = -1;
   std::size_t edges = 0, counted = 0, counted_bb = 0;
+  double onset = 0, onset_rel = 0, offset = 0;
   for (std::size_t i = 0; i < np; ++i) {
     const std::int64_t* na = &P.node_a[4 * i];
     const std::int64_t* nbn = &P.node_b[4 * i];
@@ -1224,6 +1225,10 @@ void Contact::compute_forces(const StepContext& st) {
     }
     P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
     e_pen += acc * (0.5 * k * d * d + 0.5 * kt * dot(s, s));
+    if (apply && !P.has_prev[i] && acc != 0) {
+      onset += 0.5 * k * d * d;  // a point that starts at depth d: energy the integrator did not see come in
+      onset_rel = std::max(onset_rel, d / side_[std::size_t(P.block[i])]);
+    }
     const V3 F = Fn * n + Ft;
     // S = Σ |c| of the spring's node vector c (the Gershgorin row sum of k c cᵀ is k |c_i| S): 2 for
     // two sides, 1 on the terrain, 4 for a residual point with its partner (c holds both points'
@@ -1299,6 +1304,7 @@ void Contact::compute_forces(const StepContext& st) {
   if (apply)
     for (std::size_t j = 0; j < prev_.size(); ++j) {
       if (prev_.matched[j] || !own_block(prev_.block[j])) continue;
+      offset += 0.5 * prev_.k[j] * prev_.depth[j] * prev_.depth[j];
       V3 vrj{0, 0, 0};
       for (int q = 0; q < prev_.na[j]; ++q) {
         const auto jj = std::size_t(prev_.node_a[4 * j + std::size_t(q)]);
@@ -1356,7 +1362,8 @@ void Contact::compute_forces(const StepContext& st) {
     ++count_;
   }
   e_pen_ = e_pen;
-  if (apply) d_fric_ += d_slip, d_damp_ += d_damp;
+  if (apply) d_fric_ += d_slip, d_damp_ += d_damp, onset_J_ += onset, offset_J_ += offset;
+  onset_depth_rel_ = std::max(onset_depth_rel_, onset_rel);
   stats_.points = counted, stats_.points_block_block = counted_bb, stats_.points_block_terrain = counted - counted_bb;
   stats_.edge_points = edges;
   stats_.pairs_block_block = bb_pairs_.size(), stats_.pairs_block_terrain = bt_pairs_.size();
@@ -1433,6 +1440,10 @@ void Contact::history(HistoryRow& row) const {
   row.set("contact_max_penetration_m", stats_.max_depth_m, HistoryRow::Reduce::Max);
   row.set("contact_max_penetration_rel", stats_.max_depth_rel, HistoryRow::Reduce::Max);
   row.set("contact_max_node_damping_ratio", stats_.max_node_damping_ratio, HistoryRow::Reduce::Max);
+  row.set("contact_onset_energy_J", onset_J_);
+  row.set("contact_offset_energy_J", offset_J_);
+  row.set("contact_onset_max_depth_rel", onset_depth_rel_, HistoryRow::Reduce::Max);
+  onset_depth_rel_ = 0;
   int rank = 0;
   MPI_Comm_rank(comm_, &rank);
   struct {

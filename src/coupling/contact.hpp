@@ -164,7 +164,8 @@ class Contact final : public Module {
   void energy(Ledger& ledger) const override;
   /// Columns: contacts, contacts_block_terrain, contacts_edge, contact_area_blocks_terrain_m2,
   /// contact_max_penetration_m, contact_max_penetration_rel, contact_max_penetration_{x,y,z}_m,
-  /// contact_max_node_damping_ratio.
+  /// contact_max_node_damping_ratio, contact_onset_energy_J, contact_offset_energy_J,
+  /// contact_onset_max_depth_rel.
   /// Collective.
   void history(HistoryRow& row) const override;
   /// The terrain (piece "terrain"; rank 0 holds it, the others an empty piece). Collective.
@@ -319,6 +320,11 @@ class Contact final : public Module {
 
   // energies
   double e_pen_ = 0, d_fric_ = 0, d_damp_ = 0;
+  // Diagnostics (not ledger terms): the cumulative penalty energy ½ k d² of points at their first
+  // step (onset) and at their last step (the depth they ended at), and the deepest new point over
+  // its block's side since the last history row.
+  double onset_J_ = 0, offset_J_ = 0;
+  mutable double onset_depth_rel_ = 0;
   ContactStats stats_;
 };
 

@@ -93,6 +93,8 @@ void Contact::save_state(StateWriter& w) const {
   w.per_rank("penalty_energy_J", e_pen_);
   w.per_rank("friction_J", d_fric_);
   w.per_rank("damping_J", d_damp_);
+  w.per_rank("onset_J", onset_J_);
+  w.per_rank("offset_J", offset_J_);
   std::vector<double> st;
   if (mine) {
     const ContactStats& s = stats_;
@@ -173,6 +175,7 @@ void Contact::load_state(StateReader& r) {
   e_pen_ = r.per_rank_share("penalty_energy_J");
   d_fric_ = r.per_rank_share("friction_J");
   d_damp_ = r.per_rank_share("damping_J");
+  if (r.has("onset_J")) onset_J_ = r.per_rank_share("onset_J"), offset_J_ = r.per_rank_share("offset_J");
   std::vector<double> st(mine ? kStats : 0);
   r.pieces("stats_record", std::span<double>(st));
   if (mine) {
