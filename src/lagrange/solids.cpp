@@ -161,7 +161,7 @@ void Solids::init(MPI_Comm comm) {
   MPI_Comm_rank(comm, &rank);
   rank_ = rank;
   distributed_ = opt_.distribute && size > 1;
-  block_owner_.assign(nb, 0);
+  block_owner_.assign(nb, distributed_ ? 0 : rank);  // not distributed: the local mesh is this rank's own
   if (distributed_)
     for (std::size_t b = 0; b < nb; ++b) {
       // The rank whose share of the elements holds the block's middle element.

@@ -244,6 +244,35 @@ TEST(Solids, FreeBlocksFallAtHalfGTSquaredWithoutStressAndTheLedgerBalances) {
   EXPECT_TRUE(fs::exists(cfg.output.dir + "/blocks.pvd"));
 }
 
+TEST(Solids, AMeshGivenToTheLastRankIsThatRanksOwnAndFallsFreely) {
+  // Without SolidsOptions::distribute the mesh a rank is given is its own part, whichever rank it
+  // is: a block given to the last rank alone falls at g t²/2 there, and the history reduces its
+  // mass and centre of mass from that rank (on one rank it is rank 0's).
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const bool mine = rank() == size - 1;
+  BlockMesh mesh;
+  if (mine) mesh.add_brick({0, 0, 10}, {1, 1, 11}, {1, 1, 1}, 0);
+  SolidsOptions opt;
+  opt.gravity_m_s2 = {0, 0, -9.81};
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, mesh, std::vector{rock()}, opt);
+  EXPECT_FALSE(s->distributed());
+  EXPECT_TRUE(s->has_dynamics());
+  MemoryOutputs out;
+  CaseConfig cfg = config("last_rank", 0.1);
+  cfg.output.history_interval = 0.1;
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s);
+  const RunSummary sum = d.run();
+  ASSERT_FALSE(out.rows.empty());
+  const double t = sum.t, z = column(out.rows.back(), "blocks_com_z_m");
+  EXPECT_NEAR(z, 10.5 - 0.5 * 9.81 * t * t, 1e-10);  // central difference: exact for constant g
+  EXPECT_NEAR(column(out.rows.back(), "blocks_mass_kg"), 2500.0, 1e-9);
+  if (mine) {
+    EXPECT_EQ(s->owned_block_count(), 1u);
+  }
+}
+
 TEST(Solids, SpinningFreeBlockConservesAngularMomentumExactlyAndEnergy) {
   // 1 m cube, 3×3×3 elements, ω = 50 rad/s about an oblique axis through its centre (corner speed
   // 43 m/s, centrifugal stress ≈ ρ ω² r² ≈ 3 MPa), 10⁴ steps at the automatic step (≈ 8 turns).
