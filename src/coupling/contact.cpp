@@ -1134,8 +1134,7 @@ void Contact::compute_forces(const StepContext& st) {
   for (std::size_t i = 0; i < np; ++i) ++manifold_count_[std::size_t(P.manifold[i])];
   // The manifolds acting on each node (a point's nodes of weight ≠ 0, its partner's too). The
   // points of one manifold are consecutive (made pair by pair), so a node counts a manifold once.
-  const bool all_nodes_own = !solids_->distributed();
-  if (all_nodes_own) {
+  if (all_own) {
     for (const auto node : manifold_nodes_) node_manifolds_[std::size_t(node)] = 0, node_last_manifold_[std::size_t(node)] = -1;
   } else {  // the exchange below fills every node's count
     std::fill(node_manifolds_.begin(), node_manifolds_.end(), 0);
@@ -1156,7 +1155,7 @@ void Contact::compute_forces(const StepContext& st) {
   // Distributed blocks: a rank sees every manifold on its own nodes (each involves one of its
   // blocks) but not all of those on another rank's nodes; the owners' counts are exchanged, so
   // that both ranks evaluating a pair give its points the same dashpot.
-  if (!all_nodes_own) solids_->exchange_owned_counts(node_manifolds_);
+  if (!all_own) solids_->exchange_owned_counts(node_manifolds_);
 
   const auto v = solids_->velocities();
   const auto mass = solids_->nodal_mass();

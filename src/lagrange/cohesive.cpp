@@ -296,7 +296,9 @@ void Cohesive::evaluate(bool update) {
     int mine[2] = {int(new_releases_.size()), changed ? 1 : 0};
     release_counts_.resize(2 * std::size_t(size));
     MPI_Allgather(mine, 2, MPI_INT, release_counts_.data(), 2, MPI_INT, comm_);
-    std::vector<int> counts(static_cast<std::size_t>(size), 0), first(static_cast<std::size_t>(size) + 1, 0);
+    std::vector<int>& counts = release_rank_counts_;
+    std::vector<int>& first = release_rank_first_;
+    counts.assign(std::size_t(size), 0), first.assign(std::size_t(size) + 1, 0);
     bool any_changed = false;
     for (int r = 0; r < size; ++r) {
       counts[std::size_t(r)] = release_counts_[2 * std::size_t(r)];

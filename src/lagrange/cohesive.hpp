@@ -193,6 +193,7 @@ class Cohesive final : public Module {
   mutable std::vector<double> all_breaks_;  ///< history(): every rank's first and last break
   std::vector<std::int64_t> new_releases_, all_releases_;  ///< evaluate(): this step's released pairs
   std::vector<int> release_counts_;                        ///< every rank's count and changed flag
+  std::vector<int> release_rank_counts_, release_rank_first_;  ///< the Allgatherv layout of the releases
   std::vector<double> block_damage_, block_area_, elem_damage_;  // elem_damage_: registered with the solids
   bool damage_changed_ = true;
 

@@ -169,16 +169,16 @@ void Solids::init(MPI_Comm comm) {
       block_owner_[b] = int(std::min<std::size_t>(std::size_t(size) - 1, mid2 * std::size_t(size) / (2 * ne)));
     }
   // The owned elements as runs of consecutive ids (a block's elements are consecutive).
-  own_elem_runs_.clear();
+  Runs own_elem_runs;
   for (std::size_t b = 0; b < nb; ++b) {
     if (block_owner_[b] != rank) continue;
     const auto e0 = std::size_t(mesh_.block_first_elem[b]), e1 = std::size_t(mesh_.block_first_elem[b + 1]);
-    if (!own_elem_runs_.empty() && own_elem_runs_.back().second == e0) own_elem_runs_.back().second = e1;
-    else own_elem_runs_.push_back({e0, e1});
+    if (!own_elem_runs.empty() && own_elem_runs.back().second == e0) own_elem_runs.back().second = e1;
+    else own_elem_runs.push_back({e0, e1});
   }
   runs_own_.clear();
   for (const auto& r : runs_)
-    for (const auto& [e0, e1] : own_elem_runs_) {
+    for (const auto& [e0, e1] : own_elem_runs) {
       const Index b = std::max(r.range.begin, Index(e0)), e = std::min(r.range.end, Index(e1));
       if (b < e) runs_own_.push_back({{b, e}, r.material, r.structure});
     }
@@ -238,7 +238,7 @@ void Solids::init(MPI_Comm comm) {
 
   // The block metrics' total mass: rock blocks only (a structure is not a block of the metrics).
   double local[2] = {0.0, 0.0};
-  for (const auto& [e0, e1] : own_elem_runs_) local[0] += double(e1 - e0);
+  for (const auto& [e0, e1] : own_elem_runs) local[0] += double(e1 - e0);
   for_owned_nodes([&](std::size_t n) {
     if (node_structure_[n] < 0) local[1] += mass_[n];
   });
@@ -290,13 +290,11 @@ double gravity_ramp_factor(double t, double T) {
 }
 
 void Solids::evaluate_forces() {
-  const std::size_t nn = mesh_.nodes();
   const double T = opt_.gravity_ramp_s, ramp = gravity_ramp_factor(t_n_, T);
   const Vec3 g0 = opt_.gravity_m_s2;
   const Vec3 g{ramp * g0[0], ramp * g0[1], ramp * g0[2]};
   double ep0 = 0.0, ep0_structures = 0.0;  // −Σ m g0·(x − X): Ep at full gravity (all nodes; structures')
   // The owned nodes only (all of them when not distributed): the others are the owners' copies.
-  (void)nn;
   for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
     const double m = mass_[n];
     fx_ext_[n] = m * g[0], fy_ext_[n] = m * g[1], fz_ext_[n] = m * g[2];
@@ -399,14 +397,12 @@ double Solids::acceleration(std::size_t n, int axis) const {
 }
 
 void Solids::advance(const StepContext& s) {
-  const std::size_t nn = mesh_.nodes();
   const double dt = s.dt, dt_mid = s.dt_mid(), half_prev = 0.5 * s.dt_prev;
 
   double* x = mesh_.x.data();
   double* y = mesh_.y.data();
   double* z = mesh_.z.data();
   double reaction_power = 0.0;  // W, Σ R·v̄ of the prescribed components at x(n), R = −(f_ext − f_int)
-  (void)nn;
   for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
     const std::uint8_t c = fixed_[n];
     const double k = dt_mid * inv_mass_[n];
@@ -504,11 +500,9 @@ void Solids::exchange_owned_counts(std::span<std::int32_t> per_node) const {
 }
 
 std::optional<HealthFault> Solids::check_health() const {
-  const std::size_t nn = mesh_.nodes();
   // Branch-free scan first (NaN and ±Inf fail |a| <= max), then locate.
   bool bad = false;
   const double big = std::numeric_limits<double>::max();
-  (void)nn;
   for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n)
     bad |= !(std::abs(mesh_.x[n]) <= big) | !(std::abs(mesh_.y[n]) <= big) | !(std::abs(mesh_.z[n]) <= big) |
            !(std::abs(vx_[n]) <= big) | !(std::abs(vy_[n]) <= big) | !(std::abs(vz_[n]) <= big);
@@ -563,14 +557,12 @@ std::optional<HealthFault> Solids::check_health() const {
 
 SolidsSummary Solids::summary() const {
   SolidsSummary E;
-  const std::size_t nn = mesh_.nodes();
   std::fill(block_px_.begin(), block_px_.end(), 0.0);
   std::fill(block_py_.begin(), block_py_.end(), 0.0);
   std::fill(block_pz_.begin(), block_pz_.end(), 0.0);
   // Full-step velocity of the ledger's state: v(n) = v(n+½) − ½ Δt(n+1) a(n)  (= v(0) before a step).
   const double h = 0.5 * dt_last_;
   double ek = 0.0, ek_structures = 0.0;
-  (void)nn;
   for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
     const double v[3] = {vx_[n] - h * acceleration(n, 0), vy_[n] - h * acceleration(n, 1),
                          vz_[n] - h * acceleration(n, 2)};

@@ -204,8 +204,6 @@ class Solids final : public Module {
   bool owns_node(std::size_t n) const { return node_owned_[n] != 0; }
   /// Per node: 1 if this rank owns it.
   std::span<const std::uint8_t> node_owned() const { return node_owned_; }
-  /// The rank that owns block b.
-  int owner_of_block(std::size_t b) const { return block_owner_[b]; }
   /// The number of blocks this rank owns.
   std::size_t owned_block_count() const;
   /// Give every rank the owners' values of a per-node count (collective; a no-op when not
@@ -238,13 +236,13 @@ class Solids final : public Module {
   Hex8Reference ref_;
   bool has_dynamics_ = false;
   double mass_total_global_ = 0;  ///< kg, all ranks
-  // ownership: this rank's blocks, nodes, elements; every rank's first block and node (size + 1)
+  // ownership (SolidsOptions::distribute): every block's rank, this rank's nodes, every rank's node runs
   bool distributed_ = false;
   int rank_ = 0;
   std::vector<int> block_owner_;              // per block: its rank
   std::vector<std::uint8_t> node_owned_;      // per node: 1 if this rank owns it
   using Runs = std::vector<std::pair<std::size_t, std::size_t>>;  // [first, last) id runs
-  Runs own_node_runs_, own_elem_runs_;
+  Runs own_node_runs_;
   std::vector<Runs> rank_node_runs_;          // every rank's node runs (the exchange unpacks them)
   std::vector<int> rank_node_count_;
   std::size_t n_owned_nodes_ = 0;
