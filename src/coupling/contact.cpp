@@ -142,14 +142,14 @@ void Contact::Points::push(std::int64_t ka, std::int64_t kb, std::uint8_t kd, st
   sx.push_back(0), sy.push_back(0), sz.push_back(0);
   matched.push_back(0);
   ddot.push_back(0), fd.push_back(0), ddot_prev.push_back(0), fd_prev.push_back(0), has_prev.push_back(0);
-  lat.push_back(0), partner.push_back(-1);
+  lat.push_back(0), face.push_back(kNoFace), partner.push_back(-1), off.push_back(0);
 }
 
 void Contact::Points::clear() {
   for (auto* v : {&key_a, &key_b, &node_a, &node_b}) v->clear();
-  for (auto* v : {&kind, &na, &nb, &matched, &has_prev, &lat}) v->clear();
+  for (auto* v : {&kind, &na, &nb, &matched, &has_prev, &lat, &face}) v->clear();
   for (auto* v : {&w_a, &w_b, &nx, &ny, &nz, &depth, &px, &py, &pz, &k, &mu, &m_eff, &sx, &sy, &sz, &ddot, &fd,
-                  &ddot_prev, &fd_prev})
+                  &ddot_prev, &fd_prev, &off})
     v->clear();
   manifold.clear(), block.clear(), partner.clear();
 }
@@ -572,9 +572,13 @@ void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64
   // support when an impact then drives them deep (without this memory, capping every band vertex
   // at φ_e let the 40 m/s bed impact drive blocks through each other).
   std::uint8_t lateral = 0;
-  if (u < 0 || u > 1 || v < 0 || v > 1) {
-    const std::size_t j = prev_point(manifold, node, std::int64_t(rb) * 4 + kind);
-    if (j >= prev_.size() || prev_.lat[j]) {
+  int best_face_used = face;
+  const bool band = u < 0 || u > 1 || v < 0 || v > 1;
+  const std::size_t jp = prev_point(manifold, node, std::int64_t(rb) * 4 + kind);
+  const bool has_jp = jp < prev_.size(), was_lateral = has_jp && prev_.lat[jp];
+  double offset = has_jp && !prev_.lat[jp] ? prev_.off[jp] : 0.0;  // the stress-free depth it carries [m]
+  if (band || was_lateral) {
+    if (!has_jp || was_lateral) {
       const std::size_t R = std::size_t(rb);
       auto C = [&](int c) {
         const std::size_t i = 8 * R + std::size_t(kFace[face][c]);
@@ -601,9 +605,18 @@ void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64
           for (int q = 0; q < 4; ++q) bn[q] = sn[q], bw[q] = sw[q];
         }
       }
-      if (best_face >= 0) {
+      if (best_face >= 0 && !band) {
+        // A lateral point that moved on into the face (u, v in [0, 1]) becomes an ordinary point
+        // of f, which carries the vertex however deep the impact drives it (the packed lattice's
+        // need, above). It starts from its lateral depth: the part d_f − φ_e it is deeper below f
+        // is its stress-free offset, F = k (d_f − offset), offset ← min(offset, d_f) as the bodies
+        // part (LS-DYNA's treatment of initial penetrations). Until session 13 it started at its
+        // whole d_f: on the k = 14 bed impact up to 0.39 m deep on 1.67 m blocks, 71 such jumps,
+        // +3.6e8 J in 0.2 s, 85 % of the balance error (docs/contact.md).
+        offset = depth - best;
+      } else if (best_face >= 0) {
         if (!(best > 0)) return;  // beyond the band's edge on that side: no point yet
-        depth = best, lateral = 1;
+        depth = best, lateral = 1, best_face_used = best_face;
         const std::size_t fi = 6 * R + std::size_t(best_face);
         nx = fnx_[fi], ny = fny_[fi], nz = fnz_[fi];
         for (int q = 0; q < 4; ++q) nodes[q] = bn[q], w[q] = bw[q];
@@ -612,9 +625,12 @@ void Contact::add_vertex_face(std::int32_t manifold, std::int32_t vb, std::int64
   }
   const auto n = std::size_t(node);
   const double one = 1.0;
-  P.push(node, std::int64_t(rb) * 4 + kind, kind, 1, &node, &one, 4, nodes, w, nx, ny, nz, depth, x.x[n], x.y[n],
+  offset = lateral ? 0.0 : std::min(offset, depth);
+  P.push(node, std::int64_t(rb) * 4 + kind, kind, 1, &node, &one, 4, nodes, w, nx, ny, nz, depth - offset, x.x[n], x.y[n],
          x.z[n], k, mu, m_eff, manifold, vb);
   P.lat.back() = lateral;
+  P.face.back() = std::uint8_t(lateral ? best_face_used : face);
+  P.off.back() = offset;
 }
 
 void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
@@ -723,10 +739,51 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
       const int f = dir == 0 ? ref_face : inc_face;
       const V3 nf = fnormal(R, f);
       const double off = fo_[6 * R + std::size_t(f)], dmax = 0.5 * side_[R];
+      // A vertex keeps the face of R its point was on (session 13). The reference face of a pair
+      // changes whenever two face axes' overlaps cross (a corner driven into an edge region of the
+      // other block), and the pair's vertex points then moved at once to the new face at whatever
+      // depth they had below it: ½ k (d_new² − d_old²) entered the system without work. Measured
+      // on the k = 14 bed impact (7.6–7.8 s): 71 such jumps, +3.6e8 J, 85 % of the balance error.
+      // A vertex whose ordinary point was on another face g of R last step is evaluated on g, and
+      // goes to f only where it is no deeper below f than below g (at the crossing, continuous).
+      const std::int64_t key_r = std::int64_t(R) * 4 + kVertexFace;
+      sticky_.clear();
+      if (prev_epoch_ == list_epoch_) {
+        for (std::size_t j = prev_first_[std::size_t(pair)]; j < prev_first_[std::size_t(pair) + 1]; ++j)
+          if (prev_.kind[j] == kVertexFace && prev_.key_b[j] == key_r && !prev_.lat[j] && prev_.face[j] < 6 &&
+              prev_.face[j] != f)
+            sticky_.push_back({prev_.key_a[j], prev_.face[j]});
+      }
       for (std::int64_t si = surf_first_[V]; si < surf_first_[V + 1]; ++si) {
         const std::int64_t node = surf_nodes_[std::size_t(si)];
         const auto nn = std::size_t(node);
         const double p[3] = {x.x[nn], x.y[nn], x.z[nn]};
+        int g = -1;
+        if (prev_epoch_ == list_epoch_) {
+          for (const auto& e : sticky_)
+            if (e.first == node) g = e.second;
+        } else {
+          const std::size_t j = prev_point(manifold, node, key_r);
+          if (j < prev_.size() && !prev_.lat[j] && prev_.face[j] < 6 && prev_.face[j] != f) g = prev_.face[j];
+        }
+        if (g >= 0) {
+          double ug, vg;
+          std::int64_t gn[4];
+          double gw[4];
+          const double dg = face_uv(R, g, p, ug, vg) ? face_depth(R, g, p, ug, vg, gn, gw) : -kInf;
+          if (dg > 0 && dg < dmax) {
+            double uf, vf;
+            std::int64_t fn[4];
+            double fwt[4];
+            const double df = face_uv(R, f, p, uf, vf) ? face_depth(R, f, p, uf, vf, fn, fwt) : -kInf;
+            if (!(df > 0 && df <= dg)) {
+              const V3 ng = fnormal(R, g);
+              add_vertex_face(manifold, std::int32_t(V), node, std::int32_t(R), g, ng.x, ng.y, ng.z, dmax, ug, vg, k,
+                              mu, m_eff, kVertexFace);
+              continue;
+            }
+          }
+        }
         // Pre-filter on the mean plane, within the face's warp of it (the bilinear depth decides).
         const double dist = nf.x * p[0] + nf.y * p[1] + nf.z * p[2] - off, warp = fw_[6 * R + std::size_t(f)];
         if (!(dist < warp && dist > -dmax - warp)) continue;
@@ -770,8 +827,9 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
     const V3 r = pa - pb;
     const double aa = dot(da, da), bb2 = dot(da, db), cc = dot(db, db), dd = dot(da, r), ee = dot(db, r);
     const double den = aa * cc - bb2 * bb2;
-    const double s = (bb2 * ee - cc * dd) / den, t = (aa * ee - bb2 * dd) / den;
-    if (!(s >= 0 && s <= 1 && t >= 0 && t <= 1)) return;
+    // Closest points of the edge lines, clamped to the edges: the depth is the axis's −s_e whatever
+    // they are (session 13), so that it stays continuous when the closest points leave an edge.
+    const double s = std::clamp((bb2 * ee - cc * dd) / den, 0.0, 1.0), t = std::clamp((aa * ee - bb2 * dd) / den, 0.0, 1.0);
     const V3 qa = pa + s * da;
     const double d = -best_e - deepest;
     if (!(d > 0)) return;
@@ -800,7 +858,13 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   std::int64_t fnodes[4];
   double fw[4];
   const V3 n = fnormal(ref, ref_face);
-  const double d = face_depth(ref, ref_face, p, u, v, fnodes, fw) - deepest;
+  face_depth(ref, ref_face, p, u, v, fnodes, fw);
+  // The depth is the face axis's −s, as the edge axis's is −s_e: then it is the same continuous δ
+  // when the axis passes from a face to an edge or the support corner changes (session 13: the
+  // corner's bilinear depth below the extrapolated face differed from δ by the face's warp
+  // times the extrapolation, and the residual's 38 000 feature changes in 0.2 s of the k = 14
+  // bed impact moved 7e8 J in and out, net +6e7 J). The face's nodes take the bilinear weights.
+  const double d = -best_s - deepest;
   if (!(d > 0 && d < 0.5 * side_[ref])) return;
   const double one = 1.0;
   // Keys: the node negated (no vertex–face key is negative), the reference block as kEdgeEdge.
@@ -1277,9 +1341,9 @@ void Contact::compute_forces(const StepContext& st) {
     ++counted;
     if (i < n_bb) ++counted_bb;
     const auto blk = std::size_t(P.block[i]);
-    const double rel = d / side_[blk];
+    const double rel = (d + P.off[i]) / side_[blk];  // the whole penetration, its offset included
     if (rel > stats_.max_depth_rel)
-      stats_.max_depth_rel = rel, stats_.max_depth_m = d, stats_.max_depth_block = P.block[i],
+      stats_.max_depth_rel = rel, stats_.max_depth_m = d + P.off[i], stats_.max_depth_block = P.block[i],
       stats_.max_depth_at = {P.px[i], P.py[i], P.pz[i]};
     if (P.kind[i] == kEdgeEdge || P.kind[i] == kEdgeTerrain) ++edges;
     if (P.kind[i] == kVertexTerrain) {

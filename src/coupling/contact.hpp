@@ -200,6 +200,7 @@ class Contact final : public Module {
 
  private:
   // One contact point: node sets and weights of both sides (side B empty on the terrain).
+  static constexpr std::uint8_t kNoFace = 255;
   struct Points {
     std::vector<std::int64_t> key_a, key_b;
     std::vector<std::uint8_t> kind, na, nb;
@@ -211,6 +212,8 @@ class Contact final : public Module {
     std::vector<double> sx, sy, sz;             // tangential spring [m]
     std::vector<double> ddot, fd;               // penetration rate (v(n−½)) [m/s], damping force [N]
     std::vector<std::uint8_t> lat;              // vertex–face: 1 if the point is on the lateral side face (band entry)
+    std::vector<std::uint8_t> face;             // vertex–face: the face of block R it acts on (kNoFace: other kinds)
+    std::vector<double> off;                    // vertex–face: stress-free depth [m]; depth is d_f − off
     std::vector<std::int32_t> partner;          // edge–edge: the face point its depth is measured beyond (−1: none)
     std::vector<double> ddot_prev, fd_prev;     // the same of the previous step (from the history)
     std::vector<std::uint8_t> has_prev;
@@ -300,6 +303,7 @@ class Contact final : public Module {
     double qx, qy, qz;  // the closest point [m]
   };
   std::vector<PieceBest> piece_best_;
+  std::vector<std::pair<std::int64_t, std::uint8_t>> sticky_;  // block_pair: vertices whose point was on another face
   std::vector<double> node_k_, node_c_;     // per node: contact stiffness and damping of this step
   // per node: the manifolds acting on it this step, and the last manifold counted (the dashpots'
   // shared budget, docs/contact.md "Damping at a node shared by several manifolds")

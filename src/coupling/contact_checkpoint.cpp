@@ -62,14 +62,14 @@ void Contact::save_state(StateWriter& w) const {
       {"point_k_N_m", &P.k},     {"point_mu", &P.mu},       {"point_m_eff_kg", &P.m_eff},
       {"point_sx_m", &P.sx},     {"point_sy_m", &P.sy},     {"point_sz_m", &P.sz},
       {"point_ddot_m_s", &P.ddot}, {"point_fd_N", &P.fd},   {"point_ddot_prev_m_s", &P.ddot_prev},
-      {"point_fd_prev_N", &P.fd_prev}};
+      {"point_fd_prev_N", &P.fd_prev}, {"point_offset_m", &P.off}};
   for (const auto& [name, v] : point_reals) w.pieces(name, std::span<const double>(*v));
   const std::pair<const char*, std::vector<std::int64_t>> point_ints[] = {
       {"point_key_a", P.key_a},          {"point_key_b", P.key_b},         {"point_kind", widen(P.kind)},
       {"point_na", widen(P.na)},         {"point_nb", widen(P.nb)},        {"point_node_a", P.node_a},
       {"point_node_b", P.node_b},        {"point_manifold", widen(P.manifold)}, {"point_block", widen(P.block)},
       {"point_has_prev", widen(P.has_prev)}, {"point_matched", widen(P.matched)},
-      {"point_lateral", widen(P.lat)}};
+      {"point_lateral", widen(P.lat)}, {"point_face", widen(P.face)}};
   for (const auto& [name, v] : point_ints) w.pieces(name, std::span<const std::int64_t>(v));
 
   // Verlet lists and where they were built.
@@ -95,6 +95,7 @@ void Contact::save_state(StateWriter& w) const {
   w.per_rank("damping_J", d_damp_);
   w.per_rank("onset_J", onset_J_);
   w.per_rank("offset_J", offset_J_);
+  w.per_rank("onset_depth_rel", onset_depth_rel_);  // the deepest new point since the last history row
   std::vector<double> st;
   if (mine) {
     const ContactStats& s = stats_;
@@ -129,6 +130,9 @@ void Contact::load_state(StateReader& r) {
     v->assign(v == &P.w_a || v == &P.w_b ? 4 * n : n, 0.0);
     r.pieces(name, std::span<double>(*v));
   }
+  // The vertex–face points' stress-free offsets (session 13); before them none.
+  P.off.assign(n, 0.0);
+  if (r.has("point_offset_m")) r.pieces("point_offset_m", std::span<double>(P.off));
   auto ints = [&](const char* name, std::size_t count) {
     std::vector<std::int64_t> v(count);
     r.pieces(name, std::span<std::int64_t>(v));
@@ -150,6 +154,11 @@ void Contact::load_state(StateReader& r) {
     narrow(ints("point_lateral", n), P.lat);
   else
     P.lat.assign(n, 0);
+  // The face of a vertex–face point (session 13); before it none: no face kept for one step.
+  if (r.has("point_face"))
+    narrow(ints("point_face", n), P.face);
+  else
+    P.face.assign(n, kNoFace);
   prev_.clear();
 
   const auto bb = ints("block_pairs", 2 * n_bb), bt = ints("block_terrain_pairs", 2 * n_bt);
@@ -176,6 +185,7 @@ void Contact::load_state(StateReader& r) {
   d_fric_ = r.per_rank_share("friction_J");
   d_damp_ = r.per_rank_share("damping_J");
   if (r.has("onset_J")) onset_J_ = r.per_rank_share("onset_J"), offset_J_ = r.per_rank_share("offset_J");
+  onset_depth_rel_ = r.has("onset_depth_rel") ? r.per_rank_share("onset_depth_rel") : 0.0;
   std::vector<double> st(mine ? kStats : 0);
   r.pieces("stats_record", std::span<double>(st));
   if (mine) {

@@ -478,6 +478,144 @@ TEST(Contact, TumblingCubesOverASlopeBreakKeepTheirLedger) {
   EXPECT_LT(deepest, 0.02);  // 0.5–0.7 % measured (2.3 % before session 7)
 }
 
+// ---- continuity of the contact potential ------------------------------------------------------------
+
+namespace {
+// Two packed 3 m cubes of 3 x 3 x 3 separate 1 m blocks, turned by rot_a / rot_b, driven into each
+// other at a closing speed of `speed` with some spin, no gravity, no terrain, frictionless and
+// undamped (e = 1), for `t_end` s. Returns the largest |balance error| over the initial kinetic
+// energy, and the deepest penetration / side.
+std::pair<double, double> packed_collision(Vec3 rot_a, Vec3 rot_b, double speed, double t_end) {
+  const double EC = 10e9;
+  BlockMesh mesh;
+  if (rank() == 0) {
+    for (int q = 0; q < 2; ++q) {
+      SourceRockConfig sr;
+      sr.material = 0, sr.size = {3, 3, 3}, sr.k = 2, sr.m = 1;
+      sr.center = {q == 0 ? -2.7 : 2.7, q == 0 ? 0.3 : -0.2, q == 0 ? 0.0 : 0.4};
+      sr.rotation_deg = q == 0 ? rot_a : rot_b;
+      mesh.add_source_rock(sr);
+    }
+  }
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, std::move(mesh), std::vector{rock(EC)}, gravity({0, 0, 0}));
+  if (rank() == 0) {
+    for (std::int32_t b = 0; b < 27; ++b) set_velocity(*s, {0.5 * speed, 0, 0}, {0, 1, 2}, {-2.7, 0.3, 0}, b);
+    for (std::int32_t b = 27; b < 54; ++b) set_velocity(*s, {-0.5 * speed, 0, 0}, {1, 0, -1}, {2.7, -0.2, 0.4}, b);
+  }
+  ContactOptions o;
+  o.penalty_factor = 0.1;
+  o.friction_block_block = o.friction_block_terrain = 0;
+  o.restitution_block_block = o.restitution_block_terrain = 1.0;
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock(EC)}, TerrainMesh{}, o);
+  double deepest = 0;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext&) { deepest = std::max(deepest, c->stats().max_depth_rel); };
+  MemoryOutputs out;
+  CaseConfig cfg = config("packed_collision", t_end);
+  cfg.output.history_interval = 0.005;
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c), d.add(w);
+  d.run();
+  double worst = 0, ek0 = out.rows.empty() ? 0 : column(out.rows.front(), "Ek_blocks_J");
+  for (const auto& r : out.rows) worst = std::max(worst, std::abs(column(r, "energy_error_J")));
+  return {worst / ek0, deepest};
+}
+}  // namespace
+
+namespace {
+// A packed cube of k+1 per side 1 m blocks thrown at `speed` onto a plane tilted by theta about y,
+// undamped and frictionless, no gravity. Largest |balance error| / Ek0 and deepest penetration.
+std::pair<double, double> packed_crush(int k, Vec3 rot, double speed, double t_end, double theta_deg) {
+  const double EC = 10e9, th = theta_deg * std::numbers::pi / 180;
+  const double half = 0.5 * (k + 1);
+  BlockMesh mesh;
+  if (rank() == 0) {
+    SourceRockConfig sr;
+    sr.material = 0, sr.size = {2 * half, 2 * half, 2 * half}, sr.k = k, sr.m = 1;
+    sr.center = {0, 0, 1.8 * half + 0.3};
+    sr.rotation_deg = rot;
+    mesh.add_source_rock(sr);
+  }
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, std::move(mesh), std::vector{rock(EC)}, gravity({0, 0, 0}));
+  if (rank() == 0) set_velocity(*s, {0, 0, -speed}, {0.5, 1, 0}, {0, 0, 1.8 * half + 0.3});
+  ContactOptions o;
+  o.penalty_factor = 0.1;
+  o.friction_block_block = o.friction_block_terrain = 0;
+  o.restitution_block_block = o.restitution_block_terrain = 1.0;
+  PlaneParams pp;
+  pp.normal = {std::sin(th), 0, std::cos(th)}, pp.half_size = {60, 60};
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock(EC)}, make_plane(pp), o);
+  double deepest = 0;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext&) { deepest = std::max(deepest, c->stats().max_depth_rel); };
+  MemoryOutputs out;
+  CaseConfig cfg = config("packed_crush", t_end);
+  cfg.output.history_interval = 0.002;
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c), d.add(w);
+  d.run();
+  double worst = 0, ek0 = out.rows.empty() ? 0 : column(out.rows.front(), "Ek_blocks_J");
+  for (const auto& r : out.rows) worst = std::max(worst, std::abs(column(r, "energy_error_J")));
+  return {worst / ek0, deepest};
+}
+}  // namespace
+
+// Truth for both tests below: with no friction, no damping (e = 1) and no gravity the contact
+// forces are conservative, so the total energy stays what it was (the ledger's balance error is
+// the energy that entered or left without work). The impacts at 20–40 m/s drive corners 5–12 % of
+// a 1 m side into the neighbouring blocks, as the source rock's 40 m/s impact on the river bed
+// does (docs/contact.md, "Session 13"): across the faces' edges, from the side into a face, and
+// between the face and edge axes of a pair. Wherever a point's potential jumps, ½ k (d_new² − d_old²)
+// enters or leaves without work. Measured (largest |error| / Ek0, before → after session 13):
+//   crush  4³ tilted 40 m/s 5.2 → 0.61 %, 5³ skew 20 m/s 2.8 → 0.86 %, 4³ skew 40 m/s 10.6 → 2.8 %
+//          and 9.3 → 1.4 %; aligned lattices flat on the plane 6.5 → 7.3 % and 3.1 → 5.1 %
+//   collision aligned 1.8 → 0.9 %, edge on face 2.8 → 3.3 %, corner on edge 2.0 → 1.5 %, skew
+//          4.7 → 1.2 %, 3.3 → 1.5 %, 13.7 → 2.3 %.
+// The aligned lattice crushed flat loses energy: corners pressed below the top faces of the layer
+// beneath leave a face's band at depth as the layer spreads (an ordinary point ends with ½ k d²),
+// which the old jump into a face on entry used to offset. It is bounded here, not solved.
+TEST(Contact, PackedCubeCrushedOnAPlaneKeepsItsEnergy) {
+  struct Case {
+    const char* name;
+    int k;
+    Vec3 rot;
+    double speed, theta;
+    bool aligned;
+  };
+  const Case cases[] = {{"4^3 tilted 40", 3, {5, 10, 0}, 40, 30, false},  {"5^3 skew 20", 4, {10, 20, 30}, 20, 0, false},
+                        {"4^3 skew 40 a", 3, {17, -8, 25}, 40, 10, false}, {"4^3 skew 40 b", 3, {-12, 31, 7}, 40, 25, false},
+                        {"4^3 flat 40", 3, {0, 0, 0}, 40, 0, true},        {"5^3 flat 40", 4, {0, 0, 0}, 40, 20, true}};
+  for (const auto& k : cases) {
+    const auto [err, deep] = packed_crush(k.k, k.rot, k.speed, 0.15, k.theta);
+    if (rank() != 0) continue;
+    std::printf("[packed crush] %-15s largest |balance error| / Ek0 %.3e, deepest %.2f %% of a side\n", k.name, err,
+                100 * deep);
+    EXPECT_GT(deep, 0.03) << k.name;  // the impact drove corners deep
+    EXPECT_LT(err, k.aligned ? 0.10 : 0.035) << k.name;
+  }
+}
+
+TEST(Contact, PackedCubesCollidingUndampedAndFrictionlessKeepTheirEnergy) {
+  struct Case {
+    const char* name;
+    Vec3 a, b;
+  };
+  const Case cases[] = {{"aligned", {0, 0, 0}, {0, 0, 0}},
+                        {"edge on face", {0, 0, 45}, {0, 0, 0}},
+                        {"corner on edge", {0, 35.264, 45}, {30, 0, 0}},
+                        {"skew", {10, 20, 30}, {-25, 15, 5}},
+                        {"skew b", {-20, 5, 40}, {12, -30, 18}},
+                        {"skew c", {33, 12, -9}, {4, 22, -37}}};
+  for (const auto& k : cases) {
+    const auto [err, deep] = packed_collision(k.a, k.b, 40.0, 0.12);
+    if (rank() != 0) continue;
+    std::printf("[packed collision] %-15s largest |balance error| / Ek0 %.3e, deepest %.2f %% of a side\n", k.name,
+                err, 100 * deep);
+    EXPECT_GT(deep, 0.03) << k.name;
+    EXPECT_LT(err, 0.035) << k.name;
+  }
+}
+
 // ---- conservation -------------------------------------------------------------------------------------
 
 TEST(Contact, MomentumIsConservedToRoundOffInABlockBlockCollision) {
