@@ -459,10 +459,39 @@ double Contact::node_area(std::size_t b, std::int64_t node, int f) const {
 // ---- geometry and Verlet lists ------------------------------------------------------------------
 
 void Contact::update_geometry() {
-  const auto x = solids_->positions();
+  for (std::size_t b = 0; b < node0_.size(); ++b) block_geometry(b);
+}
+
+// The blocks whose geometry the narrow phase reads: both blocks of every listed pair not bonded
+// (and, distributed, with a block of this rank's), and this rank's blocks listed with terrain
+// triangles. Between list rebuilds only they are updated (session 13): the bonded k = 19 rock spent
+// 10 % of its step on the geometry of 8000 blocks of which only the base layer touches anything,
+// and on 2 ranks every rank updated every block. A block that becomes active gets its geometry at once.
+void Contact::refresh_active(bool geometry_is_current) {
   const std::size_t nb = node0_.size();
+  const bool all_own = !solids_->distributed();
+  const auto own_block = [&](std::int32_t b) { return all_own || solids_->owns_block(std::size_t(b)); };
+  geom_was_active_.swap(geom_active_);
+  geom_was_active_.resize(nb, 0);
+  geom_active_.assign(nb, 0);
+  for (std::size_t p = 0; p < bb_pairs_.size(); ++p) {
+    const auto [a, b] = bb_pairs_[p];
+    if (!bb_excluded_[p] && (own_block(a) || own_block(b))) geom_active_[std::size_t(a)] = 1, geom_active_[std::size_t(b)] = 1;
+  }
+  for (const auto& [b, t] : bt_pairs_)
+    if (own_block(b)) geom_active_[std::size_t(b)] = 1;
+  active_blocks_.clear();
+  for (std::size_t b = 0; b < nb; ++b)
+    if (geom_active_[b]) {
+      active_blocks_.push_back(std::int32_t(b));
+      if (!geometry_is_current && !geom_was_active_[b]) block_geometry(b);
+    }
+}
+
+void Contact::block_geometry(std::size_t b) {
+  const auto x = solids_->positions();
   const double h = 0.5 * skin_;
-  for (std::size_t b = 0; b < nb; ++b) {
+  {
     for (int c = 0; c < 8; ++c) {
       long i, j, k;
       corner_lattice(b, c, i, j, k);
@@ -1147,7 +1176,7 @@ void Contact::take_history(std::size_t i, std::size_t best) {
 void Contact::compute_forces(const StepContext& st) {
   const std::size_t nb = node0_.size();
   if (nb == 0) return;
-  update_geometry();
+  bool rebuild = !built_;
   {
     const auto x = solids_->positions();
     double mx = 0;
@@ -1156,8 +1185,17 @@ void Contact::compute_forces(const StepContext& st) {
       const double dx = x.x[n] - x_build_[n], dy = x.y[n] - y_build_[n], dz = x.z[n] - z_build_[n];
       mx = std::max(mx, dx * dx + dy * dy + dz * dz);
     }
-    if (!built_ || mx > 0.25 * skin_ * skin_) build_lists();
+    rebuild = rebuild || mx > 0.25 * skin_ * skin_;
   }
+  // Every block's boxes for a rebuild (and after a restart); otherwise the active blocks only.
+  const bool all = rebuild || geom_all_ || opt_.full_geometry;
+  if (all) {
+    update_geometry();
+  } else {
+    for (const auto b : active_blocks_) block_geometry(std::size_t(b));
+  }
+  geom_all_ = false;
+  if (rebuild) build_lists();
   std::swap(cur_, prev_);
   cur_.clear();
   prev_epoch_ = cur_epoch_, cur_epoch_ = list_epoch_;
@@ -1168,7 +1206,9 @@ void Contact::compute_forces(const StepContext& st) {
     for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
       bb_excluded_[p] = !excluded_.empty() && excluded_block_pair(bb_pairs_[p].first, bb_pairs_[p].second);
     bb_excluded_stale_ = false;
+    active_stale_ = true;
   }
+  if (active_stale_) refresh_active(all), active_stale_ = false;
   // Distributed blocks (lagrange::Solids::distributed): a rank evaluates every pair with a block
   // of its own, so a pair across two ranks is evaluated on both, identically (the same x, v and
   // history); each applies the forces to its own nodes only, and a point's energy, dissipation and

@@ -124,6 +124,9 @@ struct ContactOptions {
   double restitution_block_terrain = 1.0;  ///< e in (0, 1]
   double skin = 0;                         ///< m, Verlet skin; 0: 0.2 × the smallest block side
   double tangential_ratio = 1.0;           ///< k_t / k_p [-]
+  /// Update every block's geometry every step, not only the active blocks' (a reference for the
+  /// tests of the active set; not a case-file key).
+  bool full_geometry = false;
 };
 
 /// The options of a case's contact map (defaults when it has none).
@@ -229,7 +232,9 @@ class Contact final : public Module {
               double mu_, double m, std::int32_t manifold_id, std::int32_t block_a);
   };
 
-  void update_geometry();
+  void update_geometry();                     // every block's geometry
+  void block_geometry(std::size_t b);         // corners, faces, edges and boxes of block b at x(n)
+  void refresh_active(bool geometry_is_current);
   void build_lists();
   void block_pair(std::size_t pair, std::int32_t a, std::int32_t b);
   void block_terrain_vertices(std::int32_t b, std::size_t first, std::size_t last);
@@ -321,6 +326,11 @@ class Contact final : public Module {
   // k = 19 step.
   std::vector<unsigned char> bb_excluded_;
   bool bb_excluded_stale_ = true;
+  // The blocks whose geometry is updated every step (refresh_active), refreshed with the lists or
+  // the excluded set; geom_all_: update every block at the next step (a restart).
+  std::vector<std::uint8_t> geom_active_, geom_was_active_;
+  std::vector<std::int32_t> active_blocks_;
+  bool active_stale_ = true, geom_all_ = true;
 
   // energies
   double e_pen_ = 0, d_fric_ = 0, d_damp_ = 0;

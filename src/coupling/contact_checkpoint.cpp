@@ -179,6 +179,7 @@ void Contact::load_state(StateReader& r) {
   mem_nodes_ = ints("memory_nodes", n_mem);
   excluded_ = ints("excluded_pairs", n_ex);
   bb_excluded_stale_ = true;
+  active_stale_ = true, geom_all_ = true;
   count_ = mine ? sizes[kCount] : 0;
 
   e_pen_ = r.per_rank_share("penalty_energy_J");

@@ -960,7 +960,7 @@ TEST_P(OwnedBlocks, FollowTheOneRankTrajectory) {
   // step sequence and the ledger agree to round-off (the issue asks ≤ 1e-9 relative); contact
   // forces on a node are summed in the same order on its owner, so the difference measured is
   // ~1e-14. On one rank the two runs are the same run. The bonded variant joins the blocks by
-  // cohesive planes of 5 MPa, which the 8 m/s impact partly breaks (measured: 209 of the 300 pairs
+  // cohesive planes of 5 MPa, which the 8 m/s impact partly breaks (measured: 206 of the 300 pairs
   // released). Releases found on either rank reach both (Cohesive::evaluate), so the same pairs
   // are released at the same steps.
   const bool bonded = GetParam();
@@ -983,7 +983,7 @@ TEST_P(OwnedBlocks, FollowTheOneRankTrajectory) {
     double error_rel = 0, friction = 0;
     std::size_t pairs = 0;
   };
-  const auto run = [&](MPI_Comm comm, bool distribute) {
+  const auto run = [&](MPI_Comm comm, bool distribute, bool full_geometry = false) {
     SolidsOptions so = gravity({0, 0, -kG});
     so.distribute = distribute;
     auto s = std::make_shared<Solids>(comm, pile(), std::vector{rock(EC)}, so);
@@ -993,6 +993,7 @@ TEST_P(OwnedBlocks, FollowTheOneRankTrajectory) {
     set_velocity(*s, {-8 * n[0], 4.0, -8 * n[2]}, {0.3, 0.2, 0.5}, c0);
     ContactOptions o;
     o.restitution_block_block = o.restitution_block_terrain = 0.5;
+    o.full_geometry = full_geometry;
     PlaneParams pp;
     pp.normal = n, pp.half_size = {60, 60};
     auto c = std::make_shared<Contact>(comm, s, std::vector{rock(EC)}, make_plane(pp), o);
@@ -1035,7 +1036,15 @@ TEST_P(OwnedBlocks, FollowTheOneRankTrajectory) {
   Run self;
   if (rank() == 0) self = run(MPI_COMM_SELF, false);
   const Run all = run(MPI_COMM_WORLD, true);
+  // The contact updates the geometry of the active blocks only (those of unbonded listed pairs with
+  // a block of this rank's, and of this rank's blocks over terrain; docs/contact.md "Broad phase"):
+  // every block's geometry every step is the reference, and must give the same run to the bit,
+  // also while released pairs make blocks active.
+  const Run full = run(MPI_COMM_WORLD, true, true);
   if (rank() != 0) return;
+  EXPECT_EQ(full.steps, all.steps);
+  EXPECT_EQ(full.rows, all.rows);
+  EXPECT_EQ(full.released, all.released);
   ASSERT_EQ(self.steps, 200);
   ASSERT_EQ(all.steps, self.steps);
   ASSERT_EQ(all.rows.size(), self.rows.size());
