@@ -116,6 +116,9 @@ Cohesive::Cohesive(MPI_Comm comm, std::shared_ptr<Solids> solids, std::vector<Co
     }
     face_side_[f] = side;
   }
+  // check_health's threshold: a bonded face pressed deeper than half its side, t_n < −½ side K.
+  tn_limit_.resize(nf);
+  for (std::size_t f = 0; f < nf; ++f) tn_limit_[f] = -0.5 * face_side_[f] * laws_[std::size_t(face_set_[f])].K_Pa_m;
   const std::size_t np = 4 * nf;
   for (auto* v : {&D_, &sp1_, &sp2_, &an_, &a1_, &a2_, &tn_, &t1_, &t2_}) v->assign(np, 0.0);
   for (auto* v : {&break_t_, &break_x_, &break_y_, &break_z_}) v->assign(nf, std::numeric_limits<double>::quiet_NaN());
@@ -466,13 +469,19 @@ void Cohesive::write_fields(FieldSink& sink) const {
 
 std::optional<HealthFault> Cohesive::check_health() const {
   const std::size_t np = D_.size();
-  // Branch-free scan first (NaN and ±Inf fail |v| <= max), then locate.
-  const double big = std::numeric_limits<double>::max();
-  bool bad = false;
+  // Branch-free scan first, then locate. A sum is NaN when a term is NaN or ±Inf (or two opposite
+  // infinities meet), so one finite test per point covers its nine values (session 13: the nine
+  // compares were 5.6 % of a bonded k = 19 step). Distributed: the faces this rank evaluates; the
+  // driver reduces the verdict over the ranks.
+  const bool all_own = !solids_->distributed();
+  const auto evaluated = [&](std::size_t fc) {
+    const auto& [A, B] = pairs_[std::size_t(face_pair_[fc])];
+    return all_own || solids_->owns_block(std::size_t(A)) || solids_->owns_block(std::size_t(B));
+  };
+  double sum = 0;
   for (std::size_t p = 0; p < np; ++p)
-    bad |= !(std::abs(D_[p]) <= big) | !(std::abs(sp1_[p]) <= big) | !(std::abs(sp2_[p]) <= big) |
-           !(std::abs(an_[p]) <= big) | !(std::abs(a1_[p]) <= big) | !(std::abs(a2_[p]) <= big) |
-           !(std::abs(tn_[p]) <= big) | !(std::abs(t1_[p]) <= big) | !(std::abs(t2_[p]) <= big);
+    sum += (D_[p] + sp1_[p] + sp2_[p]) + (an_[p] + a1_[p] + a2_[p]) + (tn_[p] + t1_[p] + t2_[p]);
+  const bool bad = !std::isfinite(sum);
   const auto x = solids_->positions();
   auto fault = [&](std::size_t p, const std::string& what, double value) {
     const std::size_t fc = p / 4;
@@ -495,10 +504,9 @@ std::optional<HealthFault> Cohesive::check_health() const {
     }
   for (std::size_t p = 0; p < np; ++p) {
     const std::size_t fc = p / 4;
-    if (pair_released_[std::size_t(face_pair_[fc])] || !(tn_[p] < 0)) continue;
+    if (!(tn_[p] < tn_limit_[fc]) || pair_released_[std::size_t(face_pair_[fc])] || !evaluated(fc)) continue;
     const double depth = -tn_[p] / laws_[std::size_t(face_set_[fc])].K_Pa_m;
-    if (depth > 0.5 * face_side_[fc])
-      return fault(p, "bonded faces pressed into each other, depth / face side", depth / face_side_[fc]);
+    return fault(p, "bonded faces pressed into each other, depth / face side", depth / face_side_[fc]);
   }
   return std::nullopt;
 }

@@ -172,6 +172,7 @@ class Cohesive final : public Module {
   // per face
   std::vector<std::int32_t> face_set_, face_pair_;
   std::vector<double> face_side_;  ///< m, shortest reference edge of the face
+  std::vector<double> tn_limit_;   ///< Pa, −½ face_side K: check_health's deepest bonded compression
   // per point (4 per face)
   std::vector<std::int64_t> node_a_, node_b_;
   std::vector<double> area_;
