@@ -42,9 +42,8 @@ void BM_hex8_internal_forces(benchmark::State& state) {
   }
   state.counters["elements/s"] =
       benchmark::Counter(double(mesh.elements()) * double(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["gradient_sets"] = double(ref.n_gradient_sets());
 }
-BENCHMARK(BM_hex8_internal_forces)->Arg(10)->Arg(20)->Arg(30);
+BENCHMARK(BM_hex8_internal_forces)->Arg(10)->Arg(20);
 
 void BM_eos_kernel(benchmark::State& state) {
   const rb::euler::MieGruneisen eos{1000, 1500, 1.79, 1.65, 0};

@@ -194,43 +194,14 @@ Hex8Reference::Hex8Reference(ConstVec3Spans X, std::span<const Index> conn) {
     }
     volume0_[static_cast<std::size_t>(e)] = V0;
   }
-  // The force kernel's gradients and weights, one set per distinct reference element (session
-  // 13). A source rock is a lattice of equal cubes: their sets differ only by the rounding of
-  // their coordinates' differences (~10⁻¹⁴ relative), and one set for all of them stays in the
-  // cache where 8000 separate ones (12 MB) did not. Sets within 10⁻¹² of their largest value of a
-  // set among the last 8 distinct ones are merged; the forces then differ by ≤ 10⁻¹² relative.
-  gset_.resize(ne);
-  grad_jag_.clear(), w_set_.clear();
-  double mine[192];
-  for (std::size_t e = 0; e < ne; ++e) {
+  grad_jag_.resize(ne * 192);
+  for (std::size_t e = 0; e < ne; ++e)
     for (int g = 0; g < kHex8Gauss; ++g)
       for (int a = 0; a < kHex8Nodes; ++a) {
         const std::size_t k = (e * kHex8Gauss + std::size_t(g)) * kHex8Nodes + std::size_t(a);
-        const std::size_t o = std::size_t(a) * 8 + std::size_t(g);
-        mine[o] = dN_dX_[k], mine[o + 64] = dN_dY_[k], mine[o + 128] = dN_dZ_[k];
+        const std::size_t o = e * 192 + std::size_t(a) * 8 + std::size_t(g);
+        grad_jag_[o] = dN_dX_[k], grad_jag_[o + 64] = dN_dY_[k], grad_jag_[o + 128] = dN_dZ_[k];
       }
-    const double* we = w_detJ0_.data() + e * kHex8Gauss;
-    double gmax = 0, wmax = 0;
-    for (int q = 0; q < 192; ++q) gmax = std::max(gmax, std::abs(mine[q]));
-    for (int g = 0; g < kHex8Gauss; ++g) wmax = std::max(wmax, std::abs(we[g]));
-    const std::size_t n_sets = w_set_.size() / kHex8Gauss;
-    std::int32_t found = -1;
-    for (std::size_t back = 1; back <= std::min<std::size_t>(8, n_sets) && found < 0; ++back) {
-      const std::size_t c = n_sets - back;
-      const double* gc = grad_jag_.data() + c * 192;
-      const double* wc = w_set_.data() + c * kHex8Gauss;
-      bool same = true;
-      for (int q = 0; q < 192 && same; ++q) same = std::abs(gc[q] - mine[q]) <= 1e-12 * gmax;
-      for (int g = 0; g < kHex8Gauss && same; ++g) same = std::abs(wc[g] - we[g]) <= 1e-12 * wmax;
-      if (same) found = std::int32_t(c);
-    }
-    if (found < 0) {
-      found = std::int32_t(n_sets);
-      grad_jag_.insert(grad_jag_.end(), mine, mine + 192);
-      w_set_.insert(w_set_.end(), we, we + kHex8Gauss);
-    }
-    gset_[e] = found;
-  }
 }
 
 // ---- internal forces --------------------------------------------------------------------

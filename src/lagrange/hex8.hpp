@@ -47,7 +47,6 @@
 #include <Eigen/Dense>
 
 #include <cstddef>
-#include <cstdint>
 #include <optional>
 #include <span>
 #include <vector>
@@ -124,23 +123,14 @@ class Hex8Reference {
   Index n_elements_ = 0;
   Index n_nodes_required_ = 0;
   std::vector<double> dN_dX_, dN_dY_, dN_dZ_;  // [(e·8 + g)·8 + a]
-  std::vector<double> grad_jag_;  // per distinct set, Gauss point fastest: [((s·3 + j)·8 + a)·8 + g]
-  std::vector<double> w_set_;     // per distinct set: w det J0 of its 8 Gauss points [m³]
-  std::vector<std::int32_t> gset_;  // per element: its set
+  std::vector<double> grad_jag_;               // the same, Gauss point fastest: [((e·3 + j)·8 + a)·8 + g]
 
  public:
   /// The 192 gradients of element e, Gauss point fastest: ∂N_a/∂X_j (ξ_g) at [(j·8 + a)·8 + g]
   /// (the force kernel's layout: its loops over the 8 Gauss points vectorise).
-  /// Elements of equal reference shape share one set (to 1e-12 relative; the constructor).
-  const double* gradients_jag(Index e) const {
-    return grad_jag_.data() + static_cast<std::size_t>(gset_[static_cast<std::size_t>(e)]) * 192;
-  }
-  /// Gauss weight × det J0 of the 8 Gauss points of element e [m³], from its shared set.
-  const double* w_detJ0_all(Index e) const {
-    return w_set_.data() + static_cast<std::size_t>(gset_[static_cast<std::size_t>(e)]) * kHex8Gauss;
-  }
-  /// Distinct gradient sets (≤ n_elements()).
-  std::size_t n_gradient_sets() const { return w_set_.size() / kHex8Gauss; }
+  const double* gradients_jag(Index e) const { return grad_jag_.data() + static_cast<std::size_t>(e) * 192; }
+  /// Gauss weight × det J0 of the 8 Gauss points of element e [m³].
+  const double* w_detJ0_all(Index e) const { return w_detJ0_.data() + static_cast<std::size_t>(e) * kHex8Gauss; }
 
  private:
   std::vector<double> w_detJ0_;                // [e·8 + g]

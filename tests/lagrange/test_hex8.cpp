@@ -218,32 +218,6 @@ TEST(Hex8, ReferenceGradientsReproduceIdentityAndVolume) {
   EXPECT_NEAR(ref.volume0(0), V, 1e-14 * V);
 }
 
-TEST(Hex8, EqualReferenceElementsShareOneGradientSet) {
-  // The force kernel keeps one gradient set per distinct reference element (Hex8Reference): a
-  // lattice of equal cubes far from the origin (where their coordinates' differences round
-  // differently) has one; the distorted patch has eight different elements. Truth for the kernel
-  // either way: the kernel's set of element e reproduces that element's own gradients.
-  Mesh lattice = box_mesh(4, 1.25);
-  for (auto& v : lattice.X) v += 107.2317;
-  for (auto& v : lattice.Z) v += 124.9117;
-  const Hex8Reference a(lattice.ref(), lattice.conn);
-  EXPECT_EQ(a.n_gradient_sets(), 1u);
-  const Mesh patch = distorted_patch_mesh();
-  const Hex8Reference b(patch.ref(), patch.conn);
-  EXPECT_EQ(b.n_gradient_sets(), 8u);
-  for (const Hex8Reference* r : {&a, &b})
-    for (Index e = 0; e < r->n_elements(); ++e)
-      for (int g = 0; g < kHex8Gauss; ++g) {
-        EXPECT_NEAR(r->w_detJ0_all(e)[g], r->w_detJ0(e, g), 1e-12 * r->w_detJ0(e, g));
-        for (int n = 0; n < 8; ++n) {
-          const double* G = r->gradients_jag(e);
-          EXPECT_NEAR(G[(0 * 8 + n) * 8 + g], r->dN_dX(e, g)[n], 1e-12);
-          EXPECT_NEAR(G[(1 * 8 + n) * 8 + g], r->dN_dY(e, g)[n], 1e-12);
-          EXPECT_NEAR(G[(2 * 8 + n) * 8 + g], r->dN_dZ(e, g)[n], 1e-12);
-        }
-      }
-}
-
 TEST(Hex8, InvertedReferenceElementIsRejectedByName) {
   Mesh m = box_mesh(1, 1.0);
   const Mesh two = box_mesh(1, 1.0);
