@@ -469,8 +469,6 @@ void Contact::update_geometry() {
 // and on 2 ranks every rank updated every block. A block that becomes active gets its geometry at once.
 void Contact::refresh_active(bool geometry_is_current) {
   const std::size_t nb = node0_.size();
-  const bool all_own = !solids_->distributed();
-  const auto own_block = [&](std::int32_t b) { return all_own || solids_->owns_block(std::size_t(b)); };
   geom_was_active_.swap(geom_active_);
   geom_was_active_.resize(nb, 0);
   geom_active_.assign(nb, 0);
@@ -491,47 +489,45 @@ void Contact::refresh_active(bool geometry_is_current) {
 void Contact::block_geometry(std::size_t b) {
   const auto x = solids_->positions();
   const double h = 0.5 * skin_;
-  {
-    for (int c = 0; c < 8; ++c) {
-      long i, j, k;
-      corner_lattice(b, c, i, j, k);
-      const auto n = std::size_t(lattice_node(b, i, j, k));
-      cx_[8 * b + std::size_t(c)] = x.x[n], cy_[8 * b + std::size_t(c)] = x.y[n], cz_[8 * b + std::size_t(c)] = x.z[n];
-    }
-    double bw = 0;
-    for (int f = 0; f < 6; ++f) {
-      auto C = [&](int k) {
-        const std::size_t i = 8 * b + std::size_t(kFace[f][k]);
-        return V3{cx_[i], cy_[i], cz_[i]};
-      };
-      V3 n = cross(C(2) - C(0), C(3) - C(1));
-      n = (1.0 / std::sqrt(dot(n, n))) * n;
-      const V3 cen = 0.25 * (C(0) + C(1) + C(2) + C(3));
-      const std::size_t i = 6 * b + std::size_t(f);
-      fnx_[i] = n.x, fny_[i] = n.y, fnz_[i] = n.z, fo_[i] = dot(n, cen);
-      // Warp: the corners' distance from the mean plane; the bilinear face lies within ± it.
-      double w = 0;
-      for (int k = 0; k < 4; ++k) w = std::max(w, std::abs(dot(n, C(k)) - fo_[i]));
-      fw_[i] = w, bw = std::max(bw, w);
-    }
-    bw_[b] = bw;
-    for (int e = 0; e < 12; ++e) {
-      const std::size_t f1 = 6 * b + std::size_t(kEdgeFaces[e][0]), f2 = 6 * b + std::size_t(kEdgeFaces[e][1]);
-      const V3 X = cross(V3{fnx_[f2], fny_[f2], fnz_[f2]}, V3{fnx_[f1], fny_[f1], fnz_[f1]});
-      ex_[12 * b + std::size_t(e)] = X.x, ey_[12 * b + std::size_t(e)] = X.y, ez_[12 * b + std::size_t(e)] = X.z;
-    }
-    double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
-    for (std::int64_t s = surf_first_[b]; s < surf_first_[b + 1]; ++s) {
-      const auto n = std::size_t(surf_nodes_[std::size_t(s)]);
-      lo[0] = std::min(lo[0], x.x[n]), hi[0] = std::max(hi[0], x.x[n]);
-      lo[1] = std::min(lo[1], x.y[n]), hi[1] = std::max(hi[1], x.y[n]);
-      lo[2] = std::min(lo[2], x.z[n]), hi[2] = std::max(hi[2], x.z[n]);
-    }
-    box_.lo_x[b] = lo[0], box_.lo_y[b] = lo[1], box_.lo_z[b] = lo[2];
-    box_.hi_x[b] = hi[0], box_.hi_y[b] = hi[1], box_.hi_z[b] = hi[2];
-    vbox_.lo_x[b] = lo[0] - h, vbox_.lo_y[b] = lo[1] - h, vbox_.lo_z[b] = lo[2] - h;
-    vbox_.hi_x[b] = hi[0] + h, vbox_.hi_y[b] = hi[1] + h, vbox_.hi_z[b] = hi[2] + h;
+  for (int c = 0; c < 8; ++c) {
+    long i, j, k;
+    corner_lattice(b, c, i, j, k);
+    const auto n = std::size_t(lattice_node(b, i, j, k));
+    cx_[8 * b + std::size_t(c)] = x.x[n], cy_[8 * b + std::size_t(c)] = x.y[n], cz_[8 * b + std::size_t(c)] = x.z[n];
   }
+  double bw = 0;
+  for (int f = 0; f < 6; ++f) {
+    auto C = [&](int k) {
+      const std::size_t i = 8 * b + std::size_t(kFace[f][k]);
+      return V3{cx_[i], cy_[i], cz_[i]};
+    };
+    V3 n = cross(C(2) - C(0), C(3) - C(1));
+    n = (1.0 / std::sqrt(dot(n, n))) * n;
+    const V3 cen = 0.25 * (C(0) + C(1) + C(2) + C(3));
+    const std::size_t i = 6 * b + std::size_t(f);
+    fnx_[i] = n.x, fny_[i] = n.y, fnz_[i] = n.z, fo_[i] = dot(n, cen);
+    // Warp: the corners' distance from the mean plane; the bilinear face lies within ± it.
+    double w = 0;
+    for (int k = 0; k < 4; ++k) w = std::max(w, std::abs(dot(n, C(k)) - fo_[i]));
+    fw_[i] = w, bw = std::max(bw, w);
+  }
+  bw_[b] = bw;
+  for (int e = 0; e < 12; ++e) {
+    const std::size_t f1 = 6 * b + std::size_t(kEdgeFaces[e][0]), f2 = 6 * b + std::size_t(kEdgeFaces[e][1]);
+    const V3 X = cross(V3{fnx_[f2], fny_[f2], fnz_[f2]}, V3{fnx_[f1], fny_[f1], fnz_[f1]});
+    ex_[12 * b + std::size_t(e)] = X.x, ey_[12 * b + std::size_t(e)] = X.y, ez_[12 * b + std::size_t(e)] = X.z;
+  }
+  double lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+  for (std::int64_t s = surf_first_[b]; s < surf_first_[b + 1]; ++s) {
+    const auto n = std::size_t(surf_nodes_[std::size_t(s)]);
+    lo[0] = std::min(lo[0], x.x[n]), hi[0] = std::max(hi[0], x.x[n]);
+    lo[1] = std::min(lo[1], x.y[n]), hi[1] = std::max(hi[1], x.y[n]);
+    lo[2] = std::min(lo[2], x.z[n]), hi[2] = std::max(hi[2], x.z[n]);
+  }
+  box_.lo_x[b] = lo[0], box_.lo_y[b] = lo[1], box_.lo_z[b] = lo[2];
+  box_.hi_x[b] = hi[0], box_.hi_y[b] = hi[1], box_.hi_z[b] = hi[2];
+  vbox_.lo_x[b] = lo[0] - h, vbox_.lo_y[b] = lo[1] - h, vbox_.lo_z[b] = lo[2] - h;
+  vbox_.hi_x[b] = hi[0] + h, vbox_.hi_y[b] = hi[1] + h, vbox_.hi_z[b] = hi[2] + h;
 }
 
 void Contact::build_lists() {
@@ -776,11 +772,11 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
       // A vertex whose ordinary point was on another face g of R last step is evaluated on g, and
       // goes to f only where it is no deeper below f than below g (at the crossing, continuous).
       const std::int64_t key_r = std::int64_t(R) * 4 + kVertexFace;
+      const auto on_other_face = [&](std::size_t j) { return !prev_.lat[j] && prev_.face[j] < 6 && prev_.face[j] != f; };
       sticky_.clear();
       if (prev_epoch_ == list_epoch_) {
         for (std::size_t j = prev_first_[std::size_t(pair)]; j < prev_first_[std::size_t(pair) + 1]; ++j)
-          if (prev_.kind[j] == kVertexFace && prev_.key_b[j] == key_r && !prev_.lat[j] && prev_.face[j] < 6 &&
-              prev_.face[j] != f)
+          if (prev_.kind[j] == kVertexFace && prev_.key_b[j] == key_r && on_other_face(j))
             sticky_.push_back({prev_.key_a[j], prev_.face[j]});
       }
       for (std::int64_t si = surf_first_[V]; si < surf_first_[V + 1]; ++si) {
@@ -793,7 +789,7 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
             if (e.first == node) g = e.second;
         } else {
           const std::size_t j = prev_point(manifold, node, key_r);
-          if (j < prev_.size() && !prev_.lat[j] && prev_.face[j] < 6 && prev_.face[j] != f) g = prev_.face[j];
+          if (j < prev_.size() && on_other_face(j)) g = prev_.face[j];
         }
         if (g >= 0) {
           double ug, vg;
@@ -1214,7 +1210,6 @@ void Contact::compute_forces(const StepContext& st) {
   // history); each applies the forces to its own nodes only, and a point's energy, dissipation and
   // statistics are counted by the rank owning the point's side-A block (P.block).
   const bool all_own = !solids_->distributed();
-  const auto own_block = [&](std::int32_t b) { return all_own || solids_->owns_block(std::size_t(b)); };
   for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
     if (!bb_excluded_[p] && (own_block(bb_pairs_[p].first) || own_block(bb_pairs_[p].second)))
       block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);

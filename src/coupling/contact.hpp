@@ -235,6 +235,8 @@ class Contact final : public Module {
   void update_geometry();                     // every block's geometry
   void block_geometry(std::size_t b);         // corners, faces, edges and boxes of block b at x(n)
   void refresh_active(bool geometry_is_current);
+  /// This rank evaluates the block's pairs and counts its energy (every block unless distributed).
+  bool own_block(std::int32_t b) const { return !solids_->distributed() || solids_->owns_block(std::size_t(b)); }
   void build_lists();
   void block_pair(std::size_t pair, std::int32_t a, std::int32_t b);
   void block_terrain_vertices(std::int32_t b, std::size_t first, std::size_t last);

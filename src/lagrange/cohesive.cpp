@@ -162,13 +162,10 @@ void Cohesive::evaluate(bool update) {
   const bool all_own = !solids_->distributed();
   const std::span<const std::uint8_t> owned = solids_->node_owned();
   const auto own_node = [owned](std::size_t j) { return owned[j] != 0; };
-  const auto evaluated = [&](std::size_t q) {
-    return all_own || solids_->owns_block(std::size_t(pairs_[q].first)) || solids_->owns_block(std::size_t(pairs_[q].second));
-  };
   const auto counted = [&](std::size_t q) { return all_own || solids_->owns_block(std::size_t(pairs_[q].first)); };
   for (std::size_t fc = 0; fc < nf; ++fc) {
     const auto pair = std::size_t(face_pair_[fc]);
-    if (!evaluated(pair)) continue;
+    if (!evaluates_pair(pair)) continue;
     const bool acc = counted(pair);
     if (pair_released_[pair]) {
       if (acc) n_failed += 4, faces_failed += 1, max_damage = 1;
@@ -289,7 +286,7 @@ void Cohesive::evaluate(bool update) {
   new_releases_.clear();
   if (update)
     for (std::size_t q = 0; q < pairs_.size(); ++q)
-      if (evaluated(q) && !pair_released_[q] && !pair_bonded_[q] && (!pair_pressed_[q] || pair_slid_[q]))
+      if (evaluates_pair(q) && !pair_released_[q] && !pair_bonded_[q] && (!pair_pressed_[q] || pair_slid_[q]))
         new_releases_.push_back(std::int64_t(q));
   if (update && !all_own) {
     // Every rank's releases (a pair across two ranks is found on both), and whether any rank's
@@ -473,11 +470,6 @@ std::optional<HealthFault> Cohesive::check_health() const {
   // infinities meet), so one finite test per point covers its nine values (session 13: the nine
   // compares were 5.6 % of a bonded k = 19 step). Distributed: the faces this rank evaluates; the
   // driver reduces the verdict over the ranks.
-  const bool all_own = !solids_->distributed();
-  const auto evaluated = [&](std::size_t fc) {
-    const auto& [A, B] = pairs_[std::size_t(face_pair_[fc])];
-    return all_own || solids_->owns_block(std::size_t(A)) || solids_->owns_block(std::size_t(B));
-  };
   double sum = 0;
   for (std::size_t p = 0; p < np; ++p)
     sum += (D_[p] + sp1_[p] + sp2_[p]) + (an_[p] + a1_[p] + a2_[p]) + (tn_[p] + t1_[p] + t2_[p]);
@@ -504,7 +496,9 @@ std::optional<HealthFault> Cohesive::check_health() const {
     }
   for (std::size_t p = 0; p < np; ++p) {
     const std::size_t fc = p / 4;
-    if (!(tn_[p] < tn_limit_[fc]) || pair_released_[std::size_t(face_pair_[fc])] || !evaluated(fc)) continue;
+    if (!(tn_[p] < tn_limit_[fc]) || pair_released_[std::size_t(face_pair_[fc])] ||
+        !evaluates_pair(std::size_t(face_pair_[fc])))
+      continue;
     const double depth = -tn_[p] / laws_[std::size_t(face_set_[fc])].K_Pa_m;
     return fault(p, "bonded faces pressed into each other, depth / face side", depth / face_side_[fc]);
   }

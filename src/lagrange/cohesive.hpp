@@ -160,6 +160,11 @@ class Cohesive final : public Module {
   std::span<const double> traction_2() const { return t2_; }
 
  private:
+  /// This rank evaluates block pair q: it holds one of its blocks (every pair unless distributed).
+  bool evaluates_pair(std::size_t q) const {
+    return !solids_->distributed() || solids_->owns_block(std::size_t(pairs_[q].first)) ||
+           solids_->owns_block(std::size_t(pairs_[q].second));
+  }
   void evaluate(bool apply);  // forces, damage, energies at the current positions
   void update_block_damage();
 

@@ -481,6 +481,31 @@ TEST(Contact, TumblingCubesOverASlopeBreakKeepTheirLedger) {
 // ---- continuity of the contact potential ------------------------------------------------------------
 
 namespace {
+// Runs the blocks of s against each other and the terrain with frictionless, undamped (e = 1)
+// contact at f_p = 0.1 for t_end s, a history row every `row` s. Returns the largest |balance
+// error| over the initial kinetic energy, and the deepest penetration / side.
+std::pair<double, double> undamped_energy_error(std::shared_ptr<Solids> s, const StVenantKirchhoff& law,
+                                                TerrainMesh terrain, const std::string& name, double t_end,
+                                                double row) {
+  ContactOptions o;
+  o.penalty_factor = 0.1;
+  o.friction_block_block = o.friction_block_terrain = 0;
+  o.restitution_block_block = o.restitution_block_terrain = 1.0;
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{law}, std::move(terrain), o);
+  double deepest = 0;
+  auto w = std::make_shared<Watch>();
+  w->after = [&](const StepContext&) { deepest = std::max(deepest, c->stats().max_depth_rel); };
+  MemoryOutputs out;
+  CaseConfig cfg = config(name, t_end);
+  cfg.output.history_interval = row;
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c), d.add(w);
+  d.run();
+  double worst = 0, ek0 = out.rows.empty() ? 0 : column(out.rows.front(), "Ek_blocks_J");
+  for (const auto& r : out.rows) worst = std::max(worst, std::abs(column(r, "energy_error_J")));
+  return {worst / ek0, deepest};
+}
+
 // Two packed 3 m cubes of 3 x 3 x 3 separate 1 m blocks, turned by rot_a / rot_b, driven into each
 // other at a closing speed of `speed` with some spin, no gravity, no terrain, frictionless and
 // undamped (e = 1), for `t_end` s. Returns the largest |balance error| over the initial kinetic
@@ -502,27 +527,9 @@ std::pair<double, double> packed_collision(Vec3 rot_a, Vec3 rot_b, double speed,
     for (std::int32_t b = 0; b < 27; ++b) set_velocity(*s, {0.5 * speed, 0, 0}, {0, 1, 2}, {-2.7, 0.3, 0}, b);
     for (std::int32_t b = 27; b < 54; ++b) set_velocity(*s, {-0.5 * speed, 0, 0}, {1, 0, -1}, {2.7, -0.2, 0.4}, b);
   }
-  ContactOptions o;
-  o.penalty_factor = 0.1;
-  o.friction_block_block = o.friction_block_terrain = 0;
-  o.restitution_block_block = o.restitution_block_terrain = 1.0;
-  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock(EC)}, TerrainMesh{}, o);
-  double deepest = 0;
-  auto w = std::make_shared<Watch>();
-  w->after = [&](const StepContext&) { deepest = std::max(deepest, c->stats().max_depth_rel); };
-  MemoryOutputs out;
-  CaseConfig cfg = config("packed_collision", t_end);
-  cfg.output.history_interval = 0.005;
-  Driver d(MPI_COMM_WORLD, cfg, out);
-  d.add(s), d.add(c), d.add(w);
-  d.run();
-  double worst = 0, ek0 = out.rows.empty() ? 0 : column(out.rows.front(), "Ek_blocks_J");
-  for (const auto& r : out.rows) worst = std::max(worst, std::abs(column(r, "energy_error_J")));
-  return {worst / ek0, deepest};
+  return undamped_energy_error(s, rock(EC), TerrainMesh{}, "packed_collision", t_end, 0.005);
 }
-}  // namespace
 
-namespace {
 // A packed cube of k+1 per side 1 m blocks thrown at `speed` onto a plane tilted by theta about y,
 // undamped and frictionless, no gravity. Largest |balance error| / Ek0 and deepest penetration.
 std::pair<double, double> packed_crush(int k, Vec3 rot, double speed, double t_end, double theta_deg) {
@@ -538,25 +545,9 @@ std::pair<double, double> packed_crush(int k, Vec3 rot, double speed, double t_e
   }
   auto s = std::make_shared<Solids>(MPI_COMM_WORLD, std::move(mesh), std::vector{rock(EC)}, gravity({0, 0, 0}));
   if (rank() == 0) set_velocity(*s, {0, 0, -speed}, {0.5, 1, 0}, {0, 0, 1.8 * half + 0.3});
-  ContactOptions o;
-  o.penalty_factor = 0.1;
-  o.friction_block_block = o.friction_block_terrain = 0;
-  o.restitution_block_block = o.restitution_block_terrain = 1.0;
   PlaneParams pp;
   pp.normal = {std::sin(th), 0, std::cos(th)}, pp.half_size = {60, 60};
-  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock(EC)}, make_plane(pp), o);
-  double deepest = 0;
-  auto w = std::make_shared<Watch>();
-  w->after = [&](const StepContext&) { deepest = std::max(deepest, c->stats().max_depth_rel); };
-  MemoryOutputs out;
-  CaseConfig cfg = config("packed_crush", t_end);
-  cfg.output.history_interval = 0.002;
-  Driver d(MPI_COMM_WORLD, cfg, out);
-  d.add(s), d.add(c), d.add(w);
-  d.run();
-  double worst = 0, ek0 = out.rows.empty() ? 0 : column(out.rows.front(), "Ek_blocks_J");
-  for (const auto& r : out.rows) worst = std::max(worst, std::abs(column(r, "energy_error_J")));
-  return {worst / ek0, deepest};
+  return undamped_energy_error(s, rock(EC), make_plane(pp), "packed_crush", t_end, 0.002);
 }
 }  // namespace
 
