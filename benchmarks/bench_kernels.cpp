@@ -1,5 +1,5 @@
 // riverblock — kernel benchmarks (Google Benchmark). Figures of merit:
-//   hex8 internal forces: elements per second (2×2×2 Gauss, St Venant–Kirchhoff)
+//   hex8 internal forces: elements per second (2×2×2 Gauss, St Venant–Kirchhoff), per instruction set
 //   EOS kernel: cells per second
 //   Euler step (Lagrange + remap, dam break 96 x 4 x 96 cells): cell updates per second
 //   Euler step on a 64³ and a 96³ box half filled with water (issue #3's figure of merit)
@@ -35,15 +35,24 @@ void BM_hex8_internal_forces(benchmark::State& state) {
   const Hex8Reference ref({mesh.X, mesh.Y, mesh.Z}, mesh.hex);
   std::vector<double> fx(mesh.nodes()), fy(mesh.nodes()), fz(mesh.nodes());
   const ElementRange all{0, rb::Index(mesh.elements())};
+  Hex8ForceOptions opt;
+  opt.isa = static_cast<Hex8Isa>(state.range(1));
+  if (opt.isa != Hex8Isa::automatic && opt.isa != Hex8Isa::baseline && hex8_best_isa() != Hex8Isa::avx512 &&
+      opt.isa != hex8_best_isa()) {
+    state.SkipWithError("this CPU lacks the instruction set");
+    return;
+  }
+  state.SetLabel(hex8_isa_name(opt.isa));
   for (auto _ : state) {
-    auto r = internal_forces(ref, mesh.hex, law, all, {mesh.x, mesh.y, mesh.z}, {fx, fy, fz});
+    auto r = internal_forces(ref, mesh.hex, law, all, {mesh.x, mesh.y, mesh.z}, {fx, fy, fz}, opt);
     benchmark::DoNotOptimize(r);
     benchmark::DoNotOptimize(fx.data());
   }
   state.counters["elements/s"] =
       benchmark::Counter(double(mesh.elements()) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_hex8_internal_forces)->Arg(10)->Arg(20);
+// Second argument: the kernel variant (Hex8Isa: 0 automatic, 1 baseline SSE2, 2 AVX2, 3 AVX-512F).
+BENCHMARK(BM_hex8_internal_forces)->ArgsProduct({{10, 20}, {1, 2, 3}});
 
 void BM_eos_kernel(benchmark::State& state) {
   const rb::euler::MieGruneisen eos{1000, 1500, 1.79, 1.65, 0};

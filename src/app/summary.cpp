@@ -9,6 +9,7 @@
 #include "app/terrain_setup.hpp"
 #include "coupling/contact.hpp"
 #include "lagrange/cohesive.hpp"
+#include "lagrange/hex8.hpp"
 #include "lagrange/solids.hpp"
 
 namespace rb {
@@ -85,9 +86,10 @@ std::vector<std::string> case_summary_lines(const CaseConfig& cfg) {
   if (cfg.lagrange) {
     const auto c = lagrange::count_solids(*cfg.lagrange);
     out.push_back(fmt::format("solids: {} material(s), {:.0f} blocks, {:.0f} nodes, {:.0f} hexahedra, {:.0f} interface "
-                              "face pairs on structural planes{}",
+                              "face pairs on structural planes{}; element kernel {}",
                               cfg.lagrange->materials.size(), c.blocks, c.nodes, c.elements, c.interface_faces,
-                              c.structures > 0 ? fmt::format(", {:.0f} structure(s)", c.structures) : std::string()));
+                              c.structures > 0 ? fmt::format(", {:.0f} structure(s)", c.structures) : std::string(),
+                              lagrange::hex8_isa_name(lagrange::Hex8Isa::automatic)));
     // With cohesive planes the bonded interior blocks set the first bound (docs/cohesive.md).
     const StableStep s = lagrange::estimate_bonded_stable_step(*cfg.lagrange, lagrange::solids_options(cfg));
     if (s.dt < dt) dt = s.dt, dt_who = s.who + " (" + s.where + ")";

@@ -215,22 +215,18 @@ void Hex8ForceResult::merge(const Hex8ForceResult& o) {
   n_inverted += o.n_inverted;
 }
 
-Hex8ForceResult internal_forces(const Hex8Reference& ref, std::span<const Index> conn,
-                                const StVenantKirchhoff& mat, ElementRange range, ConstVec3Spans x,
-                                Vec3Spans f, const Hex8ForceOptions& opt) {
-  check_sizes(ref, conn, range, std::min(common_size(x), common_size(f)), "hex8 internal_forces");
+namespace {
+
+/// The element loop of internal_forces (arguments checked by the caller). Forced inline into the
+/// three instruction-set variants below, which differ only in the vector width the compiler may
+/// use: none of them may contract a·b + c into an FMA (the baseline and AVX2 targets have no FMA
+/// instruction, the AVX-512 variant is compiled with contraction off) or reassociate a sum.
+inline __attribute__((always_inline)) Hex8ForceResult forces_kernel(const Hex8Reference& ref, std::span<const Index> conn,
+                                                                    const StVenantKirchhoff& mat, ElementRange range,
+                                                                    ConstVec3Spans x, Vec3Spans f,
+                                                                    const Hex8ForceOptions& opt) {
   const bool use_q = opt.bulk_viscosity.has_value();
-  if (use_q)
-    RB_CHECK(common_size(opt.v) >= static_cast<std::size_t>(ref.n_nodes_required()),
-             "hex8 internal_forces: bulk viscosity needs nodal velocities for " << ref.n_nodes_required()
-                                                                            << " nodes, got " << common_size(opt.v));
   const bool want_sigma = !opt.cauchy.xx.empty();
-  if (want_sigma) {
-    const Sym6Spans& c = opt.cauchy;
-    const std::size_t n = std::min({c.xx.size(), c.yy.size(), c.zz.size(), c.xy.size(), c.yz.size(), c.zx.size()});
-    RB_CHECK(n >= static_cast<std::size_t>(range.end),
-             "hex8 internal_forces: Cauchy output has " << n << " entries, need " << range.end);
-  }
   const double lambda = mat.lambda_Pa, mu = mat.mu_Pa;
   const double c_d = use_q ? mat.dilatational_wave_speed_m_s() : 0.0;
   const BulkViscosity bq = use_q ? *opt.bulk_viscosity : BulkViscosity{};
@@ -362,6 +358,78 @@ Hex8ForceResult internal_forces(const Hex8Reference& ref, std::span<const Index>
     }
   }
   return res;
+}
+
+using KernelFn = Hex8ForceResult (*)(const Hex8Reference&, std::span<const Index>, const StVenantKirchhoff&,
+                                     ElementRange, ConstVec3Spans, Vec3Spans, const Hex8ForceOptions&);
+
+Hex8ForceResult forces_baseline(const Hex8Reference& ref, std::span<const Index> conn, const StVenantKirchhoff& mat,
+                                ElementRange range, ConstVec3Spans x, Vec3Spans f, const Hex8ForceOptions& opt) {
+  return forces_kernel(ref, conn, mat, range, x, f, opt);
+}
+
+__attribute__((target("avx2"))) Hex8ForceResult forces_avx2(const Hex8Reference& ref, std::span<const Index> conn,
+                                                            const StVenantKirchhoff& mat, ElementRange range,
+                                                            ConstVec3Spans x, Vec3Spans f,
+                                                            const Hex8ForceOptions& opt) {
+  return forces_kernel(ref, conn, mat, range, x, f, opt);
+}
+
+// AVX-512F implies FMA: contraction is switched off for this function.
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+__attribute__((target("avx512f"))) Hex8ForceResult forces_avx512(const Hex8Reference& ref, std::span<const Index> conn,
+                                                                 const StVenantKirchhoff& mat, ElementRange range,
+                                                                 ConstVec3Spans x, Vec3Spans f,
+                                                                 const Hex8ForceOptions& opt) {
+  return forces_kernel(ref, conn, mat, range, x, f, opt);
+}
+#pragma GCC pop_options
+
+bool cpu_has(Hex8Isa isa) {
+  switch (isa) {
+    case Hex8Isa::avx512: return __builtin_cpu_supports("avx512f");
+    case Hex8Isa::avx2: return __builtin_cpu_supports("avx2");
+    default: return true;
+  }
+}
+
+}  // namespace
+
+Hex8Isa hex8_best_isa() {
+  static const Hex8Isa best = cpu_has(Hex8Isa::avx512) ? Hex8Isa::avx512
+                              : cpu_has(Hex8Isa::avx2) ? Hex8Isa::avx2
+                                                       : Hex8Isa::baseline;
+  return best;
+}
+
+const char* hex8_isa_name(Hex8Isa isa) {
+  switch (isa) {
+    case Hex8Isa::avx512: return "AVX-512F";
+    case Hex8Isa::avx2: return "AVX2";
+    case Hex8Isa::baseline: return "baseline (SSE2)";
+    default: return hex8_isa_name(hex8_best_isa());
+  }
+}
+
+Hex8ForceResult internal_forces(const Hex8Reference& ref, std::span<const Index> conn,
+                                const StVenantKirchhoff& mat, ElementRange range, ConstVec3Spans x,
+                                Vec3Spans f, const Hex8ForceOptions& opt) {
+  check_sizes(ref, conn, range, std::min(common_size(x), common_size(f)), "hex8 internal_forces");
+  if (opt.bulk_viscosity.has_value())
+    RB_CHECK(common_size(opt.v) >= static_cast<std::size_t>(ref.n_nodes_required()),
+             "hex8 internal_forces: bulk viscosity needs nodal velocities for " << ref.n_nodes_required()
+                                                                            << " nodes, got " << common_size(opt.v));
+  if (!opt.cauchy.xx.empty()) {
+    const Sym6Spans& c = opt.cauchy;
+    const std::size_t n = std::min({c.xx.size(), c.yy.size(), c.zz.size(), c.xy.size(), c.yz.size(), c.zx.size()});
+    RB_CHECK(n >= static_cast<std::size_t>(range.end),
+             "hex8 internal_forces: Cauchy output has " << n << " entries, need " << range.end);
+  }
+  const Hex8Isa isa = opt.isa == Hex8Isa::automatic ? hex8_best_isa() : opt.isa;
+  RB_CHECK(cpu_has(isa), "hex8 internal_forces: this CPU has no " << hex8_isa_name(isa) << " instructions");
+  const KernelFn fn = isa == Hex8Isa::avx512 ? forces_avx512 : isa == Hex8Isa::avx2 ? forces_avx2 : forces_baseline;
+  return fn(ref, conn, mat, range, x, f, opt);
 }
 
 // ---- lumped mass ------------------------------------------------------------------------

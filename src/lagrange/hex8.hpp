@@ -137,8 +137,20 @@ class Hex8Reference {
   std::vector<double> volume0_;                // [e]
 };
 
+/// Instruction set of the internal-force kernel. The kernel is compiled three times (baseline
+/// x86-64 SSE2, AVX2, AVX-512F) without FMA contraction and without reassociation, so every
+/// variant performs the same IEEE operations in the same order: the results are bitwise the same
+/// whichever runs (tested), only the vector width differs. `automatic` picks the widest the CPU
+/// running the program supports (so a binary built on a login node runs on any compute node).
+enum class Hex8Isa { automatic, baseline, avx2, avx512 };
+/// The variant `automatic` resolves to on this CPU.
+Hex8Isa hex8_best_isa();
+/// "baseline (SSE2)", "AVX2" or "AVX-512F".
+const char* hex8_isa_name(Hex8Isa isa);
+
 /// Optional parts of the internal-force kernel.
 struct Hex8ForceOptions {
+  Hex8Isa isa = Hex8Isa::automatic;  ///< a variant the CPU lacks is an rb::Error
   std::optional<BulkViscosity> bulk_viscosity;  ///< on if set; needs `v`
   ConstVec3Spans v;   ///< nodal velocities [m/s] (only read with bulk viscosity)
   Sym6Spans cauchy;   ///< if non-empty: per-element elastic Cauchy stress [Pa], written at index e

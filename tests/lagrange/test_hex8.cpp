@@ -549,6 +549,82 @@ TEST(Hex8, BulkViscosityPowerEqualsForceTimesVelocityOnDistortedElement) {
   EXPECT_EQ(r0.bulk_viscosity_power_W, 0.0);
 }
 
+// ---- instruction-set variants ---------------------------------------------------------------
+
+// The kernel's SSE2, AVX2 and AVX-512F builds perform the same IEEE operations in the same order
+// (no FMA contraction, no reassociation), so they must agree bit for bit on every output: forces,
+// strain energy, bulk-viscosity power and damping ratio, Cauchy stress, the inverted count. The
+// mesh is distorted (no symmetry to hide a lane mix-up), compressed and spinning, with one element
+// inverted; 27 elements do not divide evenly by any vector width.
+TEST(Hex8, InstructionSetVariantsAgreeBitForBit) {
+  Mesh m = box_mesh(3, 0.7);
+  unsigned seed = 12345u;
+  auto rnd = [&seed] {  // in [-1, 1)
+    seed = seed * 1664525u + 1013904223u;
+    return double(seed >> 8) / double(1u << 23) - 1.0;
+  };
+  for (std::size_t n = 0; n < m.X.size(); ++n) m.X[n] += 0.08 * rnd(), m.Y[n] += 0.08 * rnd(), m.Z[n] += 0.08 * rnd();
+  m.set_current_to_reference();
+  for (std::size_t n = 0; n < m.X.size(); ++n) m.x[n] += 0.03 * rnd() + 0.01 * m.Y[n], m.z[n] -= 0.02 * m.Z[n];
+  m.x[m.conn[13 * 8 + 6]] = m.X[m.conn[13 * 8]] - 1.5;  // fold the middle element (and its neighbours): inverted
+  const std::size_t nn = m.X.size();
+  std::vector<double> vx(nn), vy(nn), vz(nn);
+  for (std::size_t n = 0; n < nn; ++n) vx[n] = -2.0 * m.X[n] + rnd(), vy[n] = 3.0 * m.Z[n] - m.Y[n], vz[n] = -m.Z[n] + rnd();
+  const Hex8Reference ref(m.ref(), m.conn);
+  const StVenantKirchhoff mat = rock();
+
+  struct Out {
+    Forces f;
+    Cauchy c;
+    Hex8ForceResult r;
+  };
+  auto run = [&](Hex8Isa isa) {
+    Out o{Forces(m.n_nodes()), Cauchy(m.n_elements()), {}};
+    Hex8ForceOptions opt;
+    opt.isa = isa;
+    opt.bulk_viscosity = BulkViscosity{};
+    opt.v = {vx, vy, vz};
+    opt.cauchy = {o.c.xx, o.c.yy, o.c.zz, o.c.xy, o.c.yz, o.c.zx};
+    o.r = internal_forces(ref, m.conn, mat, {0, m.n_elements()}, m.cur(), o.f.spans(), opt);
+    return o;
+  };
+  const Out base = run(Hex8Isa::baseline);
+  ASSERT_GE(base.r.n_inverted, 1);
+  ASSERT_GT(base.r.bulk_viscosity_power_W, 0.0);
+  int compared = 0;
+  for (Hex8Isa isa : {Hex8Isa::avx2, Hex8Isa::avx512, Hex8Isa::automatic}) {
+    if (isa == Hex8Isa::avx512 && hex8_best_isa() != Hex8Isa::avx512) continue;
+    if (isa == Hex8Isa::avx2 && hex8_best_isa() == Hex8Isa::baseline) continue;
+    const Out o = run(isa);
+    SCOPED_TRACE(hex8_isa_name(isa));
+    ++compared;
+    for (std::size_t n = 0; n < nn; ++n) {
+      ASSERT_EQ(o.f.x[n], base.f.x[n]) << "node " << n;
+      ASSERT_EQ(o.f.y[n], base.f.y[n]) << "node " << n;
+      ASSERT_EQ(o.f.z[n], base.f.z[n]) << "node " << n;
+    }
+    for (std::size_t e = 0; e < std::size_t(m.n_elements()); ++e) {
+      if (std::isnan(base.c.xx[e])) {
+        EXPECT_TRUE(std::isnan(o.c.xx[e])) << "element " << e;
+        continue;
+      }
+      EXPECT_EQ(o.c.xx[e], base.c.xx[e]);
+      EXPECT_EQ(o.c.yy[e], base.c.yy[e]);
+      EXPECT_EQ(o.c.zz[e], base.c.zz[e]);
+      EXPECT_EQ(o.c.xy[e], base.c.xy[e]);
+      EXPECT_EQ(o.c.yz[e], base.c.yz[e]);
+      EXPECT_EQ(o.c.zx[e], base.c.zx[e]);
+    }
+    EXPECT_EQ(o.r.strain_energy_J, base.r.strain_energy_J);
+    EXPECT_EQ(o.r.bulk_viscosity_power_W, base.r.bulk_viscosity_power_W);
+    EXPECT_EQ(o.r.max_damping_ratio, base.r.max_damping_ratio);
+    EXPECT_EQ(o.r.n_inverted, base.r.n_inverted);
+    EXPECT_EQ(o.r.first_inverted, base.r.first_inverted);
+  }
+  std::printf("compared %d variant(s) against the baseline; automatic = %s\n", compared, hex8_isa_name(Hex8Isa::automatic));
+  EXPECT_GE(compared, 1);
+}
+
 // ---- stiffness and stable step ------------------------------------------------------------
 
 // Internal-force tangent at the reference state by central differences of internal_forces: an
