@@ -173,6 +173,7 @@ void Cohesive::evaluate(bool update) {
     }
     const CohesiveLaw& L = laws_[std::size_t(face_set_[fc])];
     const double K = L.K_Pa_m, dn0 = L.tn0_Pa / K, ds0 = L.ts0_Pa / K, dd = L.delta_d_m, mu = L.friction;
+    const double ds0_sq = ds0 * ds0;
     const double slide = opt_.release_slide * face_side_[fc];
     const std::int64_t* na = &node_a_[4 * fc];
     const std::int64_t* nb = &node_b_[4 * fc];
@@ -203,16 +204,20 @@ void Cohesive::evaluate(bool update) {
       if (D_old < 1) {
         // Bonded: the bilinear law.
         const double an = std::max(dn, 0.0), ds2 = d1 * d1 + d2 * d2;
-        const double dm = std::sqrt(an * an + ds2);
-        const double lambda = std::max(an / dn0, std::sqrt(ds2) / ds0);
         double D = D_old;
-        if (lambda >= 1) {
-          const double dm0 = dm / lambda, dmf = dm0 + dd;
-          D = std::max(D_old, std::min(1.0, dmf * (dm - dm0) / (dm * dd)));
+        // λ = max(a_n/δn0, |δs|/δs0) ≥ 1 needs a_n ≥ δn0 or |δs|² ≥ δs0²: the square roots and
+        // divisions are only taken there (most bonded points are far below initiation).
+        if (an >= dn0 || ds2 >= ds0_sq) {
+          const double dm = std::sqrt(an * an + ds2);
+          const double lambda = std::max(an / dn0, std::sqrt(ds2) / ds0);
+          if (lambda >= 1) {
+            const double dm0 = dm / lambda, dmf = dm0 + dd;
+            D = std::max(D_old, std::min(1.0, dmf * (dm - dm0) / (dm * dd)));
+          }
         }
         if (update) {
           // Trapezoidal work of the damaged tractions minus their stored energy's change.
-          if (acc) d_damage += 0.5 * K * (an_[p] * an + a1_[p] * d1 + a2_[p] * d2) * (D - D_old) * A;
+          if (acc && D > D_old) d_damage += 0.5 * K * (an_[p] * an + a1_[p] * d1 + a2_[p] * d2) * (D - D_old) * A;
           an_[p] = an, a1_[p] = d1, a2_[p] = d2;
           if (D > D_old) D_[p] = D, changed = true;
           if (D >= 1) sp1_[p] = d1, sp2_[p] = d2;  // failed: the friction spring starts unstretched

@@ -372,7 +372,8 @@ void Solids::compute_forces(const StepContext& s) {
   t_n_ = s.t;
   evaluate_forces();
   const double T = opt_.gravity_ramp_s;
-  if (T > 0 && !released_logged_ && s.t >= T) {
+  // Logged at the step that crosses T (not again after a restart past it).
+  if (T > 0 && !released_logged_ && s.t >= T && s.t - s.dt_prev < T) {
     released_logged_ = true;
     int rank = 0;
     MPI_Comm_rank(comm_, &rank);
