@@ -32,8 +32,10 @@ terrain:
   # the whole valley section (x from -150 to 193 m, z from 0 to 150 m) at y = 0 and y = 150 m. Without
   # them 9 % of the blocks leave the valley along the river and fall freely below the terrain
   # (docs/contact.md, "Session 14").
-  - {type: plane, point: [21.6, 0, 75], normal: [0, 1, 0], half_length_u: 172, half_length_v: 75, max_edge: 10}
-  - {type: plane, point: [21.6, 150, 75], normal: [0, -1, 0], half_length_u: 172, half_length_v: 75, max_edge: 10}
+  - {type: plane, point: [21.6, 0, 75], normal: [0, 1, 0], half_length_u: 172, half_length_v: 75, max_edge: 10,
+     water_solid: false}
+  - {type: plane, point: [21.6, 150, 75], normal: [0, -1, 0], half_length_u: 172, half_length_v: 75, max_edge: 10,
+     water_solid: false}
 contact:
   penalty_factor: 0.1           # LS-DYNA's default; above ~0.2 undamped resting contacts chatter unstably (docs/contact.md)
   friction_block_block: 0.2     # DESIGN.md §2.4: mu = 0.2 for blocks, slopes and broken planes

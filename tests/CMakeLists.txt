@@ -149,7 +149,7 @@ add_test(NAME cli.fault.contact_penetration
 add_test(NAME docs.case_reference_current
          COMMAND ${CMAKE_COMMAND} -DRB=$<TARGET_FILE:riverblock> -DDOC=${RB_SOURCE_DIR}/docs/case-reference.md
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/app/check_reference_doc.cmake)
-rb_test(test_terrain_cells SOURCES coupling/test_terrain_cells.cpp LIBS rb_coupling RANKS 2)
+rb_test(test_terrain_cells SOURCES coupling/test_terrain_cells.cpp LIBS rb_app rb_coupling RANKS 2)
 rb_test(test_fsi SOURCES coupling/test_fsi.cpp LIBS rb_coupling RANKS 2)
 rb_test(test_structures SOURCES coupling/test_structures.cpp LIBS rb_coupling RANKS 2)
 # The parameter sweep (scripts/sweep, docs/sweep.md) on a tiny dry case over k = 0, 1

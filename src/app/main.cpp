@@ -119,9 +119,11 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   std::shared_ptr<rb::euler::WaterGrid> water_grid;
   if (cfg.euler) {
     std::unique_ptr<rb::coupling::TerrainSolid> solid;
-    if (terrain) {
+    if (terrain && rb::has_water_solid(cfg)) {
       const auto t0 = std::chrono::steady_clock::now();
-      solid = std::make_unique<rb::coupling::TerrainSolid>(*terrain, cfg.euler->h);
+      // Only the entries that are part of the water's static solid (terrain[i].water_solid).
+      solid = std::make_unique<rb::coupling::TerrainSolid>(rb::build_terrain(cfg, rb::TerrainUse::water_solid),
+                                                           cfg.euler->h);
       auto water = std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity, solid.get());
       spdlog::info("euler: terrain cut cells sampled in {:.2f} s; open volume {:.6g} m3 of the grid's {:.6g} m3",
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), water->open_volume(),

@@ -4,10 +4,17 @@
 
 namespace rb {
 
-lagrange::TerrainMesh build_terrain(const CaseConfig& cfg) {
+bool has_water_solid(const CaseConfig& cfg) {
+  for (const auto& t : cfg.terrain)
+    if (t.water_solid) return true;
+  return false;
+}
+
+lagrange::TerrainMesh build_terrain(const CaseConfig& cfg, TerrainUse use) {
   lagrange::TerrainMesh all;
   for (std::size_t i = 0; i < cfg.terrain.size(); ++i) {
     const TerrainConfig& t = cfg.terrain[i];
+    if (use == TerrainUse::water_solid && !t.water_solid) continue;
     const std::string key = "terrain[" + std::to_string(i) + "]";
     lagrange::TerrainMesh m;
     switch (t.type) {

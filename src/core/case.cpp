@@ -229,6 +229,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
       tc.line = yaml_line(n);
       const std::string type = n["type"].as<std::string>();
       tc.translate = vec3(n["translate"]);
+      tc.water_solid = n["water_solid"].as<bool>();
       if (type == "plane") {
         tc.type = TerrainConfig::Type::Plane;
         tc.point = vec3(n["point"]);

@@ -137,6 +137,9 @@ struct TerrainConfig {
   double scale = 1;
   bool flip = false;
   Vec3 translate{0, 0, 0};   ///< m, every type: added after generating / reading (and scaling)
+  /// Every type: part of the Euler grid's static solid (cut cells); false: a contact surface for
+  /// the blocks only (e.g. walls standing on the grid's own boundaries).
+  bool water_solid = true;
 };
 
 /// Penalty contact with Coulomb friction between blocks and with the terrain (DESIGN.md §2.4).

@@ -222,6 +222,12 @@ Spec make_schema() {
   auto translate = [] {
     return vec3("translate", "[0, 0, 0]", "m", "added to every point after generating (or reading and scaling)");
   };
+  auto water_solid = [] {
+    return boolean("water_solid", "true",
+                   "part of the Euler grid's static solid (cut cells); false: a contact surface for the blocks only, "
+                   "e.g. end walls on the grid's own boundaries (the cut cells find the side of the nearest surface, "
+                   "so a wall reaching into the terrain would open cells inside it)");
+  };
   auto max_edge = [] {
     return ge(real("max_edge", "0", "m", "longest triangle edge (0: the coarsest mesh, one quad per planar part)"), 0.0);
   };
@@ -237,29 +243,29 @@ Spec make_schema() {
        {vec3("point", "[0, 0, 0]", "m", "centre of the rectangle"),
         vec3("normal", "[0, 0, 1]", "-", "normal towards the free side (need not be unit, must not be zero)"),
         gt(real("half_length_u", "50", "m", "half extent along u (the global x axis projected on the plane)"), 0.0),
-        gt(real("half_length_v", "50", "m", "half extent along v = n x u"), 0.0), max_edge(), translate()}},
+        gt(real("half_length_v", "50", "m", "half extent along v = n x u"), 0.0), max_edge(), translate(), water_solid()}},
       {"chute",
        {angle("angle_deg", "35", "slope angle to the horizontal"),
         gt(real("slope_length", "4", "m", "slope length L along the slope"), 0.0),
         ge(real("runout_length", "10", "m", "horizontal run-out length (0: none)"), 0.0),
         gt(real("width_slope", "2", "m", "width of the slope and of the run-out at the break"), 0.0),
         gt(real("width_runout_end", "6", "m", "width at the end of the run-out"), 0.0),
-        vec3("origin", "[0, 0, 0]", "m", "centre of the slope break"), max_edge(), translate()}},
+        vec3("origin", "[0, 0, 0]", "m", "centre of the slope break"), max_edge(), translate(), water_solid()}},
       {"valley",
        {angle("source_angle_deg", "45", "source slope angle"), angle("opposite_angle_deg", "30", "opposite slope angle"),
         ge(real("bed_width", "2.68", "m", "flat bed width (0: a V valley)"), 0.0),
         gt(real("river_length", "150", "m", "length along the river (+y)"), 0.0),
         gt(real("source_height", "150", "m", "top of the source slope above the bed"), 0.0),
         gt(real("opposite_height", "110", "m", "top of the opposite slope above the bed"), 0.0),
-        vec3("origin", "[0, 0, 0]", "m", "foot of the source slope at the upstream end"), max_edge(), translate()}},
+        vec3("origin", "[0, 0, 0]", "m", "foot of the source slope at the upstream end"), max_edge(), translate(), water_solid()}},
       {"tank",
        {vec3("lo", "[0, 0, 0]", "m", "lower corner of the box (the floor)"),
-        vec3("hi", "[1, 1, 1]", "m", "upper corner (the walls' top)"), max_edge(), translate()}},
+        vec3("hi", "[1, 1, 1]", "m", "upper corner (the walls' top)"), max_edge(), translate(), water_solid()}},
       {"file",
        {string("path", "", "STL (ASCII or binary), OBJ or ESRI ASCII grid; relative to the case file's folder"),
         choice("format", "auto", {"auto", "stl", "obj", "esri_ascii"}, "file format (auto: from the extension)"),
         gt(real("scale", "1", "-", "file units to m (e.g. 0.001 for mm), applied before translate"), 0.0),
-        boolean("flip", "false", "reverse every triangle (the file's normals point into the ground)"), translate()}}};
+        boolean("flip", "false", "reverse every triangle (the file's normals point into the ground)"), translate(), water_solid()}}};
   terrain.variant_doc =
       "plane: a rectangle about a point\nchute: the laboratory rockfall slope and run-out (DESIGN.md §3.4)\n"
       "valley: the river valley of DESIGN.md §3.2\ntank: the inside of an open-top box\n"

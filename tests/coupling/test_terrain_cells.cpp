@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "app/terrain_setup.hpp"
 #include "core/case.hpp"
 #include "core/ledger.hpp"
 #include "coupling/terrain_solid.hpp"
@@ -303,4 +304,39 @@ TEST(TerrainCells, CollapseOntoASlopeIsTheSameOnEveryRankCount) {
   EXPECT_GT(k1, 0.01);  // it is moving (the surge is on the ramp)
   EXPECT_NEAR(kp, k1, 1e-10 * k1);
   EXPECT_NEAR(sum(parallel.local_mass()), serial.local_mass(), 1e-13 * serial.local_mass());
+}
+
+// terrain[i].water_solid: false keeps a surface out of the water's static solid. The cut cells take
+// the side of the nearest surface, so the river's end wall, a plane standing on the grid's own
+// boundary y = 0 and reaching down into the valley's rock, would make the rock next to it free:
+// a point 15 m inside the source slope and 0.5 m from the wall is on the wall's free side. The
+// blocks' contact, which takes every surface piece by piece, keeps the wall.
+TEST(TerrainCells, AWallForTheBlocksOnlyIsNotPartOfTheWatersSolid) {
+  const char* yaml = R"(
+case: {name: walls}
+time: {end_time: 1}
+euler: {origin: [-30, 0, -2], cells: [60, 10, 30], h: 1.0, water: [{type: below, level: 10.0}]}
+terrain:
+  - {type: valley, max_edge: 10}
+  - {type: plane, point: [21.6, 0, 75], normal: [0, 1, 0], half_length_u: 172, half_length_v: 75, max_edge: 10,
+     water_solid: false}
+)";
+  const rb::CaseConfig cfg = rb::parse_case(yaml, "<test>");
+  ASSERT_EQ(cfg.terrain.size(), 2u);
+  EXPECT_TRUE(cfg.terrain[0].water_solid);
+  EXPECT_FALSE(cfg.terrain[1].water_solid);
+  const rb::lagrange::TerrainMesh contact = rb::build_terrain(cfg, rb::TerrainUse::contact);
+  const rb::lagrange::TerrainMesh water = rb::build_terrain(cfg, rb::TerrainUse::water_solid);
+  rb::CaseConfig valley_only = cfg;
+  valley_only.terrain.pop_back();
+  const rb::lagrange::TerrainMesh valley = rb::build_terrain(valley_only);
+  EXPECT_EQ(water.triangles(), valley.triangles());
+  EXPECT_GT(contact.triangles(), valley.triangles());
+  EXPECT_TRUE(rb::has_water_solid(cfg));
+  // Inside the source slope (surface z = -x = 20 m at x = -20 m), 0.5 m from the wall.
+  const rb::Vec3 rock{-20.0, 0.5, 5.0};
+  EXPECT_TRUE(rb::coupling::TerrainSolid(water, 1.0).inside(rock));
+  EXPECT_FALSE(rb::coupling::TerrainSolid(contact, 1.0).inside(rock)) << "the reason for the key";
+  // Above the slope, in the air over the river: free either way.
+  EXPECT_FALSE(rb::coupling::TerrainSolid(water, 1.0).inside(rb::Vec3{-5.0, 0.5, 30.0}));
 }
