@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <map>
 
@@ -232,7 +233,11 @@ struct FsiCoupling::Impl {
   Vec3 wet_lo{-INFINITY, -INFINITY, -INFINITY}, wet_hi{INFINITY, INFINITY, INFINITY};
   void update_wet_box() {
     const std::array<long, 6> b = water->active_cell_bounds();
-    long v[6] = {b[0], b[1], b[2], -b[3], -b[4], -b[5]};
+    // One MPI_MIN over (lo, −hi). A rank without active tiles has hi = LONG_MIN, whose negation
+    // overflows (it stays LONG_MIN and won the minimum: an empty wet box on every rank, so no block
+    // was near water whenever one rank was dry). Its −hi is LONG_MAX, which never wins.
+    const auto neg = [](long x) { return x == LONG_MIN ? LONG_MAX : -x; };
+    long v[6] = {b[0], b[1], b[2], neg(b[3]), neg(b[4]), neg(b[5])};
     MPI_Allreduce(MPI_IN_PLACE, v, 6, MPI_LONG, MPI_MIN, comm);
     for (std::size_t a = 0; a < 3; ++a) {
       wet_lo[a] = origin[a] + h * double(v[a] - 1);

@@ -164,68 +164,87 @@ TEST(Fsi, ABlockMovingThroughWaterConservesTheMomentumOfWaterAndBlock) {
 // Issue #6 item 7: a block crossing the boundary between two ranks' subdomains, entering the water
 // there, gives the same result on 1 and 2 ranks to round-off. Run under mpirun -n 2 (ctest's
 // test_fsi.np2); on one rank there is nothing to compare and the test is skipped.
+namespace {
+// A pool 1.6 m long along x (32 cells of 5 cm, so PETSc splits it at x = 0.8 m on 2 ranks), 0.4 ×
+// 0.5 m, with the water `region`; a 0.1 m cube of density 2000 with its lower corner at `lo`,
+// falling at 1 m/s (c0 = 50 m/s), for 400 steps, on `comm`. Returns the cube's centre and velocity,
+// the coupling force, the water's mass and momentum, the step count and the x split.
+struct RankRun {
+  Vec3 x{}, v{}, F{}, pw{};
+  double mw = 0;
+  long steps = 0, split = -1;
+};
+RankRun block_into_pool(MPI_Comm comm, const std::string& tag, const rb::WaterRegion& region, const Vec3& lo) {
+  const double h = 0.05;
+  RankRun r;
+  auto e = rb::test::water_grid_config({32, 8, 10}, h, 50, 4);
+  e.water.push_back(region);
+  e.boundaries[5] = rb::BoundaryKind::Open;
+  const Vec3 g{0, 0, -kG};
+  auto water = std::make_shared<rb::euler::WaterGrid>(comm, e, g);
+  int me = 0;
+  MPI_Comm_rank(comm, &me);
+  BlockMesh m;
+  if (me == 0) m.add_brick(lo, {lo[0] + 0.1, lo[1] + 0.1, lo[2] + 0.1}, {2, 2, 2}, 0);
+  SolidsOptions o;
+  o.gravity_m_s2 = g;
+  auto s = std::make_shared<Solids>(comm, std::move(m), std::vector{StVenantKirchhoff::from_young_poisson(1e8, 0.25, 2000)}, o);
+  if (me == 0)
+    for (Index q = 0; q < s->n_nodes(); ++q) s->velocities().z[std::size_t(q)] = -1.0;
+  s->evaluate_state();
+  auto fsi = std::make_shared<rb::coupling::FsiCoupling>(comm, water, s);
+  r.split = water->local_box().oe[0];  // this rank's last x cell + 1
+  rb::CaseConfig cfg = config("ranks_" + tag, 1.0);
+  cfg.time.max_steps = 400;
+  rb::test::MemoryOutputs out;
+  Driver d(comm, cfg, out);
+  d.add(water), d.add(s), d.add(fsi);
+  r.steps = d.run().steps;
+  double loc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  if (me == 0) {
+    const auto X = s->positions();
+    const auto V = s->velocities();
+    const double n = double(X.x.size());
+    for (std::size_t q = 0; q < X.x.size(); ++q)
+      loc[0] += X.x[q] / n, loc[1] += X.y[q] / n, loc[2] += X.z[q] / n, loc[3] += V.x[q] / n, loc[4] += V.y[q] / n,
+          loc[5] += V.z[q] / n;
+  }
+  const Vec3 pw = water->local_momentum();
+  double wsum[4] = {water->local_mass(), pw[0], pw[1], pw[2]};
+  MPI_Allreduce(MPI_IN_PLACE, loc, 8, MPI_DOUBLE, MPI_SUM, comm);
+  MPI_Allreduce(MPI_IN_PLACE, wsum, 4, MPI_DOUBLE, MPI_SUM, comm);
+  r.x = {loc[0], loc[1], loc[2]}, r.v = {loc[3], loc[4], loc[5]}, r.F = fsi->force_on_solids();
+  r.mw = wsum[0], r.pw = {wsum[1], wsum[2], wsum[3]};
+  return r;
+}
+
+// The same case on MPI_COMM_SELF (rank 0 alone) and on both ranks must agree to round-off (the sums
+// over ranks only change the order of additions).
+void expect_same_on_one_and_two_ranks(const RankRun& one, const RankRun& two) {
+  EXPECT_EQ(one.steps, two.steps);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(one.x[std::size_t(a)], two.x[std::size_t(a)], 1e-12) << "centre, axis " << a;
+    EXPECT_NEAR(one.v[std::size_t(a)], two.v[std::size_t(a)], 1e-10) << "velocity, axis " << a;
+    EXPECT_NEAR(one.F[std::size_t(a)], two.F[std::size_t(a)], 1e-9 * (1 + std::abs(one.F[2]))) << "force, axis " << a;
+    EXPECT_NEAR(one.pw[std::size_t(a)], two.pw[std::size_t(a)], 1e-10 * (1 + std::abs(one.pw[2]))) << "water momentum, axis " << a;
+  }
+  EXPECT_NEAR(one.mw, two.mw, 1e-12 * one.mw);
+}
+}  // namespace
+
 TEST(Fsi, ABlockEnteringWaterAcrossTheRankBoundaryGivesTheSameResultOnOneAndTwoRanks) {
   int size = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   if (size != 2) GTEST_SKIP() << "needs 2 ranks";
-  // A pool 1.6 m long along x (32 cells of 5 cm, so PETSc splits it at x = 0.8 m), 0.4 × 0.5 m,
-  // water below 0.3 m; a 0.1 m cube of density 2000 straddling x = 0.8 m, its bottom 1 cm above the
-  // water, falling at 1 m/s (c0 = 50 m/s): it enters the water in both subdomains within the run.
-  // The same case on MPI_COMM_SELF (rank 0 alone) and on both ranks: the cube's centre and
-  // velocity, the coupling force and the water's mass and momentum after 400 steps must agree to
-  // round-off (the sums over ranks only change the order of additions).
+  // Water below 0.3 m; the cube straddles x = 0.8 m, its bottom 1 cm above the water: it enters the
+  // water in both subdomains within the run.
   const double h = 0.05;
-  struct Result {
-    Vec3 x{}, v{}, F{}, pw{};
-    double mw = 0;
-    long steps = 0, split = -1;
-  };
-  const auto run = [&](MPI_Comm comm, const std::string& tag) {
-    Result r;
-    auto e = rb::test::water_grid_config({32, 8, 10}, h, 50, 4);
-    e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.3});
-    e.boundaries[5] = rb::BoundaryKind::Open;
-    const Vec3 g{0, 0, -kG};
-    auto water = std::make_shared<rb::euler::WaterGrid>(comm, e, g);
-    int me = 0;
-    MPI_Comm_rank(comm, &me);
-    BlockMesh m;
-    if (me == 0) m.add_brick({0.752, 0.153, 0.31}, {0.852, 0.253, 0.41}, {2, 2, 2}, 0);
-    SolidsOptions o;
-    o.gravity_m_s2 = g;
-    auto s = std::make_shared<Solids>(comm, std::move(m), std::vector{StVenantKirchhoff::from_young_poisson(1e8, 0.25, 2000)}, o);
-    if (me == 0)
-      for (Index q = 0; q < s->n_nodes(); ++q) s->velocities().z[std::size_t(q)] = -1.0;
-    s->evaluate_state();
-    auto fsi = std::make_shared<rb::coupling::FsiCoupling>(comm, water, s);
-    r.split = water->local_box().oe[0];  // this rank's last x cell + 1
-    rb::CaseConfig cfg = config("ranks_" + tag, 1.0);
-    cfg.time.max_steps = 400;
-    rb::test::MemoryOutputs out;
-    Driver d(comm, cfg, out);
-    d.add(water), d.add(s), d.add(fsi);
-    r.steps = d.run().steps;
-    double loc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    if (me == 0) {
-      const auto X = s->positions();
-      const auto V = s->velocities();
-      const double n = double(X.x.size());
-      for (std::size_t q = 0; q < X.x.size(); ++q)
-        loc[0] += X.x[q] / n, loc[1] += X.y[q] / n, loc[2] += X.z[q] / n, loc[3] += V.x[q] / n, loc[4] += V.y[q] / n,
-            loc[5] += V.z[q] / n;
-    }
-    const Vec3 pw = water->local_momentum();
-    double wsum[4] = {water->local_mass(), pw[0], pw[1], pw[2]};
-    MPI_Allreduce(MPI_IN_PLACE, loc, 8, MPI_DOUBLE, MPI_SUM, comm);
-    MPI_Allreduce(MPI_IN_PLACE, wsum, 4, MPI_DOUBLE, MPI_SUM, comm);
-    r.x = {loc[0], loc[1], loc[2]}, r.v = {loc[3], loc[4], loc[5]}, r.F = fsi->force_on_solids();
-    r.mw = wsum[0], r.pw = {wsum[1], wsum[2], wsum[3]};
-    return r;
-  };
-  Result one;
-  if (rank() == 0) one = run(MPI_COMM_SELF, "1");
+  const rb::WaterRegion below{rb::WaterRegion::Type::Below, {}, {}, 0.3};
+  const Vec3 lo{0.752, 0.153, 0.31};
+  RankRun one;
+  if (rank() == 0) one = block_into_pool(MPI_COMM_SELF, "1", below, lo);
   MPI_Barrier(MPI_COMM_WORLD);
-  const Result two = run(MPI_COMM_WORLD, "2");
+  const RankRun two = block_into_pool(MPI_COMM_WORLD, "2", below, lo);
   if (rank() != 0) return;
   // The cube must have crossed into the water on both sides of the split (rank 0 owns x < split).
   EXPECT_GT(two.split, 0);
@@ -235,17 +254,34 @@ TEST(Fsi, ABlockEnteringWaterAcrossTheRankBoundaryGivesTheSameResultOnOneAndTwoR
   EXPECT_LT(x_split, 0.852);
   EXPECT_LT(two.x[2] - 0.05, 0.3 - 0.01) << "the cube's bottom is not in the water";
   EXPECT_GT(std::abs(two.F[2]), 0.01 * 2000 * 0.001 * kG) << "no coupling force";
-  EXPECT_EQ(one.steps, two.steps);
   std::printf("[ranks] split at x = %.3f m; 400 steps: centre z %.12f vs %.12f m, vz %.12f vs %.12f m/s, Fz %.10g vs "
               "%.10g N, water mass %.15g vs %.15g kg\n",
               x_split, one.x[2], two.x[2], one.v[2], two.v[2], one.F[2], two.F[2], one.mw, two.mw);
-  for (int a = 0; a < 3; ++a) {
-    EXPECT_NEAR(one.x[std::size_t(a)], two.x[std::size_t(a)], 1e-12) << "centre, axis " << a;
-    EXPECT_NEAR(one.v[std::size_t(a)], two.v[std::size_t(a)], 1e-10) << "velocity, axis " << a;
-    EXPECT_NEAR(one.F[std::size_t(a)], two.F[std::size_t(a)], 1e-9 * (1 + std::abs(one.F[2]))) << "force, axis " << a;
-    EXPECT_NEAR(one.pw[std::size_t(a)], two.pw[std::size_t(a)], 1e-10 * (1 + std::abs(one.pw[2]))) << "water momentum, axis " << a;
-  }
-  EXPECT_NEAR(one.mw, two.mw, 1e-12 * one.mw);
+  expect_same_on_one_and_two_ranks(one, two);
+}
+
+// A rank without any water (no active tile) must not switch the coupling off on the others. Until
+// session 14 it did: its empty tile bounds (hi = LONG_MIN) were negated before the MPI_MIN that
+// unites every rank's wet box, which overflowed and left an empty wet box, so no block was near
+// water. The river case on 2 ranks, whose grid splits across the valley with the river on one
+// side, ran with its blocks passing through the water (fsi_points_wet = 0 throughout). Here the
+// water fills only x < 0.4 m (rank 0's half) and the cube falls into it at x = 0.2 m.
+TEST(Fsi, ABlockEnteringWaterWhileAnotherRankHoldsNoWaterIsCoupled) {
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (size != 2) GTEST_SKIP() << "needs 2 ranks";
+  const rb::WaterRegion box{rb::WaterRegion::Type::Box, {0, 0, 0}, {0.4, 0.4, 0.3}, 0};
+  const Vec3 lo{0.15, 0.153, 0.31};
+  RankRun one;
+  if (rank() == 0) one = block_into_pool(MPI_COMM_SELF, "dry1", box, lo);
+  MPI_Barrier(MPI_COMM_WORLD);
+  const RankRun two = block_into_pool(MPI_COMM_WORLD, "dry2", box, lo);
+  if (rank() != 0) return;
+  std::printf("[dry rank] 400 steps: Fz %.10g vs %.10g N, centre z %.12f vs %.12f m\n", one.F[2], two.F[2], one.x[2],
+              two.x[2]);
+  EXPECT_GT(std::abs(one.F[2]), 0.005 * 2000 * 0.001 * kG) << "no coupling force on one rank";
+  EXPECT_GT(std::abs(two.F[2]), 0.005 * 2000 * 0.001 * kG) << "no coupling force on two ranks";
+  expect_same_on_one_and_two_ranks(one, two);
 }
 
 // Issue #6 item 2: bounded leakage — the water found inside a block entering the water stays below
