@@ -37,8 +37,7 @@ void BM_hex8_internal_forces(benchmark::State& state) {
   const ElementRange all{0, rb::Index(mesh.elements())};
   Hex8ForceOptions opt;
   opt.isa = static_cast<Hex8Isa>(state.range(1));
-  if (opt.isa != Hex8Isa::automatic && opt.isa != Hex8Isa::baseline && hex8_best_isa() != Hex8Isa::avx512 &&
-      opt.isa != hex8_best_isa()) {
+  if (!hex8_isa_available(opt.isa)) {
     state.SkipWithError("this CPU lacks the instruction set");
     return;
   }

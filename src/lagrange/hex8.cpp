@@ -386,7 +386,9 @@ __attribute__((target("avx512f"))) Hex8ForceResult forces_avx512(const Hex8Refer
 }
 #pragma GCC pop_options
 
-bool cpu_has(Hex8Isa isa) {
+}  // namespace
+
+bool hex8_isa_available(Hex8Isa isa) {
   switch (isa) {
     case Hex8Isa::avx512: return __builtin_cpu_supports("avx512f");
     case Hex8Isa::avx2: return __builtin_cpu_supports("avx2");
@@ -394,12 +396,10 @@ bool cpu_has(Hex8Isa isa) {
   }
 }
 
-}  // namespace
-
 Hex8Isa hex8_best_isa() {
-  static const Hex8Isa best = cpu_has(Hex8Isa::avx512) ? Hex8Isa::avx512
-                              : cpu_has(Hex8Isa::avx2) ? Hex8Isa::avx2
-                                                       : Hex8Isa::baseline;
+  static const Hex8Isa best = hex8_isa_available(Hex8Isa::avx512) ? Hex8Isa::avx512
+                              : hex8_isa_available(Hex8Isa::avx2) ? Hex8Isa::avx2
+                                                                  : Hex8Isa::baseline;
   return best;
 }
 
@@ -427,7 +427,7 @@ Hex8ForceResult internal_forces(const Hex8Reference& ref, std::span<const Index>
              "hex8 internal_forces: Cauchy output has " << n << " entries, need " << range.end);
   }
   const Hex8Isa isa = opt.isa == Hex8Isa::automatic ? hex8_best_isa() : opt.isa;
-  RB_CHECK(cpu_has(isa), "hex8 internal_forces: this CPU has no " << hex8_isa_name(isa) << " instructions");
+  RB_CHECK(hex8_isa_available(isa), "hex8 internal_forces: this CPU has no " << hex8_isa_name(isa) << " instructions");
   const KernelFn fn = isa == Hex8Isa::avx512 ? forces_avx512 : isa == Hex8Isa::avx2 ? forces_avx2 : forces_baseline;
   return fn(ref, conn, mat, range, x, f, opt);
 }

@@ -143,6 +143,8 @@ class Hex8Reference {
 /// whichever runs (tested), only the vector width differs. `automatic` picks the widest the CPU
 /// running the program supports (so a binary built on a login node runs on any compute node).
 enum class Hex8Isa { automatic, baseline, avx2, avx512 };
+/// Whether the CPU running the program has the instructions of `isa` (baseline and automatic: always).
+bool hex8_isa_available(Hex8Isa isa);
 /// The variant `automatic` resolves to on this CPU.
 Hex8Isa hex8_best_isa();
 /// "baseline (SSE2)", "AVX2" or "AVX-512F".

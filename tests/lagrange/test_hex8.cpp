@@ -593,8 +593,7 @@ TEST(Hex8, InstructionSetVariantsAgreeBitForBit) {
   ASSERT_GT(base.r.bulk_viscosity_power_W, 0.0);
   int compared = 0;
   for (Hex8Isa isa : {Hex8Isa::avx2, Hex8Isa::avx512, Hex8Isa::automatic}) {
-    if (isa == Hex8Isa::avx512 && hex8_best_isa() != Hex8Isa::avx512) continue;
-    if (isa == Hex8Isa::avx2 && hex8_best_isa() == Hex8Isa::baseline) continue;
+    if (!hex8_isa_available(isa)) continue;
     const Out o = run(isa);
     SCOPED_TRACE(hex8_isa_name(isa));
     ++compared;
