@@ -3,6 +3,7 @@
 #include "coupling/contact.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
@@ -679,23 +680,38 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   // at finite depth: in a resting two-cube stack 273 points appeared so and pumped 881 J into a
   // 1 J system in 2 s; in the 1000-block avalanche 4.8e9 J in 5 s; docs/contact.md.)
   const double sep = 1.5 * kFaceTol * std::max(ext_[a], ext_[b]) + bw_[a] + bw_[b];
-  // Face axes.
+  // Face axes: s_f = min over the other block's 8 corners of n_f·x − o_f. The corners are stored
+  // per block in a row (cx_[8 b .. 8 b + 7]), so the 8 projections are one vector operation; the
+  // support corner is found afterwards for the winning face only (same projections, same first
+  // minimum: the result is bitwise that of one loop tracking both).
   double best_s = -kInf;
   std::size_t ref = a;
-  int ref_face = 0, ref_support = 0;  // ref_support: the corner of the incident block deepest along it
+  int ref_face = 0;
   for (int side = 0; side < 2; ++side) {
     const std::size_t R = side == 0 ? a : b, I = side == 0 ? b : a;
+    const double* __restrict ix = &cx_[8 * I];
+    const double* __restrict iy = &cy_[8 * I];
+    const double* __restrict iz = &cz_[8 * I];
     for (int f = 0; f < 6; ++f) {
-      const V3 n = fnormal(R, f);
-      double s = kInf;
-      int support = 0;
-      for (int c = 0; c < 8; ++c) {
-        const double q = dot(n, corner(I, c));
-        if (q < s) s = q, support = c;
-      }
-      s -= fo_[6 * R + std::size_t(f)];
+      const std::size_t fi = 6 * R + std::size_t(f);
+      const double nx = fnx_[fi], ny = fny_[fi], nz = fnz_[fi];
+      double q[8];
+      for (int c = 0; c < 8; ++c) q[c] = nx * ix[c] + ny * iy[c] + nz * iz[c];
+      const double m01 = std::min(q[0], q[1]), m23 = std::min(q[2], q[3]);
+      const double m45 = std::min(q[4], q[5]), m67 = std::min(q[6], q[7]);
+      const double s = std::min(std::min(m01, m23), std::min(m45, m67)) - fo_[fi];
       if (s > sep) return;  // separated
-      if (s > best_s) best_s = s, ref = R, ref_face = f, ref_support = support;
+      if (s > best_s) best_s = s, ref = R, ref_face = f;
+    }
+  }
+  int ref_support = 0;  // the corner of the incident block deepest along the reference face's normal
+  {
+    const V3 n = fnormal(ref, ref_face);
+    const std::size_t I = ref == a ? b : a;
+    double s = kInf;
+    for (int c = 0; c < 8; ++c) {
+      const double q = dot(n, corner(I, c));
+      if (q < s) s = q, ref_support = c;
     }
   }
   // Edge axes (Minkowski faces only).
@@ -704,43 +720,56 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   V3 best_n{0, 0, 0};
   // A face axis that separates the corner hulls (0 < s ≤ sep) rules out an edge–edge point (it
   // needs an edge axis deeper than every face axis): then only the vertex points are looked for.
-  for (int ea = 0; ea < 12 && best_s <= 0; ++ea) {
-    const V3 pa = corner(a, kEdge[ea][0]), da = corner(a, kEdge[ea][1]) - pa;
-    const V3 a1 = fnormal(a, kEdgeFaces[ea][0]), a2 = fnormal(a, kEdgeFaces[ea][1]);
-    const V3 Xa{ex_[12 * a + std::size_t(ea)], ey_[12 * a + std::size_t(ea)], ez_[12 * a + std::size_t(ea)]};
-    for (int eb = 0; eb < 12; ++eb) {
-      // Pre-filter: Gregorius' Minkowski-face test (the arcs a1a2 of A and −b1−b2 of B cross on the
-      // Gauss map), four dot products against the exact test's normalised cross product and up to
-      // four arc tests below. It asks for a crossing at least ~1e-4 rad inside both arcs: edge axes
-      // closer than that to a face normal are the face axis again (same separation to 1e-4 of the
-      // extent, far inside the margin and the face band), and in a packed, aligned pile nearly every
-      // perpendicular edge pair is such a degenerate crossing, which the exact test (strict to 1e-9)
-      // accepted or not by the blocks' strain. Measured: the 1000-block avalanche's first 1.5 s,
-      // 1.41x faster for the whole step, v̄ the same to 1e-4 (docs/performance.md). (A tolerance
-      // of 1e-2 on the other side gives the exact test's results to the byte, but skips little.)
-      {
-        const std::size_t q = 12 * b + std::size_t(eb);
-        const V3 Xb{ex_[q], ey_[q], ez_[q]};
-        const double cba = -dot(a1, Xb), dba = -dot(a2, Xb);
-        const std::size_t fb1 = 6 * b + std::size_t(kEdgeFaces[eb][0]), fb2 = 6 * b + std::size_t(kEdgeFaces[eb][1]);
-        const double adc = fnx_[fb1] * Xa.x + fny_[fb1] * Xa.y + fnz_[fb1] * Xa.z;
-        const double bdc = fnx_[fb2] * Xa.x + fny_[fb2] * Xa.y + fnz_[fb2] * Xa.z;
-        constexpr double tau = 1e-4;
-        if (!(cba * dba < -tau && adc * bdc < -tau && cba * bdc > tau)) continue;
+  if (best_s <= 0) {
+    // Gregorius' Minkowski-face pre-filter (the arcs a1a2 of A and −b1−b2 of B cross on the Gauss
+    // map) needs, per edge pair, the four products of one block's face normals with the other's
+    // edge cross products X = n_f2 × n_f1. They are the 6 × 12 products of each block's faces with
+    // the other's edges, taken once (144 instead of 576 dot products per pair).
+    double nAXb[6][12], nBXa[6][12];
+    for (int f = 0; f < 6; ++f) {
+      const std::size_t fa = 6 * a + std::size_t(f), fb = 6 * b + std::size_t(f);
+      for (int e = 0; e < 12; ++e) {
+        const std::size_t qa = 12 * a + std::size_t(e), qb = 12 * b + std::size_t(e);
+        nAXb[f][e] = fnx_[fa] * ex_[qb] + fny_[fa] * ey_[qb] + fnz_[fa] * ez_[qb];
+        nBXa[f][e] = fnx_[fb] * ex_[qa] + fny_[fb] * ey_[qa] + fnz_[fb] * ez_[qa];
       }
-      const V3 pb = corner(b, kEdge[eb][0]), db = corner(b, kEdge[eb][1]) - pb;
-      V3 n = cross(da, db);
-      const double nn = dot(n, n);
-      if (!(nn > 1e-6 * dot(da, da) * dot(db, db))) continue;  // (nearly) parallel edges
-      n = (1.0 / std::sqrt(nn)) * n;
-      const V3 b1 = fnormal(b, kEdgeFaces[eb][0]), b2 = fnormal(b, kEdgeFaces[eb][1]);
-      if (!(in_arc(n, b1, b2) && in_arc(-n, a1, a2))) {
-        n = -n;
-        if (!(in_arc(n, b1, b2) && in_arc(-n, a1, a2))) continue;
+    }
+    for (int ea = 0; ea < 12; ++ea) {
+      const int fa1 = kEdgeFaces[ea][0], fa2 = kEdgeFaces[ea][1];
+      // The test asks for a crossing at least ~1e-4 rad inside both arcs: edge axes closer than
+      // that to a face normal are the face axis again (same separation to 1e-4 of the extent, far
+      // inside the margin and the face band), and in a packed, aligned pile nearly every
+      // perpendicular edge pair is such a degenerate crossing, which the exact test (strict to
+      // 1e-9) accepted or not by the blocks' strain. Measured: the 1000-block avalanche's first
+      // 1.5 s, 1.41x faster for the whole step, v̄ the same to 1e-4 (docs/performance.md). (A
+      // tolerance of 1e-2 on the other side gives the exact test's results to the byte, but
+      // skips little.) The 12 tests of a row are evaluated without branches into a bit mask (in a
+      // pile they pass or fail unpredictably: the branches cost more than the products).
+      constexpr double tau = 1e-4;
+      unsigned pass = 0;
+      for (int eb = 0; eb < 12; ++eb) {
+        const double cba = -nAXb[fa1][eb], dba = -nAXb[fa2][eb];
+        const double adc = nBXa[kEdgeFaces[eb][0]][ea], bdc = nBXa[kEdgeFaces[eb][1]][ea];
+        pass |= unsigned((cba * dba < -tau) & (adc * bdc < -tau) & (cba * bdc > tau)) << eb;
       }
-      const double s = dot(n, pa - pb);
-      if (s > sep) return;  // separated
-      if (s > best_e) best_e = s, best_ea = ea, best_eb = eb, best_n = n;
+      for (; pass != 0; pass &= pass - 1) {
+        const int eb = std::countr_zero(pass);
+        const V3 pa = corner(a, kEdge[ea][0]), da = corner(a, kEdge[ea][1]) - pa;
+        const V3 a1 = fnormal(a, fa1), a2 = fnormal(a, fa2);
+        const V3 pb = corner(b, kEdge[eb][0]), db = corner(b, kEdge[eb][1]) - pb;
+        V3 n = cross(da, db);
+        const double nn = dot(n, n);
+        if (!(nn > 1e-6 * dot(da, da) * dot(db, db))) continue;  // (nearly) parallel edges
+        n = (1.0 / std::sqrt(nn)) * n;
+        const V3 b1 = fnormal(b, kEdgeFaces[eb][0]), b2 = fnormal(b, kEdgeFaces[eb][1]);
+        if (!(in_arc(n, b1, b2) && in_arc(-n, a1, a2))) {
+          n = -n;
+          if (!(in_arc(n, b1, b2) && in_arc(-n, a1, a2))) continue;
+        }
+        const double s = dot(n, pa - pb);
+        if (s > sep) return;  // separated
+        if (s > best_e) best_e = s, best_ea = ea, best_eb = eb, best_n = n;
+      }
     }
   }
   const double k = std::min(kp_[a], kp_[b]), mu = opt_.friction_block_block;
