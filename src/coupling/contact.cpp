@@ -227,6 +227,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   cx_.resize(8 * nb), cy_.resize(8 * nb), cz_.resize(8 * nb);
   fnx_.resize(6 * nb), fny_.resize(6 * nb), fnz_.resize(6 * nb), fo_.resize(6 * nb);
   fw_.resize(6 * nb), bw_.resize(nb);
+  fcx_.resize(6 * nb), fcy_.resize(6 * nb), fcz_.resize(6 * nb), fr2_.resize(6 * nb);
   ex_.resize(12 * nb), ey_.resize(12 * nb), ez_.resize(12 * nb);
   box_.resize(nb), vbox_.resize(nb);
   node_k_.assign(m.nodes(), 0.0), node_c_.assign(m.nodes(), 0.0);
@@ -511,6 +512,12 @@ void Contact::block_geometry(std::size_t b) {
     double w = 0;
     for (int k = 0; k < 4; ++k) w = std::max(w, std::abs(dot(n, C(k)) - fo_[i]));
     fw_[i] = w, bw = std::max(bw, w);
+    double r2 = 0;  // the corners' largest squared distance from the centroid
+    for (int k = 0; k < 4; ++k) {
+      const V3 r = C(k) - cen;
+      r2 = std::max(r2, dot(r, r));
+    }
+    fcx_[i] = cen.x, fcy_[i] = cen.y, fcz_[i] = cen.z, fr2_[i] = r2;
   }
   bw_[b] = bw;
   for (int e = 0; e < 12; ++e) {
@@ -841,6 +848,16 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
         // Pre-filter on the mean plane, within the face's warp of it (the bilinear depth decides).
         const double dist = nf.x * p[0] + nf.y * p[1] + nf.z * p[2] - off, warp = fw_[6 * R + std::size_t(f)];
         if (!(dist < warp && dist > -dmax - warp)) continue;
+        // ... and on the distance from the face's centroid in its plane: a vertex whose point lies
+        // within the face (u, v within kFaceTol of [0, 1]) is within 1.03 × the face's corner radius
+        // of it, plus its depth times the tilt of the bilinear face (< 0.1 rad for any sane element);
+        // beyond twice the radius face_uv (Gauss–Newton) would reject it.
+        {
+          const std::size_t fi = 6 * R + std::size_t(f);
+          const double rx = p[0] - fcx_[fi], ry = p[1] - fcy_[fi], rz = p[2] - fcz_[fi];
+          const double rn = nf.x * rx + nf.y * ry + nf.z * rz;
+          if (rx * rx + ry * ry + rz * rz - rn * rn > 4.0 * fr2_[fi]) continue;
+        }
         double u, v;
         if (!face_uv(R, f, p, u, v)) continue;
         add_vertex_face(manifold, std::int32_t(V), node, std::int32_t(R), f, nf.x, nf.y, nf.z, dmax, u, v, k, mu,

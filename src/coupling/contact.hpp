@@ -275,6 +275,7 @@ class Contact final : public Module {
   std::vector<double> cx_, cy_, cz_;          // 8 per block
   std::vector<double> fnx_, fny_, fnz_, fo_;  // 6 per block
   std::vector<double> fw_, bw_;               // face warp (6 per block) and its largest per block [m]
+  std::vector<double> fcx_, fcy_, fcz_, fr2_;  // per face: centroid [m], corners' largest squared distance from it [m²]
   std::vector<double> ex_, ey_, ez_;          // per edge (12 per block): n_f2 × n_f1 of its two faces (Minkowski test)
   std::vector<double> ext_;                   // per block: longest reference edge [m]
   Boxes box_, vbox_;                          // tight, and inflated by ½ skin (Verlet)
