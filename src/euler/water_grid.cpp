@@ -867,6 +867,29 @@ void WaterGrid::history(HistoryRow& row) const {
   for (double p : pressure()) pmax = std::max(pmax, p);
   row.set("p_max_water_Pa", pmax, HistoryRow::Reduce::Max);
   row.set("u_max_water_m_s", local_max_speed(), HistoryRow::Reduce::Max);
+  // The same over the bulk water: cells at least half full (α = W/V ≥ 0.5, the free surface's and
+  // the front's threshold), faces between two such cells. The plain maxima include spray and
+  // interface cells holding a trace of water, whose speed and pressure are not the water's
+  // (docs/outputs.md: in the river case 606 m/s and 321 MPa against 40–90 m/s and 0.2–8 MPa).
+  {
+    const FieldPtrs f = const_cast<WaterGrid*>(this)->acquire();
+    const double half = 0.5 * cfg_.h * cfg_.h * cfg_.h;
+    double pb = 0, ub = 0;
+    for (long k = box_.os[2]; k < box_.oe[2]; ++k)
+      for (long j = box_.os[1]; j < box_.oe[1]; ++j)
+        for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
+          const std::size_t c = box_.idx(i, j, k);
+          if (f.W[c] >= half) pb = std::max(pb, p_[c]);
+        }
+    for (int d = 0; d < 3; ++d) {
+      const std::size_t sd = std::size_t(box_.stride(d));
+      for_active_owned_faces(box_, d, [&](long, long, long, std::size_t c) {
+        if (f.W[c] >= half && f.W[c - sd] >= half) ub = std::max(ub, std::abs(f.u[std::size_t(d)][c]));
+      });
+    }
+    row.set("p_max_bulk_water_Pa", pb, HistoryRow::Reduce::Max);
+    row.set("u_max_bulk_water_m_s", ub, HistoryRow::Reduce::Max);
+  }
   // Surge front along the floor (dam break): the largest x reached by the water of the bottom
   // row of cells, x_lo + α h of the furthest bottom cell with α >= 0.5 (−inf if none on this rank).
   double front = -INFINITY;

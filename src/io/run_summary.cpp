@@ -87,6 +87,10 @@ std::vector<std::pair<std::string, double>> SummaryTracker::metrics(const RunFac
   m.emplace_back("water_Ek_max_J", get("Ek_water_J", &C::max));
   m.emplace_back("water_Ek_max_t_s", get("Ek_water_J", &C::t_max));
   m.emplace_back("water_Ek_final_J", get("Ek_water_J", &C::last));
+  m.emplace_back("water_u_max_bulk_m_s", get("u_max_bulk_water_m_s", &C::max));
+  m.emplace_back("water_u_max_bulk_t_s", get("u_max_bulk_water_m_s", &C::t_max));
+  m.emplace_back("water_p_max_bulk_Pa", get("p_max_bulk_water_Pa", &C::max));
+  m.emplace_back("water_p_max_bulk_t_s", get("p_max_bulk_water_Pa", &C::t_max));
   m.emplace_back("water_mass_initial_kg", get("water_mass_kg", &C::first));
   m.emplace_back("water_mass_final_kg", get("water_mass_kg", &C::last));
   m.emplace_back("eta_max_m", get("eta_max_m", &C::max));

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/case.hpp"
@@ -114,6 +115,40 @@ TEST(WaterGrid, StableStepIsTheCflBoundAtRest) {
   const double expected = e.h / (e.material.c0 * std::sqrt(3.0));
   EXPECT_NEAR(s.dt, expected, 1e-5 * expected);
   EXPECT_EQ(s.who, "euler.cfl");
+}
+
+TEST(WaterGrid, BulkMaximaLeaveOutTracesOfWater) {
+  // A pool filled to z = 0.45 m (its top cells half full) moving at 1 m/s along x, and a trace of
+  // water (a quarter of one cell) above it moving at 100 m/s: the plain maximum speed is the
+  // trace's, the bulk one (cells at least half full) the pool's. The bulk pressure is the largest
+  // over the cells at least half full.
+  auto e = grid({4, 4, 8}, 0.1, 4);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.45});
+  e.water.push_back({rb::WaterRegion::Type::Box, {0.1, 0.1, 0.6}, {0.2, 0.2, 0.625}, 0});
+  rb::euler::WaterGrid w(MPI_COMM_SELF, e, {0, 0, -9.81});
+  const auto a0 = w.alpha();
+  EXPECT_EQ(a0[std::size_t(1 + 4 * 1 + 16 * 6)], 0.25);  // the trace
+  EXPECT_EQ(a0[std::size_t(16 * 4)], 0.5);               // the pool's top layer
+  w.set_face_velocity([](const rb::Vec3& x, int d) { return d != 0 ? 0.0 : x[2] > 0.55 ? 100.0 : 1.0; });
+  rb::HistoryRow row;
+  w.history(row);
+  const auto get = [&](const std::string& name) -> double {
+    for (const auto& c : row.columns())
+      if (c.name == name) return c.value;
+    ADD_FAILURE() << "no column " << name;
+    return NAN;
+  };
+  EXPECT_EQ(get("u_max_water_m_s"), 100.0);
+  EXPECT_EQ(get("u_max_bulk_water_m_s"), 1.0);
+  const auto a = w.alpha(), p = w.pressure();
+  double pb = 0, pmax = 0;
+  for (std::size_t c = 0; c < a.size(); ++c) {
+    pmax = std::max(pmax, p[c]);
+    if (a[c] >= 0.5) pb = std::max(pb, p[c]);
+  }
+  EXPECT_GT(pb, 0.0);
+  EXPECT_EQ(get("p_max_bulk_water_Pa"), pb);
+  EXPECT_EQ(get("p_max_water_Pa"), pmax);
 }
 
 TEST(WaterGrid, SphereVolumeConvergesWithSamples) {
