@@ -5,15 +5,20 @@
 //   Euler step on a 64³ and a 96³ box half filled with water (issue #3's figure of merit)
 //   contact: narrow-phase pair evaluations per second (and contact points per second) of a pile of
 //   (k+1)³ touching 1 m blocks on a plane, 10³ and about 10⁴ blocks (issue #4's figure of merit)
+//   cohesive interfaces: points per second of a bonded rock of (k+1)³ blocks, and their cost per
+//   step over the cost of the elements they join (issue #5 item 7: at most 1)
 // Run: cmake --build build --target benchmarks   (start-up excluded by the framework)
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include <petscsys.h>
 
 #include "coupling/contact.hpp"
+#include "lagrange/cohesive.hpp"
 #include "euler/eos.hpp"
 #include "euler/water_grid.hpp"
 #include "lagrange/block_mesh.hpp"
@@ -166,6 +171,57 @@ void BM_contact_pile(benchmark::State& state) {
   state.counters["pairs/step"] = pairs / double(state.iterations());
 }
 BENCHMARK(BM_contact_pile)->Arg(10)->Arg(22)->Unit(benchmark::kMillisecond);
+
+// A bonded source rock of (k+1)³ single-element 1 m blocks, every face between two blocks joined
+// by a cohesive interface (4 points per face pair), stretched by 1e-4 so that every point carries a
+// bonded traction (K δ = 0.4 MPa, below the 0.8 MPa strength: the state does not change). Timed:
+// the interfaces' evaluation (Cohesive::compute_forces), and in the same run the hexahedron kernel
+// over the elements they join; the counter cost_over_elements is the ratio of the two per step.
+void BM_cohesive_interfaces(benchmark::State& state) {
+  using namespace rb::lagrange;
+  rb::SourceRockConfig cfg;
+  const long n = state.range(0);
+  cfg.size = {double(n), double(n), double(n)};
+  cfg.center = {0, 0, 0.5 * double(n)};
+  cfg.k = n - 1;
+  cfg.m = 1;
+  cfg.material = 0;
+  BlockMesh mesh;
+  mesh.add_source_rock(cfg);
+  for (std::size_t i = 0; i < mesh.nodes(); ++i)
+    mesh.x[i] *= 1.0001, mesh.y[i] *= 1.0001, mesh.z[i] = cfg.center[2] + 1.0001 * (mesh.z[i] - cfg.center[2]);
+  const auto law = StVenantKirchhoff::from_young_poisson(10e9, 0.25, 2500);
+  auto solids = std::make_shared<Solids>(PETSC_COMM_SELF, mesh, std::vector{law});
+  CohesiveLaw cl;
+  cl.K_Pa_m = 10e9 / 2.5;
+  Cohesive coh(PETSC_COMM_SELF, solids, std::vector{cl});
+  rb::StepContext s;
+  s.dt = s.dt_prev = 1e-5;
+  coh.compute_forces(s);
+  const Hex8Reference ref({mesh.X, mesh.Y, mesh.Z}, mesh.hex);
+  std::vector<double> fx(mesh.nodes()), fy(mesh.nodes()), fz(mesh.nodes());
+  const ElementRange all{0, rb::Index(mesh.elements())};
+  double t_coh = 0, t_el = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    coh.compute_forces(s);
+    const auto t1 = std::chrono::steady_clock::now();
+    auto r = internal_forces(ref, mesh.hex, law, all, {mesh.x, mesh.y, mesh.z}, {fx, fy, fz}, Hex8ForceOptions{});
+    const auto t2 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(r);
+    benchmark::DoNotOptimize(fx.data());
+    t_coh += std::chrono::duration<double>(t1 - t0).count(), t_el += std::chrono::duration<double>(t2 - t1).count();
+  }
+  if (coh.stats().points_damaged + coh.stats().points_failed != 0) state.SkipWithError("interfaces damaged");
+  const double iters = double(state.iterations());
+  state.counters["blocks"] = double(mesh.blocks());
+  state.counters["points"] = double(coh.stats().points);
+  state.counters["points/s"] = benchmark::Counter(double(coh.stats().points) * iters / t_coh);
+  state.counters["us_interfaces"] = 1e6 * t_coh / iters;
+  state.counters["us_elements"] = 1e6 * t_el / iters;
+  state.counters["cost_over_elements"] = t_coh / t_el;
+}
+BENCHMARK(BM_cohesive_interfaces)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
