@@ -163,6 +163,11 @@ void Cohesive::evaluate(bool update) {
   const std::span<const std::uint8_t> owned = solids_->node_owned();
   const auto own_node = [owned](std::size_t j) { return owned[j] != 0; };
   const auto counted = [&](std::size_t q) { return all_own || solids_->owns_block(std::size_t(pairs_[q].first)); };
+  // Each law's initiation separations δn0 = tn0 / K, δs0 = ts0 / K, once per evaluation (they were
+  // two divisions per face; the values are the same).
+  law_dn0_.resize(laws_.size()), law_ds0_.resize(laws_.size());
+  for (std::size_t l = 0; l < laws_.size(); ++l)
+    law_dn0_[l] = laws_[l].tn0_Pa / laws_[l].K_Pa_m, law_ds0_[l] = laws_[l].ts0_Pa / laws_[l].K_Pa_m;
   for (std::size_t fc = 0; fc < nf; ++fc) {
     const auto pair = std::size_t(face_pair_[fc]);
     if (!evaluates_pair(pair)) continue;
@@ -171,8 +176,9 @@ void Cohesive::evaluate(bool update) {
       if (acc) n_failed += 4, faces_failed += 1, max_damage = 1;
       continue;
     }
-    const CohesiveLaw& L = laws_[std::size_t(face_set_[fc])];
-    const double K = L.K_Pa_m, dn0 = L.tn0_Pa / K, ds0 = L.ts0_Pa / K, dd = L.delta_d_m, mu = L.friction;
+    const auto set = std::size_t(face_set_[fc]);
+    const CohesiveLaw& L = laws_[set];
+    const double K = L.K_Pa_m, dn0 = law_dn0_[set], ds0 = law_ds0_[set], dd = L.delta_d_m, mu = L.friction;
     const double ds0_sq = ds0 * ds0;
     const double slide = opt_.release_slide * face_side_[fc];
     const std::int64_t* na = &node_a_[4 * fc];
