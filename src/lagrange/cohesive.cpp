@@ -72,6 +72,8 @@ Cohesive::Cohesive(MPI_Comm comm, std::shared_ptr<Solids> solids, std::vector<Co
                              << " >= 0");
   }
   RB_CHECK(opt_.release_slide > 0, "cohesive: release_slide " << opt_.release_slide << " must be > 0");
+  // Each law's initiation separations δn0 = tn0 / K, δs0 = ts0 / K (evaluate used to divide per face).
+  for (const auto& L : laws_) law_dn0_.push_back(L.tn0_Pa / L.K_Pa_m), law_ds0_.push_back(L.ts0_Pa / L.K_Pa_m);
   const BlockMesh& m = solids_->mesh();
   const std::size_t nf = m.iface_faces();
   face_set_ = m.iface_set;
@@ -163,11 +165,6 @@ void Cohesive::evaluate(bool update) {
   const std::span<const std::uint8_t> owned = solids_->node_owned();
   const auto own_node = [owned](std::size_t j) { return owned[j] != 0; };
   const auto counted = [&](std::size_t q) { return all_own || solids_->owns_block(std::size_t(pairs_[q].first)); };
-  // Each law's initiation separations δn0 = tn0 / K, δs0 = ts0 / K, once per evaluation (they were
-  // two divisions per face; the values are the same).
-  law_dn0_.resize(laws_.size()), law_ds0_.resize(laws_.size());
-  for (std::size_t l = 0; l < laws_.size(); ++l)
-    law_dn0_[l] = laws_[l].tn0_Pa / laws_[l].K_Pa_m, law_ds0_[l] = laws_[l].ts0_Pa / laws_[l].K_Pa_m;
   for (std::size_t fc = 0; fc < nf; ++fc) {
     const auto pair = std::size_t(face_pair_[fc]);
     if (!evaluates_pair(pair)) continue;

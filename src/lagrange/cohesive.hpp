@@ -171,7 +171,7 @@ class Cohesive final : public Module {
   MPI_Comm comm_;
   std::shared_ptr<Solids> solids_;
   std::vector<CohesiveLaw> laws_;
-  std::vector<double> law_dn0_, law_ds0_;  ///< per law: tn0 / K, ts0 / K [m] (evaluate's scratch)
+  std::vector<double> law_dn0_, law_ds0_;  ///< per law: tn0 / K, ts0 / K [m] (from laws_, constant)
   CohesiveOptions opt_;
   std::function<void(std::int32_t, std::int32_t)> release_hook_;
 
