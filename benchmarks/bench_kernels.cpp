@@ -121,20 +121,17 @@ BENCHMARK(BM_euler_box_half_full)
     ->Args({64, 0, 50})->Args({64, 1, 50})->Args({96, 0, 50})->Args({96, 1, 50})->Args({96, 0, 10})->Args({96, 1, 10})
     ->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-// Contact search and forces of a cube of (k+1)³ unit blocks, each blown up by 1e-4 about its
-// centre so that every face touches its neighbours' (and the bottom layer the ground): every
-// block pair across a face, an edge or a corner is a narrow-phase evaluation. Only the contact
-// phase is timed (the element forces are BM_hex8_internal_forces).
-void BM_contact_pile(benchmark::State& state) {
-  using namespace rb::lagrange;
+// A cube of n³ single-element 1 m blocks resting on z = 0 (the source-rock generator with k = n − 1),
+// each block scaled by `factor` about its own centre: > 1 makes neighbouring faces overlap, < 1 opens
+// them.
+rb::lagrange::BlockMesh unit_block_cube(long n, double factor) {
   rb::SourceRockConfig cfg;
-  const long n = state.range(0);
   cfg.size = {double(n), double(n), double(n)};
   cfg.center = {0, 0, 0.5 * double(n)};
   cfg.k = n - 1;
   cfg.m = 1;
   cfg.material = 0;
-  BlockMesh mesh;
+  rb::lagrange::BlockMesh mesh;
   mesh.add_source_rock(cfg);
   for (std::size_t b = 0; b < mesh.blocks(); ++b) {
     double c[3] = {0, 0, 0};
@@ -144,11 +141,22 @@ void BM_contact_pile(benchmark::State& state) {
     }
     for (int a = 0; a < 8; ++a) {
       const auto id = std::size_t(8 * b + std::size_t(a));
-      mesh.x[id] = c[0] + 1.0001 * (mesh.x[id] - c[0]);
-      mesh.y[id] = c[1] + 1.0001 * (mesh.y[id] - c[1]);
-      mesh.z[id] = c[2] + 1.0001 * (mesh.z[id] - c[2]);
+      mesh.x[id] = c[0] + factor * (mesh.x[id] - c[0]);
+      mesh.y[id] = c[1] + factor * (mesh.y[id] - c[1]);
+      mesh.z[id] = c[2] + factor * (mesh.z[id] - c[2]);
     }
   }
+  return mesh;
+}
+
+// Contact search and forces of a cube of (k+1)³ unit blocks, each blown up by 1e-4 about its
+// centre so that every face touches its neighbours' (and the bottom layer the ground): every
+// block pair across a face, an edge or a corner is a narrow-phase evaluation. Only the contact
+// phase is timed (the element forces are BM_hex8_internal_forces).
+void BM_contact_pile(benchmark::State& state) {
+  using namespace rb::lagrange;
+  const long n = state.range(0);
+  const BlockMesh mesh = unit_block_cube(n, 1.0001);
   const auto law = StVenantKirchhoff::from_young_poisson(10e9, 0.25, 2500);
   auto solids = std::make_shared<Solids>(PETSC_COMM_SELF, mesh, std::vector{law});
   PlaneParams p;
@@ -173,23 +181,14 @@ void BM_contact_pile(benchmark::State& state) {
 BENCHMARK(BM_contact_pile)->Arg(10)->Arg(22)->Unit(benchmark::kMillisecond);
 
 // A bonded source rock of (k+1)³ single-element 1 m blocks, every face between two blocks joined
-// by a cohesive interface (4 points per face pair), stretched by 1e-4 so that every point carries a
-// bonded traction (K δ = 0.4 MPa, below the 0.8 MPa strength: the state does not change). Timed:
+// by a cohesive interface (4 points per face pair), each block shrunk by 1e-4 about its centre so
+// that every interface opens by 1e-4 m and carries a bonded tension (K δ = 0.4 MPa, below the
+// 0.8 MPa strength: the state does not change). Timed:
 // the interfaces' evaluation (Cohesive::compute_forces), and in the same run the hexahedron kernel
 // over the elements they join; the counter cost_over_elements is the ratio of the two per step.
 void BM_cohesive_interfaces(benchmark::State& state) {
   using namespace rb::lagrange;
-  rb::SourceRockConfig cfg;
-  const long n = state.range(0);
-  cfg.size = {double(n), double(n), double(n)};
-  cfg.center = {0, 0, 0.5 * double(n)};
-  cfg.k = n - 1;
-  cfg.m = 1;
-  cfg.material = 0;
-  BlockMesh mesh;
-  mesh.add_source_rock(cfg);
-  for (std::size_t i = 0; i < mesh.nodes(); ++i)
-    mesh.x[i] *= 1.0001, mesh.y[i] *= 1.0001, mesh.z[i] = cfg.center[2] + 1.0001 * (mesh.z[i] - cfg.center[2]);
+  const BlockMesh mesh = unit_block_cube(state.range(0), 0.9999);
   const auto law = StVenantKirchhoff::from_young_poisson(10e9, 0.25, 2500);
   auto solids = std::make_shared<Solids>(PETSC_COMM_SELF, mesh, std::vector{law});
   CohesiveLaw cl;
