@@ -155,11 +155,32 @@ void Contact::Points::clear() {
   manifold.clear(), block.clear(), partner.clear();
 }
 
+void Contact::Points::keep(const std::vector<std::uint8_t>& mask) {
+  const std::size_t n = size();
+  const auto compact = [&](auto& v, std::size_t per) {
+    if (v.size() != per * n) return;  // a list the checkpoint does not hold (rebuilt by the next step)
+    std::size_t o = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (mask[i])
+        for (std::size_t q = 0; q < per; ++q) v[o++] = v[per * i + q];
+    v.resize(o);
+  };
+  for (auto* v : {&key_a, &key_b}) compact(*v, 1);
+  for (auto* v : {&node_a, &node_b}) compact(*v, 4);
+  for (auto* v : {&w_a, &w_b}) compact(*v, 4);
+  for (auto* v : {&kind, &na, &nb, &matched, &has_prev, &lat, &face}) compact(*v, 1);
+  for (auto* v : {&nx, &ny, &nz, &depth, &px, &py, &pz, &k, &mu, &m_eff, &sx, &sy, &sz, &ddot, &fd, &ddot_prev,
+                  &fd_prev, &off})
+    compact(*v, 1);
+  for (auto* v : {&manifold, &block, &partner}) compact(*v, 1);
+}
+
 Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
                  std::vector<lagrange::StVenantKirchhoff> materials, lagrange::TerrainMesh terrain,
                  const ContactOptions& options)
     : comm_(comm), solids_(std::move(solids)), terrain_(std::move(terrain)), opt_(options) {
   RB_CHECK(solids_, "contact: no solids");
+  MPI_Comm_rank(comm_, &rank_);
   RB_CHECK(opt_.penalty_factor > 0 && opt_.tangential_ratio > 0,
            "contact: penalty factor " << opt_.penalty_factor << " and k_t/k_p " << opt_.tangential_ratio
                                       << " must be > 0");
@@ -465,7 +486,7 @@ void Contact::update_geometry() {
 }
 
 // The blocks whose geometry the narrow phase reads: both blocks of every listed pair not bonded
-// (and, distributed, with a block of this rank's), and this rank's blocks listed with terrain
+// (and, distributed, evaluated by this rank), and this rank's blocks listed with terrain
 // triangles. Between list rebuilds only they are updated (session 13): the bonded k = 19 rock spent
 // 10 % of its step on the geometry of 8000 blocks of which only the base layer touches anything,
 // and on 2 ranks every rank updated every block. A block that becomes active gets its geometry at once.
@@ -476,7 +497,7 @@ void Contact::refresh_active(bool geometry_is_current) {
   geom_active_.assign(nb, 0);
   for (std::size_t p = 0; p < bb_pairs_.size(); ++p) {
     const auto [a, b] = bb_pairs_[p];
-    if (!bb_excluded_[p] && (own_block(a) || own_block(b))) geom_active_[std::size_t(a)] = 1, geom_active_[std::size_t(b)] = 1;
+    if (!bb_excluded_[p] && evaluates_pair(a, b)) geom_active_[std::size_t(a)] = 1, geom_active_[std::size_t(b)] = 1;
   }
   for (const auto& [b, t] : bt_pairs_)
     if (own_block(b)) geom_active_[std::size_t(b)] = 1;
@@ -1251,13 +1272,13 @@ void Contact::compute_forces(const StepContext& st) {
     active_stale_ = true;
   }
   if (active_stale_) refresh_active(all), active_stale_ = false;
-  // Distributed blocks (lagrange::Solids::distributed): a rank evaluates every pair with a block
-  // of its own, so a pair across two ranks is evaluated on both, identically (the same x, v and
-  // history); each applies the forces to its own nodes only, and a point's energy, dissipation and
-  // statistics are counted by the rank owning the point's side-A block (P.block).
+  // Distributed blocks (lagrange::Solids::distributed): every pair is evaluated by one rank
+  // (evaluates_pair), which keeps its history and counts its energy, dissipation and statistics; its
+  // forces on another rank's nodes are sent to that rank (send_foreign_forces). Until session 16 a
+  // pair across two ranks was evaluated on both: 30 % of the pairs of the 30-s avalanche's deposit.
   const bool all_own = !solids_->distributed();
   for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
-    if (!bb_excluded_[p] && (own_block(bb_pairs_[p].first) || own_block(bb_pairs_[p].second)))
+    if (!bb_excluded_[p] && evaluates_pair(bb_pairs_[p].first, bb_pairs_[p].second))
       block_pair(p, bb_pairs_[p].first, bb_pairs_[p].second);
   const std::size_t n_bb = cur_.size();
   for (std::size_t r = 0; r < bt_pairs_.size();) {
@@ -1281,7 +1302,7 @@ void Contact::compute_forces(const StepContext& st) {
   // points of one manifold are consecutive (made pair by pair), so a node counts a manifold once.
   if (all_own) {
     for (const auto node : manifold_nodes_) node_manifolds_[std::size_t(node)] = 0, node_last_manifold_[std::size_t(node)] = -1;
-  } else {  // the exchange below fills every node's count
+  } else {  // the sum over the ranks below gives every node's count
     std::fill(node_manifolds_.begin(), node_manifolds_.end(), 0);
     std::fill(node_last_manifold_.begin(), node_last_manifold_.end(), -1);
   }
@@ -1297,18 +1318,20 @@ void Contact::compute_forces(const StepContext& st) {
     for (int q = 0; q < P.na[i]; ++q) count_node(P.node_a[4 * i + std::size_t(q)], P.w_a[4 * i + std::size_t(q)], mf);
     for (int q = 0; q < P.nb[i]; ++q) count_node(P.node_b[4 * i + std::size_t(q)], P.w_b[4 * i + std::size_t(q)], mf);
   }
-  // Distributed blocks: a rank sees every manifold on its own nodes (each involves one of its
-  // blocks) but not all of those on another rank's nodes; the owners' counts are exchanged, so
-  // that both ranks evaluating a pair give its points the same dashpot.
-  if (!all_own) solids_->exchange_owned_counts(node_manifolds_);
+  // Distributed blocks: each manifold is evaluated by one rank, so a node's count is the sum of
+  // the ranks' counts (the dashpots of a node's manifolds share the same budget on every rank).
+  if (!all_own)
+    MPI_Allreduce(MPI_IN_PLACE, node_manifolds_.data(), int(node_manifolds_.size()), MPI_INT32_T, MPI_SUM, comm_);
 
   const auto v = solids_->velocities();
   const auto mass = solids_->nodal_mass();
   auto f = solids_->external_force();
   auto g = solids_->gershgorin_workspace();
   const bool apply = st.dt > 0;  // the constructor's evaluation of x(0) applies nothing
-  const std::span<const std::uint8_t> owned = solids_->node_owned();
-  const auto own_node = [owned](std::int64_t j) { return owned[std::size_t(j)] != 0; };
+  // A point's force on a node with its Gershgorin row sums, into the node's order-free sums.
+  const auto load = [&](std::int64_t node, double fx, double fy, double fz, double kq, double cq) {
+    load_node(std::size_t(node), fx, fy, fz, kq, cq);
+  };
   const double dt_u = st.dt_prev, kt_ratio = opt_.tangential_ratio;
   double e_pen = 0, d_slip = 0, d_damp = 0, area = 0;
   stats_.max_depth_m = 0, stats_.max_depth_rel = 0, stats_.max_depth_block = -1;
@@ -1346,9 +1369,8 @@ void Contact::compute_forces(const StepContext& st) {
     const double d_dot_n = d_dot;
     const double Fd = c * d_dot_n;
     const double Fn = k * d + Fd;
-    const double acc = own_block(P.block[i]) ? 1.0 : 0.0;  // this rank counts the point's energy
     // Work of the damping force over the step just done (trapezoidal, as the kinetic energy).
-    d_damp += acc * 0.5 * (P.fd_prev[i] + Fd) * d_dot * dt_u;
+    d_damp += 0.5 * (P.fd_prev[i] + Fd) * d_dot * dt_u;
     P.ddot[i] = d_dot, P.fd[i] = Fd;
     // Coulomb friction: elastic predictor, return mapping onto the cone.
     const V3 s0{P.sx[i], P.sy[i], P.sz[i]};  // the spring of x(n−1), turned into this tangent plane
@@ -1364,12 +1386,12 @@ void Contact::compute_forces(const StepContext& st) {
       // what the bodies lost minus what the spring stores, ½ k_t (s0 + s)·slip. (μ F_n(n) |slip|,
       // the force of x(n) alone, missed it whenever F_n changed: 1.3e-3 of the work of a block
       // sliding to rest on its rocking corners.)
-      d_slip += acc * 0.5 * kt * dot(s0 + s_new, slip);
+      d_slip += 0.5 * kt * dot(s0 + s_new, slip);
       Ft = Fs, s = s_new;
     }
     P.sx[i] = s.x, P.sy[i] = s.y, P.sz[i] = s.z;
-    e_pen += acc * (0.5 * k * d * d + 0.5 * kt * dot(s, s));
-    if (apply && !P.has_prev[i] && acc != 0) {
+    e_pen += 0.5 * k * d * d + 0.5 * kt * dot(s, s);
+    if (apply && !P.has_prev[i]) {
       onset += 0.5 * k * d * d;  // a point that starts at depth d: energy the integrator did not see come in
       onset_rel = std::max(onset_rel, d / side_[std::size_t(P.block[i])]);
     }
@@ -1385,40 +1407,21 @@ void Contact::compute_forces(const StepContext& st) {
       const auto jp = std::size_t(P.partner[i]);
       const V3 Fp = (-k * d) * V3{P.nx[jp], P.ny[jp], P.nz[jp]};
       for (int q = 0; q < P.na[jp]; ++q) {
-        const auto j = std::size_t(P.node_a[4 * jp + std::size_t(q)]);
         const double wq = P.w_a[4 * jp + std::size_t(q)];
-        if (!own_node(std::int64_t(j))) continue;
-        f.x[j] += wq * Fp.x, f.y[j] += wq * Fp.y, f.z[j] += wq * Fp.z;
-        if (node_k_[j] == 0) loaded_nodes_.push_back(std::int64_t(j));
-        node_k_[j] += std::abs(wq) * kg;
+        load(P.node_a[4 * jp + std::size_t(q)], wq * Fp.x, wq * Fp.y, wq * Fp.z, std::abs(wq) * kg, 0.0);
       }
       for (int q = 0; q < P.nb[jp]; ++q) {
-        const auto j = std::size_t(P.node_b[4 * jp + std::size_t(q)]);
         const double wq = P.w_b[4 * jp + std::size_t(q)];
-        if (!own_node(std::int64_t(j))) continue;
-        f.x[j] -= wq * Fp.x, f.y[j] -= wq * Fp.y, f.z[j] -= wq * Fp.z;
-        if (node_k_[j] == 0) loaded_nodes_.push_back(std::int64_t(j));
-        node_k_[j] += std::abs(wq) * kg;
+        load(P.node_b[4 * jp + std::size_t(q)], -wq * Fp.x, -wq * Fp.y, -wq * Fp.z, std::abs(wq) * kg, 0.0);
       }
     }
     if (apply) {
-      for (int q = 0; q < ca; ++q) {
-        const auto j = std::size_t(na[q]);
-        if (!own_node(na[q])) continue;
-        f.x[j] += wa[q] * F.x, f.y[j] += wa[q] * F.y, f.z[j] += wa[q] * F.z;
-        if (node_k_[j] == 0) loaded_nodes_.push_back(na[q]);
-        node_k_[j] += std::abs(wa[q]) * kg, node_c_[j] += std::abs(wa[q]) * cg;
-      }
-      for (int q = 0; q < cb; ++q) {
-        const auto j = std::size_t(nbn[q]);
-        if (!own_node(nbn[q])) continue;
-        f.x[j] -= wb[q] * F.x, f.y[j] -= wb[q] * F.y, f.z[j] -= wb[q] * F.z;
-        if (node_k_[j] == 0) loaded_nodes_.push_back(nbn[q]);
-        node_k_[j] += std::abs(wb[q]) * kg, node_c_[j] += std::abs(wb[q]) * cg;
-      }
+      for (int q = 0; q < ca; ++q)
+        load(na[q], wa[q] * F.x, wa[q] * F.y, wa[q] * F.z, std::abs(wa[q]) * kg, std::abs(wa[q]) * cg);
+      for (int q = 0; q < cb; ++q)
+        load(nbn[q], -wb[q] * F.x, -wb[q] * F.y, -wb[q] * F.z, std::abs(wb[q]) * kg, std::abs(wb[q]) * cg);
     }
     // Statistics.
-    if (acc == 0) continue;
     ++counted;
     if (i < n_bb) ++counted_bb;
     const auto blk = std::size_t(P.block[i]);
@@ -1447,7 +1450,7 @@ void Contact::compute_forces(const StepContext& st) {
   // error of the integrator itself (docs/contact.md).
   if (apply)
     for (std::size_t j = 0; j < prev_.size(); ++j) {
-      if (prev_.matched[j] || !own_block(prev_.block[j])) continue;
+      if (prev_.matched[j]) continue;
       offset += 0.5 * prev_.k[j] * prev_.depth[j] * prev_.depth[j];
       V3 vrj{0, 0, 0};
       for (int q = 0; q < prev_.na[j]; ++q) {
@@ -1463,6 +1466,7 @@ void Contact::compute_forces(const StepContext& st) {
       d_damp -= 0.5 * prev_.fd[j] * dot(nj, vrj) * dt_u;             // F_d(n−1) n · Δx_rel, ḋ = −n·v_rel
       d_slip += 0.5 * ktj * dot(sj, sj) + 0.5 * ktj * dot(sj, vrj) * dt_u;  // ½ k_t |s|² − ½ F_t(n−1)·Δx_rel
     }
+  if (apply) apply_node_sums(f);
   // The nodes' Gershgorin sums: contact springs, then the damping factor of the node's highest
   // mode. The step of the next increment is chosen before its contacts are known, so a node
   // remembers its largest contact stiffness and damping, fading by 1 % a step: a resting contact
@@ -1555,6 +1559,111 @@ void Contact::include_block_pairs(const std::vector<std::pair<std::int32_t, std:
   std::set_difference(excluded_.begin(), excluded_.end(), keys.begin(), keys.end(), std::back_inserter(kept));
   excluded_.swap(kept);
   bb_excluded_stale_ = true;
+}
+
+// ---- distributed blocks: one evaluation per pair -------------------------------------------------
+
+namespace {
+// Knuth's TwoSum: s + e == a + b exactly, s = fl(a + b).
+inline void two_sum(double a, double b, double& s, double& e) {
+  s = a + b;
+  const double bb = s - a;
+  e = (a - (s - bb)) + (b - bb);
+}
+}  // namespace
+
+// A node's contact force is a sum over the points acting on it. Summed in the order the points are
+// made, its rounding depends on that order, i.e. on how the pairs are split over the ranks, and an
+// avalanche amplifies a last-bit difference to 1e-6 of the centre of mass within 200 steps (measured:
+// a 1e-15 change of one velocity gives 2.6e-5). The sums are kept as double-doubles (error below
+// 2^-106 of the terms) and rounded once, so the same points give the same force on any number of
+// ranks, except where the exact sum falls within that error of a rounding boundary.
+void Contact::load_node(std::size_t j, double fx, double fy, double fz, double k, double c) {
+  if (sum_mark_.empty()) {
+    sum_hi_.assign(kSums * node_k_.size(), 0.0), sum_lo_.assign(kSums * node_k_.size(), 0.0);
+    sum_mark_.assign(node_k_.size(), 0);
+  }
+  if (!sum_mark_[j]) sum_mark_[j] = 1, sum_nodes_.push_back(std::int64_t(j));
+  const double in[kSums] = {fx, fy, fz, k, c};
+  double* hi = &sum_hi_[kSums * j];
+  double* lo = &sum_lo_[kSums * j];
+  for (int q = 0; q < kSums; ++q) {
+    double e;
+    two_sum(hi[q], in[q], hi[q], e);
+    lo[q] += e;
+  }
+}
+
+void Contact::apply_node_sums(lagrange::Vec3Spans f) {
+  if (solids_->distributed()) {
+    // The touched nodes of other ranks as 1 + 2 kSums doubles (node id, the sums' hi and lo) to
+    // their owners, who merge them into their own sums.
+    int size = 1;
+    MPI_Comm_size(comm_, &size);
+    const auto nr = std::size_t(size);
+    constexpr int kRec = 1 + 2 * kSums;
+    ff_send_n_.assign(nr, 0), ff_recv_n_.assign(nr, 0), ff_send_at_.assign(nr, 0), ff_recv_at_.assign(nr, 0);
+    for (const auto node : sum_nodes_) {
+      const int r = solids_->node_owner(std::size_t(node));
+      if (r != rank_) ff_send_n_[std::size_t(r)] += kRec;
+    }
+    MPI_Alltoall(ff_send_n_.data(), 1, MPI_INT, ff_recv_n_.data(), 1, MPI_INT, comm_);
+    int ns = 0, nrv = 0;
+    for (std::size_t r = 0; r < nr; ++r)
+      ff_send_at_[r] = ns, ff_recv_at_[r] = nrv, ns += ff_send_n_[r], nrv += ff_recv_n_[r];
+    ff_send_.resize(std::size_t(ns)), ff_recv_.resize(std::size_t(nrv));
+    std::vector<int>& at = ff_send_n_;  // the packing cursor, then the counts again
+    for (std::size_t r = 0; r < nr; ++r) at[r] = ff_send_at_[r];
+    for (const auto node : sum_nodes_) {
+      const auto j = std::size_t(node);
+      const auto r = std::size_t(solids_->node_owner(j));
+      if (int(r) == rank_) continue;
+      double* o = ff_send_.data() + at[r];
+      o[0] = double(node);
+      for (int q = 0; q < kSums; ++q) o[1 + q] = sum_hi_[kSums * j + q], o[1 + kSums + q] = sum_lo_[kSums * j + q];
+      at[r] += kRec;
+    }
+    for (std::size_t r = 0; r < nr; ++r) at[r] -= ff_send_at_[r];
+    MPI_Alltoallv(ff_send_.data(), ff_send_n_.data(), ff_send_at_.data(), MPI_DOUBLE, ff_recv_.data(),
+                  ff_recv_n_.data(), ff_recv_at_.data(), MPI_DOUBLE, comm_);
+    const std::size_t nn = node_k_.size();
+    for (std::size_t p = 0; p + kRec <= ff_recv_.size(); p += kRec) {
+      const auto j = std::size_t(ff_recv_[p]);
+      RB_CHECK(j < nn && solids_->owns_node(j), "contact: a rank sent forces for node " << j << ", not this rank's");
+      if (sum_mark_.empty()) load_node(j, 0, 0, 0, 0, 0);  // allocates the sums
+      if (!sum_mark_[j]) sum_mark_[j] = 1, sum_nodes_.push_back(std::int64_t(j));
+      for (int q = 0; q < kSums; ++q) {
+        double e;
+        two_sum(sum_hi_[kSums * j + q], ff_recv_[p + 1 + q], sum_hi_[kSums * j + q], e);
+        sum_lo_[kSums * j + q] += e + ff_recv_[p + 1 + kSums + q];
+      }
+    }
+  }
+  for (const auto node : sum_nodes_) {
+    const auto j = std::size_t(node);
+    double* hi = &sum_hi_[kSums * j];
+    double* lo = &sum_lo_[kSums * j];
+    if (solids_->owns_node(j)) {
+      f.x[j] += hi[0] + lo[0], f.y[j] += hi[1] + lo[1], f.z[j] += hi[2] + lo[2];
+      node_k_[j] = hi[3] + lo[3], node_c_[j] = hi[4] + lo[4];
+      loaded_nodes_.push_back(node);
+    }
+    for (int q = 0; q < kSums; ++q) hi[q] = 0.0, lo[q] = 0.0;
+    sum_mark_[j] = 0;
+  }
+  sum_nodes_.clear();
+}
+
+void Contact::drop_points_evaluated_elsewhere() {
+  if (!solids_->distributed()) return;
+  const std::size_t n = cur_.size(), n_bb = bb_pairs_.size();
+  std::vector<std::uint8_t> keep(n, 1);
+  std::size_t dropped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto m = std::size_t(cur_.manifold[i]);
+    if (m < n_bb && !evaluates_pair(bb_pairs_[m].first, bb_pairs_[m].second)) keep[i] = 0, ++dropped;
+  }
+  if (dropped > 0) cur_.keep(keep);
 }
 
 bool Contact::excluded_block_pair(std::int32_t a, std::int32_t b) const {

@@ -222,6 +222,8 @@ class Contact final : public Module {
     std::vector<std::uint8_t> has_prev;
     std::vector<std::uint8_t> matched;
     void clear();
+    /// Keep the points i with keep[i] != 0, in their order (the others are dropped).
+    void keep(const std::vector<std::uint8_t>& keep);
     std::size_t size() const { return kind.size(); }
     /// Append a new point without history (tangential spring, rates and the previous step's
     /// values zero, unmatched): na / nb nodes and weights of sides A / B (the rest of the 4 slots 0),
@@ -235,8 +237,28 @@ class Contact final : public Module {
   void update_geometry();                     // every block's geometry
   void block_geometry(std::size_t b);         // corners, faces, edges and boxes of block b at x(n)
   void refresh_active(bool geometry_is_current);
-  /// This rank evaluates the block's pairs and counts its energy (every block unless distributed).
+  /// This rank owns the block: it evaluates the block's terrain pairs (every block unless distributed).
   bool own_block(std::int32_t b) const { return !solids_->distributed() || solids_->owns_block(std::size_t(b)); }
+  /// The one rank that evaluates block pair (a, b), counts its energy and keeps its history: the
+  /// blocks' owner, or for a pair across two ranks the owner of the lower block id when a + b is
+  /// even and of the higher when odd (a fixed rule, so a pair's history stays on one rank; the
+  /// pairs across two ranks split about evenly). Its forces on the other rank's nodes are sent
+  /// there (send_foreign_forces).
+  bool evaluates_pair(std::int32_t a, std::int32_t b) const {
+    if (!solids_->distributed()) return true;
+    const int ra = solids_->block_owner(std::size_t(a)), rb = solids_->block_owner(std::size_t(b));
+    if (ra == rb) return ra == rank_;
+    return ((a + b) % 2 == 0) == (a < b) ? ra == rank_ : rb == rank_;
+  }
+  /// Add a point's force on node j and its Gershgorin stiffness and damping sums to the node's
+  /// sums (double-double: the order the points come in does not change the rounded result).
+  void load_node(std::size_t j, double fx, double fy, double fz, double k, double c);
+  /// The loaded nodes' sums, rounded, into f, node_k_ and node_c_ (and loaded_nodes_); distributed,
+  /// first every rank's sums on this rank's nodes to here (collective).
+  void apply_node_sums(lagrange::Vec3Spans f);
+  /// After a restart from a checkpoint that evaluated a pair across two ranks on both (before
+  /// session 16): drop this rank's copies of the points of pairs evaluated elsewhere.
+  void drop_points_evaluated_elsewhere();
   void build_lists();
   void block_pair(std::size_t pair, std::int32_t a, std::int32_t b);
   void block_terrain_vertices(std::int32_t b, std::size_t first, std::size_t last);
@@ -318,6 +340,15 @@ class Contact final : public Module {
   std::vector<std::int32_t> node_manifolds_, node_last_manifold_;
   std::vector<std::int64_t> manifold_nodes_;  // the nodes with node_manifolds_ > 0
   std::vector<std::int64_t> loaded_nodes_;
+  // The points' sums per node of this step (load_node): force x, y, z, stiffness and damping sums,
+  // each as a double-double (hi + lo), and the nodes touched; distributed, the exchange's buffers.
+  int rank_ = 0;
+  static constexpr int kSums = 5;
+  std::vector<double> sum_hi_, sum_lo_;  // kSums per node
+  std::vector<std::uint8_t> sum_mark_;
+  std::vector<std::int64_t> sum_nodes_;
+  std::vector<int> ff_send_n_, ff_recv_n_, ff_send_at_, ff_recv_at_;
+  std::vector<double> ff_send_, ff_recv_;
   std::vector<double> node_kmem_, node_cmem_;  // per node: remembered contact stiffness, damping
   std::vector<std::int64_t> node_loaded_;      // per node: the last step (count_) its stiffness reached the memory
   std::int64_t count_ = 0;                     // compute_forces calls that applied forces

@@ -214,6 +214,11 @@ void Contact::load_state(StateReader& r) {
              "contact: checkpoint point " << i << " does not fit the blocks of this case");
   for (const auto node : mem_nodes_)
     RB_CHECK(std::size_t(node) < nn, "contact: checkpoint memory node " << node << " beyond the " << nn << " nodes");
+  for (std::size_t i = 0; i < n; ++i)
+    RB_CHECK(P.manifold[i] >= 0 && std::size_t(P.manifold[i]) < n_bb + nb,
+             "contact: checkpoint point " << i << " names manifold " << P.manifold[i] << ", beyond the lists");
+  // A checkpoint written before session 16 holds both ranks' copies of a pair across them.
+  drop_points_evaluated_elsewhere();
 }
 
 }  // namespace rb::coupling

@@ -495,10 +495,6 @@ void Solids::exchange_owned() {
                                MPI_DOUBLE, send_d_, recv_d_);
 }
 
-void Solids::exchange_owned_counts(std::span<std::int32_t> per_node) const {
-  if (!distributed_) return;
-  exchange_node_arrays<std::int32_t>({per_node.data()}, MPI_INT32_T, send_i_, recv_i_);
-}
 
 std::optional<HealthFault> Solids::check_health() const {
   // Branch-free scan first (NaN and ±Inf fail |a| <= max), then locate.

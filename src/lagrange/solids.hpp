@@ -202,13 +202,13 @@ class Solids final : public Module {
   /// nodes are not used; their x and v are the owners' copies.
   bool owns_block(std::size_t b) const { return block_owner_[b] == rank_; }
   bool owns_node(std::size_t n) const { return node_owned_[n] != 0; }
+  /// The rank owning block b / node n (this rank for every one when not distributed).
+  int block_owner(std::size_t b) const { return block_owner_[b]; }
+  int node_owner(std::size_t n) const { return block_owner_[std::size_t(node_block_[n])]; }
   /// Per node: 1 if this rank owns it.
   std::span<const std::uint8_t> node_owned() const { return node_owned_; }
   /// The number of blocks this rank owns.
   std::size_t owned_block_count() const;
-  /// Give every rank the owners' values of a per-node count (collective; a no-op when not
-  /// distributed).
-  void exchange_owned_counts(std::span<std::int32_t> per_node) const;
 
   /// One more cell array of the piece "blocks", owned by another module (the cohesive damage per
   /// element): `values` holds one entry per element and must stay valid, at the same address,
@@ -248,7 +248,6 @@ class Solids final : public Module {
   std::size_t n_owned_nodes_ = 0;
   mutable std::vector<int> exchange_counts_, exchange_firsts_;
   mutable std::vector<double> send_d_, recv_d_;
-  mutable std::vector<std::int32_t> send_i_, recv_i_;
   template <class F>
   void for_owned_nodes(F&& f) const {
     for (const auto& [n0, n1] : own_node_runs_)

@@ -946,11 +946,14 @@ TEST_P(OwnedBlocks, FollowTheOneRankTrajectory) {
   // Issue #4 item 8: a 125-block pile (a 12.5 m cube of 5 x 5 x 5 separate 2.5 m blocks) is thrown
   // onto a 30° plane (μ = 0.2, e = 0.5) and breaks up on it, 200 steps. Run once with every block
   // on one rank (MPI_COMM_SELF on rank 0) and once with the blocks owned by all ranks
-  // (SolidsOptions::distribute: each rank integrates a slab of the pile and evaluates every pair
-  // with a block of its own). Truth: the ranks only split the work, so the centre of mass, the
-  // step sequence and the ledger agree to round-off (the issue asks ≤ 1e-9 relative); contact
-  // forces on a node are summed in the same order on its owner, so the difference measured is
-  // ~1e-14. On one rank the two runs are the same run. The bonded variant joins the blocks by
+  // (SolidsOptions::distribute: each rank integrates a slab of the pile; each pair is evaluated
+  // by one rank, which sends its forces on the other rank's nodes there). Truth: the ranks only
+  // split the work, so the centre of mass, the step sequence and the ledger agree to round-off (the
+  // issue asks ≤ 1e-9 relative). The pile is chaotic (a 1e-15 change of one initial velocity moves
+  // its centre of mass by 2.6e-5 relative within the 200 steps), so this holds only because a
+  // node's contact force is summed order-free (double-double, Contact::load_node) and the other
+  // forces in the same order on its owner: the difference measured is ~4e-15 (1.6e-6 with the
+  // contact forces summed in point order). On one rank the two runs are the same run. The bonded variant joins the blocks by
   // cohesive planes of 5 MPa, which the 8 m/s impact partly breaks (measured: 206 of the 300 pairs
   // released). Releases found on either rank reach both (Cohesive::evaluate), so the same pairs
   // are released at the same steps.
