@@ -1336,7 +1336,7 @@ void Contact::compute_forces(const StepContext& st) {
   double e_pen = 0, d_slip = 0, d_damp = 0, area = 0;
   stats_.max_depth_m = 0, stats_.max_depth_rel = 0, stats_.max_depth_block = -1;
   std::size_t edges = 0, counted = 0, counted_bb = 0;
-  double onset = 0, onset_rel = 0, offset = 0;
+  double onset = 0, onset_rel = 0, offset = 0, onset_entry = 0, offset_exit = 0;
   for (std::size_t i = 0; i < np; ++i) {
     const std::int64_t* na = &P.node_a[4 * i];
     const std::int64_t* nbn = &P.node_b[4 * i];
@@ -1393,6 +1393,9 @@ void Contact::compute_forces(const StepContext& st) {
     e_pen += 0.5 * k * d * d + 0.5 * kt * dot(s, s);
     if (apply && !P.has_prev[i]) {
       onset += 0.5 * k * d * d;  // a point that starts at depth d: energy the integrator did not see come in
+      // … of which the points that were outside at x(n−1) (d − ḋ Δt ≤ 0): real entries, not a
+      // point re-made on another feature of a manifold that was already in contact.
+      if (d <= d_dot * dt_u) onset_entry += 0.5 * k * d * d;
       onset_rel = std::max(onset_rel, d / side_[std::size_t(P.block[i])]);
     }
     const V3 F = Fn * n + Ft;
@@ -1465,6 +1468,8 @@ void Contact::compute_forces(const StepContext& st) {
       const double ktj = kt_ratio * prev_.k[j];
       d_damp -= 0.5 * prev_.fd[j] * dot(nj, vrj) * dt_u;             // F_d(n−1) n · Δx_rel, ḋ = −n·v_rel
       d_slip += 0.5 * ktj * dot(sj, sj) + 0.5 * ktj * dot(sj, vrj) * dt_u;  // ½ k_t |s|² − ½ F_t(n−1)·Δx_rel
+      // Real exits: the point's depth carried to x(n), d − n·v_rel Δt, is ≤ 0.
+      if (prev_.depth[j] - dot(nj, vrj) * dt_u <= 0) offset_exit += 0.5 * prev_.k[j] * prev_.depth[j] * prev_.depth[j];
     }
   if (apply) apply_node_sums(f);
   // The nodes' Gershgorin sums: contact springs, then the damping factor of the node's highest
@@ -1510,7 +1515,8 @@ void Contact::compute_forces(const StepContext& st) {
     ++count_;
   }
   e_pen_ = e_pen;
-  if (apply) d_fric_ += d_slip, d_damp_ += d_damp, onset_J_ += onset, offset_J_ += offset;
+  if (apply) d_fric_ += d_slip, d_damp_ += d_damp, onset_J_ += onset, offset_J_ += offset,
+                onset_entry_J_ += onset_entry, offset_exit_J_ += offset_exit;
   onset_depth_rel_ = std::max(onset_depth_rel_, onset_rel);
   stats_.points = counted, stats_.points_block_block = counted_bb, stats_.points_block_terrain = counted - counted_bb;
   stats_.edge_points = edges;
@@ -1695,6 +1701,8 @@ void Contact::history(HistoryRow& row) const {
   row.set("contact_max_node_damping_ratio", stats_.max_node_damping_ratio, HistoryRow::Reduce::Max);
   row.set("contact_onset_energy_J", onset_J_);
   row.set("contact_offset_energy_J", offset_J_);
+  row.set("contact_onset_entry_energy_J", onset_entry_J_);
+  row.set("contact_offset_exit_energy_J", offset_exit_J_);
   row.set("contact_onset_max_depth_rel", onset_depth_rel_, HistoryRow::Reduce::Max);
   onset_depth_rel_ = 0;
   int rank = 0;

@@ -84,7 +84,8 @@
 // Broad phase: coupling/broad_phase.hpp (hashed grids, Verlet skin, rebuilt when some node moved
 // more than half the skin since the last build).
 //
-// All blocks live on rank 0 in this version; the other ranks hold no block and do nothing.
+// Distributed blocks (lagrange::Solids::distributed): each pair is evaluated by one rank
+// (evaluates_pair), which sends its forces on other ranks' nodes to their owners (docs/lagrange.md).
 //
 // References: J. O. Hallquist, G. L. Goudreau, D. J. Benson, CMAME 51 (1985) 107 (penalty
 // stiffness f K A²/V of the segment); P. Wriggers, "Computational Contact Mechanics", 2nd ed.,
@@ -372,6 +373,9 @@ class Contact final : public Module {
   // step (onset) and at their last step (the depth they ended at), and the deepest new point over
   // its block's side since the last history row.
   double onset_J_ = 0, offset_J_ = 0;
+  // … of them the points that entered from outside (d − ḋ Δt ≤ 0 at birth) and that left to
+  // outside (d − n·v_rel Δt ≤ 0 at the end): impacts and separations, not re-made points.
+  double onset_entry_J_ = 0, offset_exit_J_ = 0;
   mutable double onset_depth_rel_ = 0;
   ContactStats stats_;
 };

@@ -95,6 +95,8 @@ void Contact::save_state(StateWriter& w) const {
   w.per_rank("damping_J", d_damp_);
   w.per_rank("onset_J", onset_J_);
   w.per_rank("offset_J", offset_J_);
+  w.per_rank("onset_entry_J", onset_entry_J_);
+  w.per_rank("offset_exit_J", offset_exit_J_);
   w.per_rank("onset_depth_rel", onset_depth_rel_);  // the deepest new point since the last history row
   std::vector<double> st;
   if (mine) {
@@ -186,6 +188,8 @@ void Contact::load_state(StateReader& r) {
   d_fric_ = r.per_rank_share("friction_J");
   d_damp_ = r.per_rank_share("damping_J");
   if (r.has("onset_J")) onset_J_ = r.per_rank_share("onset_J"), offset_J_ = r.per_rank_share("offset_J");
+  if (r.has("onset_entry_J"))  // session 16; before it none counted
+    onset_entry_J_ = r.per_rank_share("onset_entry_J"), offset_exit_J_ = r.per_rank_share("offset_exit_J");
   onset_depth_rel_ = r.has("onset_depth_rel") ? r.per_rank_share("onset_depth_rel") : 0.0;
   std::vector<double> st(mine ? kStats : 0);
   r.pieces("stats_record", std::span<double>(st));
