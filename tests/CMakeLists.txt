@@ -121,6 +121,13 @@ add_test(NAME cli.checkpoint.contact_kill9.np2
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh kill9 $<TARGET_FILE:riverblock>
                  ${RB_CKPT_CONTACT_CASE} ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_contact_kill9_np2 2 ${RB_MPIEXEC})
 set_tests_properties(cli.checkpoint.contact_kill9.np2 PROPERTIES PROCESSORS 2)
+# A 2-rank checkpoint of the session-15 format (pairs across the ranks evaluated on both) restarts
+# with each pair's points on one rank.
+add_test(NAME cli.checkpoint.session15_np2
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/old_checkpoint_cli.sh $<TARGET_FILE:riverblock> ${RB_CKPT_CONTACT_CASE}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/checkpoint/blocks_slope_small_np2_session15.h5
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_checkpoint_session15_np2 ${RB_MPIEXEC})
+set_tests_properties(cli.checkpoint.session15_np2 PROPERTIES PROCESSORS 2)
 # The same blocks bonded by weak cohesive planes that break across the checkpoint, owned by 2 ranks.
 add_test(NAME cli.checkpoint.bonded_kill9.np2
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/checkpoint_cli.sh kill9 $<TARGET_FILE:riverblock>
