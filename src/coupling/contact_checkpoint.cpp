@@ -14,7 +14,8 @@
 //   * the cumulative friction and damping dissipation, the penalty energy and the statistics of
 //     the last evaluation (the ledger and history of a row written before the next step).
 // Everything is saved as it is, so the continuation is bitwise that of the uninterrupted run.
-// All blocks live on rank 0 in this version; a rank without blocks writes empty pieces.
+// Each rank writes its own points (distributed blocks: those of the pairs it evaluates); a rank
+// without blocks writes empty pieces.
 // Rebuilt (constant) from the case: the block and terrain geometry, the stiffness and masses.
 // Scratch of one evaluation (the per-step node stiffness, the ordering of the
 // previous points, the manifold counts, the geometry of x(n)) is recomputed by the next one.
