@@ -252,6 +252,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
   ex_.resize(12 * nb), ey_.resize(12 * nb), ez_.resize(12 * nb);
   box_.resize(nb), vbox_.resize(nb);
   node_k_.assign(m.nodes(), 0.0), node_c_.assign(m.nodes(), 0.0);
+  sum_hi_.assign(kSums * m.nodes(), 0.0), sum_lo_.assign(kSums * m.nodes(), 0.0), sum_mark_.assign(m.nodes(), 0);
   node_manifolds_.assign(m.nodes(), 0), node_last_manifold_.assign(m.nodes(), -1);
   node_kmem_.assign(m.nodes(), 0.0), node_cmem_.assign(m.nodes(), 0.0);
   node_loaded_.assign(m.nodes(), 0);
@@ -1274,7 +1275,7 @@ void Contact::compute_forces(const StepContext& st) {
   if (active_stale_) refresh_active(all), active_stale_ = false;
   // Distributed blocks (lagrange::Solids::distributed): every pair is evaluated by one rank
   // (evaluates_pair), which keeps its history and counts its energy, dissipation and statistics; its
-  // forces on another rank's nodes are sent to that rank (send_foreign_forces). Until session 16 a
+  // forces on another rank's nodes are sent to that rank (apply_node_sums). Until session 16 a
   // pair across two ranks was evaluated on both: 30 % of the pairs of the 30-s avalanche's deposit.
   const bool all_own = !solids_->distributed();
   for (std::size_t p = 0; p < bb_pairs_.size(); ++p)
@@ -1328,10 +1329,6 @@ void Contact::compute_forces(const StepContext& st) {
   auto f = solids_->external_force();
   auto g = solids_->gershgorin_workspace();
   const bool apply = st.dt > 0;  // the constructor's evaluation of x(0) applies nothing
-  // A point's force on a node with its Gershgorin row sums, into the node's order-free sums.
-  const auto load = [&](std::int64_t node, double fx, double fy, double fz, double kq, double cq) {
-    load_node(std::size_t(node), fx, fy, fz, kq, cq);
-  };
   const double dt_u = st.dt_prev, kt_ratio = opt_.tangential_ratio;
   double e_pen = 0, d_slip = 0, d_damp = 0, area = 0;
   stats_.max_depth_m = 0, stats_.max_depth_rel = 0, stats_.max_depth_block = -1;
@@ -1411,18 +1408,22 @@ void Contact::compute_forces(const StepContext& st) {
       const V3 Fp = (-k * d) * V3{P.nx[jp], P.ny[jp], P.nz[jp]};
       for (int q = 0; q < P.na[jp]; ++q) {
         const double wq = P.w_a[4 * jp + std::size_t(q)];
-        load(P.node_a[4 * jp + std::size_t(q)], wq * Fp.x, wq * Fp.y, wq * Fp.z, std::abs(wq) * kg, 0.0);
+        load_node(std::size_t(P.node_a[4 * jp + std::size_t(q)]), wq * Fp.x, wq * Fp.y, wq * Fp.z, std::abs(wq) * kg,
+                  0.0);
       }
       for (int q = 0; q < P.nb[jp]; ++q) {
         const double wq = P.w_b[4 * jp + std::size_t(q)];
-        load(P.node_b[4 * jp + std::size_t(q)], -wq * Fp.x, -wq * Fp.y, -wq * Fp.z, std::abs(wq) * kg, 0.0);
+        load_node(std::size_t(P.node_b[4 * jp + std::size_t(q)]), -wq * Fp.x, -wq * Fp.y, -wq * Fp.z,
+                  std::abs(wq) * kg, 0.0);
       }
     }
     if (apply) {
       for (int q = 0; q < ca; ++q)
-        load(na[q], wa[q] * F.x, wa[q] * F.y, wa[q] * F.z, std::abs(wa[q]) * kg, std::abs(wa[q]) * cg);
+        load_node(std::size_t(na[q]), wa[q] * F.x, wa[q] * F.y, wa[q] * F.z, std::abs(wa[q]) * kg,
+                  std::abs(wa[q]) * cg);
       for (int q = 0; q < cb; ++q)
-        load(nbn[q], -wb[q] * F.x, -wb[q] * F.y, -wb[q] * F.z, std::abs(wb[q]) * kg, std::abs(wb[q]) * cg);
+        load_node(std::size_t(nbn[q]), -wb[q] * F.x, -wb[q] * F.y, -wb[q] * F.z, std::abs(wb[q]) * kg,
+                  std::abs(wb[q]) * cg);
     }
     // Statistics.
     ++counted;
@@ -1585,10 +1586,6 @@ inline void two_sum(double a, double b, double& s, double& e) {
 // 2^-106 of the terms) and rounded once, so the same points give the same force on any number of
 // ranks, except where the exact sum falls within that error of a rounding boundary.
 void Contact::load_node(std::size_t j, double fx, double fy, double fz, double k, double c) {
-  if (sum_mark_.empty()) {
-    sum_hi_.assign(kSums * node_k_.size(), 0.0), sum_lo_.assign(kSums * node_k_.size(), 0.0);
-    sum_mark_.assign(node_k_.size(), 0);
-  }
   if (!sum_mark_[j]) sum_mark_[j] = 1, sum_nodes_.push_back(std::int64_t(j));
   const double in[kSums] = {fx, fy, fz, k, c};
   double* hi = &sum_hi_[kSums * j];
@@ -1636,7 +1633,6 @@ void Contact::apply_node_sums(lagrange::Vec3Spans f) {
     for (std::size_t p = 0; p + kRec <= ff_recv_.size(); p += kRec) {
       const auto j = std::size_t(ff_recv_[p]);
       RB_CHECK(j < nn && solids_->owns_node(j), "contact: a rank sent forces for node " << j << ", not this rank's");
-      if (sum_mark_.empty()) load_node(j, 0, 0, 0, 0, 0);  // allocates the sums
       if (!sum_mark_[j]) sum_mark_[j] = 1, sum_nodes_.push_back(std::int64_t(j));
       for (int q = 0; q < kSums; ++q) {
         double e;
@@ -1705,23 +1701,19 @@ void Contact::history(HistoryRow& row) const {
   row.set("contact_offset_exit_energy_J", offset_exit_J_);
   row.set("contact_onset_max_depth_rel", onset_depth_rel_, HistoryRow::Reduce::Max);
   onset_depth_rel_ = 0;
-  int rank = 0;
-  MPI_Comm_rank(comm_, &rank);
   struct {
     double v;
     int r;
-  } in{stats_.max_depth_rel, rank}, out{};
+  } in{stats_.max_depth_rel, rank_}, out{};
   MPI_Allreduce(&in, &out, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm_);
-  const bool mine = out.r == rank;
+  const bool mine = out.r == rank_;
   row.set("contact_max_penetration_x_m", mine ? stats_.max_depth_at[0] : 0.0);
   row.set("contact_max_penetration_y_m", mine ? stats_.max_depth_at[1] : 0.0);
   row.set("contact_max_penetration_z_m", mine ? stats_.max_depth_at[2] : 0.0);
 }
 
 void Contact::write_fields(FieldSink& sink) const {
-  int rank = 0;
-  MPI_Comm_rank(comm_, &rank);
-  if (rank == 0) {
+  if (rank_ == 0) {
     lagrange::write_terrain(sink, terrain_);
   } else {
     lagrange::write_terrain(sink, lagrange::TerrainMesh{});

@@ -244,7 +244,7 @@ class Contact final : public Module {
   /// blocks' owner, or for a pair across two ranks the owner of the lower block id when a + b is
   /// even and of the higher when odd (a fixed rule, so a pair's history stays on one rank; the
   /// pairs across two ranks split about evenly). Its forces on the other rank's nodes are sent
-  /// there (send_foreign_forces).
+  /// there (apply_node_sums).
   bool evaluates_pair(std::int32_t a, std::int32_t b) const {
     if (!solids_->distributed()) return true;
     const int ra = solids_->block_owner(std::size_t(a)), rb = solids_->block_owner(std::size_t(b));

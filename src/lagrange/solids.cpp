@@ -495,7 +495,6 @@ void Solids::exchange_owned() {
                                MPI_DOUBLE, send_d_, recv_d_);
 }
 
-
 std::optional<HealthFault> Solids::check_health() const {
   // Branch-free scan first (NaN and ±Inf fail |a| <= max), then locate.
   bool bad = false;
