@@ -22,11 +22,14 @@ lagrange:
     - {name: source, material: rock, size: [25, 25, 25], center: [-107.2317, 75, 124.9117], rotation: [0, 45, 0], k: 4, m: 1}
 terrain:
   - {type: valley, source_angle_deg: 45, opposite_angle_deg: 30, bed_width: 2.68, river_length: 150,
-     source_height: 150, opposite_height: 110, origin: [0, 0, 0], max_edge: 10}
+     source_height: 150, opposite_height: 110, origin: [0, 0, 0], max_edge: 10,
+     # The opposite crest (x = 193.6 m) is not the end of the world: a 200 m plateau beyond it
+     # catches the blocks that overtop it (without it they fall for ever; docs/terrain.md "Plateaus").
+     opposite_plateau_length: 200}
   # The river's two ends are walls for the blocks too (DESIGN.md §3.2; docs/contact.md "Session 14").
-  - {type: plane, point: [21.6, 0, 75], normal: [0, 1, 0], half_length_u: 172, half_length_v: 75, max_edge: 10,
+  - {type: plane, point: [121.6, 0, 75], normal: [0, 1, 0], half_length_u: 272, half_length_v: 75, max_edge: 10,
      water_solid: false}
-  - {type: plane, point: [21.6, 150, 75], normal: [0, -1, 0], half_length_u: 172, half_length_v: 75, max_edge: 10,
+  - {type: plane, point: [121.6, 150, 75], normal: [0, -1, 0], half_length_u: 272, half_length_v: 75, max_edge: 10,
      water_solid: false}
 contact:
   penalty_factor: 0.1           # LS-DYNA's default; above ~0.2 undamped resting contacts chatter unstably (docs/contact.md)

@@ -37,7 +37,8 @@ lagrange::TerrainMesh build_terrain(const CaseConfig& cfg, TerrainUse use) {
         lagrange::ValleyParams p;
         p.source_angle_deg = t.source_angle_deg, p.opposite_angle_deg = t.opposite_angle_deg;
         p.bed_width = t.bed_width, p.river_length = t.river_length, p.source_height = t.source_height;
-        p.opposite_height = t.opposite_height, p.origin = t.origin, p.max_edge = t.max_edge;
+        p.opposite_height = t.opposite_height, p.opposite_plateau_length = t.opposite_plateau_length;
+        p.source_plateau_length = t.source_plateau_length, p.origin = t.origin, p.max_edge = t.max_edge;
         m = lagrange::make_valley(p, cfg.file, key);
         break;
       }

@@ -256,6 +256,8 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         tc.river_length = n["river_length"].as<double>();
         tc.source_height = n["source_height"].as<double>();
         tc.opposite_height = n["opposite_height"].as<double>();
+        tc.opposite_plateau_length = n["opposite_plateau_length"].as<double>();
+        tc.source_plateau_length = n["source_plateau_length"].as<double>();
         tc.origin = vec3(n["origin"]);
         tc.max_edge = n["max_edge"].as<double>();
       } else if (type == "tank") {

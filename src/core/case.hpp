@@ -127,7 +127,8 @@ struct TerrainConfig {
   double angle_deg = 35, slope_length = 4, runout_length = 10, width_slope = 2, width_runout_end = 6;
   // valley
   double source_angle_deg = 45, opposite_angle_deg = 30, bed_width = 2.68, river_length = 150,
-         source_height = 150, opposite_height = 110;
+         source_height = 150, opposite_height = 110,
+         opposite_plateau_length = 0, source_plateau_length = 0;  ///< m
   Vec3 origin{0, 0, 0};      ///< m, chute and valley
   Vec3 lo{0, 0, 0}, hi{1, 1, 1};  ///< m, tank
   double max_edge = 0;       ///< m, generators

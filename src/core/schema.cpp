@@ -257,6 +257,8 @@ Spec make_schema() {
         gt(real("river_length", "150", "m", "length along the river (+y)"), 0.0),
         gt(real("source_height", "150", "m", "top of the source slope above the bed"), 0.0),
         gt(real("opposite_height", "110", "m", "top of the opposite slope above the bed"), 0.0),
+        ge(real("opposite_plateau_length", "0", "m", "horizontal plateau at opposite_height beyond the opposite crest (+x; 0: none, blocks that overtop the crest leave the model)"), 0.0),
+        ge(real("source_plateau_length", "0", "m", "horizontal plateau at source_height beyond the source crest (-x; 0: none)"), 0.0),
         vec3("origin", "[0, 0, 0]", "m", "foot of the source slope at the upstream end"), max_edge(), translate(), water_solid()}},
       {"tank",
        {vec3("lo", "[0, 0, 0]", "m", "lower corner of the box (the floor)"),

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <limits>
 #include <numbers>
+#include <spdlog/spdlog.h>
 
 #include "core/case.hpp"
 #include "core/error.hpp"
@@ -190,6 +191,7 @@ Contact::Contact(MPI_Comm comm, std::shared_ptr<lagrange::Solids> solids,
            "contact: restitution must be in (0, 1]");
   zeta_bb_ = damping_ratio_from_restitution(opt_.restitution_block_block);
   zeta_bt_ = damping_ratio_from_restitution(opt_.restitution_block_terrain);
+  if (terrain_.triangles() > 0) terrain_lo_z_ = terrain_.bounds().lo[2];
 
   const lagrange::BlockMesh& m = solids_->mesh();
   const std::size_t nb = m.blocks();
@@ -1710,6 +1712,27 @@ void Contact::history(HistoryRow& row) const {
   row.set("contact_max_penetration_x_m", mine ? stats_.max_depth_at[0] : 0.0);
   row.set("contact_max_penetration_y_m", mine ? stats_.max_depth_at[1] : 0.0);
   row.set("contact_max_penetration_z_m", mine ? stats_.max_depth_at[2] : 0.0);
+  // Blocks wholly below the terrain's lowest point have left the model: nothing can stop them,
+  // they fall for ever and soon dominate Ek and v-bar. Counted, and said once in the log.
+  double below = 0;
+  const auto& z = solids_->mesh().z;
+  for (std::size_t b = 0; b + 1 < surf_first_.size(); ++b) {
+    if (!solids_->owns_block(b)) continue;
+    double top = -kInf;
+    for (std::int64_t s = surf_first_[b]; s < surf_first_[b + 1]; ++s) top = std::max(top, z[std::size_t(surf_nodes_[std::size_t(s)])]);
+    if (top < terrain_lo_z_) below += 1;
+  }
+  row.set("blocks_below_terrain", below);
+  double below_global = 0;
+  MPI_Allreduce(&below, &below_global, 1, MPI_DOUBLE, MPI_SUM, comm_);
+  if (below_global > 0 && !warned_below_) {
+    warned_below_ = true;
+    if (rank_ == 0)
+      spdlog::warn("{:.0f} block(s) have fallen below the terrain's lowest point (z = {:.4g} m): they have left the "
+                   "model and fall freely from now on, inflating Ek and v_bar (history column blocks_below_terrain); "
+                   "extend the terrain (e.g. terrain.valley opposite_plateau_length) or close it with walls",
+                   below_global, terrain_lo_z_);
+  }
 }
 
 void Contact::write_fields(FieldSink& sink) const {

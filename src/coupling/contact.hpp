@@ -169,7 +169,8 @@ class Contact final : public Module {
   /// Columns: contacts, contacts_block_terrain, contacts_edge, contact_area_blocks_terrain_m2,
   /// contact_max_penetration_m, contact_max_penetration_rel, contact_max_penetration_{x,y,z}_m,
   /// contact_max_node_damping_ratio, contact_onset_energy_J, contact_offset_energy_J,
-  /// contact_onset_max_depth_rel.
+  /// contact_onset_max_depth_rel, blocks_below_terrain (blocks wholly below the terrain's lowest
+  /// point: they left the model; a warning in the log the first time).
   /// Collective.
   void history(HistoryRow& row) const override;
   /// The terrain (piece "terrain"; rank 0 holds it, the others an empty piece). Collective.
@@ -377,6 +378,8 @@ class Contact final : public Module {
   // outside (d − n·v_rel Δt ≤ 0 at the end): impacts and separations, not re-made points.
   double onset_entry_J_ = 0, offset_exit_J_ = 0;
   mutable double onset_depth_rel_ = 0;
+  double terrain_lo_z_ = -std::numeric_limits<double>::infinity();  // m, the terrain's lowest point
+  mutable bool warned_below_ = false;  // the blocks_below_terrain warning was given
   ContactStats stats_;
 };
 

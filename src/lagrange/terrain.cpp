@@ -296,22 +296,29 @@ TerrainMesh make_valley(const ValleyParams& p, const std::string& file, const st
   need_positive(p.river_length, file, key, "river_length");
   need_positive(p.source_height, file, key, "source_height");
   need_positive(p.opposite_height, file, key, "opposite_height");
+  for (const auto& [v, name] : {std::pair{p.opposite_plateau_length, "opposite_plateau_length"},
+                                std::pair{p.source_plateau_length, "source_plateau_length"}}) {
+    need_finite(v, file, key, name);
+    need(v >= 0, file, key, name, "must be >= 0 m (0: no plateau), got " + num(v));
+  }
   for (double c : p.origin) need_finite(c, file, key, "origin");
   need_max_edge(p.max_edge, file, key);
   const double ts = p.source_angle_deg * std::numbers::pi / 180, to = p.opposite_angle_deg * std::numbers::pi / 180;
   const double b = p.bed_width, Lriv = p.river_length, Hs = p.source_height, Ho = p.opposite_height;
   const double ls = Hs / std::sin(ts), lo = Ho / std::sin(to);  // slope lengths along the slope
+  const double Lpo = p.opposite_plateau_length, Lps = p.source_plateau_length;
   const Vec3 o = p.origin;
   auto at = [&](double dx, double dy, double dz) { return Vec3{o[0] + dx, o[1] + dy, o[2] + dz}; };
   auto counts = [&](double f) {
-    return std::array<long, 4>{divisions(ls, p.max_edge, f), b > 0 ? divisions(b, p.max_edge, f) : 0,
-                               divisions(lo, p.max_edge, f), divisions(Lriv, p.max_edge, f)};
+    return std::array<long, 6>{divisions(ls, p.max_edge, f),  b > 0 ? divisions(b, p.max_edge, f) : 0,
+                               divisions(lo, p.max_edge, f),  divisions(Lriv, p.max_edge, f),
+                               Lpo > 0 ? divisions(Lpo, p.max_edge, f) : 0, Lps > 0 ? divisions(Lps, p.max_edge, f) : 0};
   };
   return refine(
       p.max_edge, file, key,
       [&](double f) {
         const auto c = counts(f);
-        return 2.0 * double(c[0] + c[1] + c[2]) * double(c[3]);
+        return 2.0 * double(c[0] + c[1] + c[2] + c[4] + c[5]) * double(c[3]);
       },
       [&](double f) {
         const auto c = counts(f);
@@ -322,6 +329,10 @@ TerrainMesh make_valley(const ValleyParams& p, const std::string& file, const st
         if (b > 0) add_patch(m, at(0, 0, 0), at(b, 0, 0), at(0, Lriv, 0), at(b, Lriv, 0), c[1], c[3], 1);
         // opposite slope: u from its foot up to the top → normal (−sin θo, 0, cos θo)
         add_patch(m, at(b, 0, 0), at(xo, 0, Ho), at(b, Lriv, 0), at(xo, Lriv, Ho), c[2], c[3], 2);
+        // plateaus: u away from the crest (opposite: +x, source: towards the crest), normal +z;
+        // the crest lines share their vertices with the slopes (welded below by refine)
+        if (Lpo > 0) add_patch(m, at(xo, 0, Ho), at(xo + Lpo, 0, Ho), at(xo, Lriv, Ho), at(xo + Lpo, Lriv, Ho), c[4], c[3], 3);
+        if (Lps > 0) add_patch(m, at(xs - Lps, 0, Hs), at(xs, 0, Hs), at(xs - Lps, Lriv, Hs), at(xs, Lriv, Hs), c[5], c[3], 4);
         return m;
       });
 }

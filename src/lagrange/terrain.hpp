@@ -90,8 +90,11 @@ struct ChuteParams {
 
 /// River valley (cross-section in x–z, river along +y from origin.y to origin.y + Lriv). The bed
 /// is z = origin.z for origin.x ≤ x ≤ origin.x + b; the source slope rises towards −x at θs to
-/// height Hs above the bed, the opposite slope towards +x at θo to Ho. Surface ids: 0 source
-/// slope, 1 bed (absent when b = 0), 2 opposite slope.
+/// height Hs above the bed, the opposite slope towards +x at θo to Ho. Optional horizontal
+/// plateaus continue the terrain beyond the two crests (the valley's shoulders), so that blocks
+/// that overtop the opposite crest run out on ground instead of leaving the model. Surface ids:
+/// 0 source slope, 1 bed (absent when b = 0), 2 opposite slope, 3 opposite plateau, 4 source
+/// plateau (each absent when its length is 0).
 struct ValleyParams {
   double source_angle_deg = 45;    ///< θs, (0, 90)
   double opposite_angle_deg = 30;  ///< θo, (0, 90)
@@ -99,6 +102,8 @@ struct ValleyParams {
   double river_length = 150;       ///< m, Lriv
   double source_height = 150;      ///< m, Hs above the bed
   double opposite_height = 110;    ///< m, Ho above the bed
+  double opposite_plateau_length = 0;  ///< m, horizontal extent (+x) of the plateau at z = Ho beyond the opposite crest, ≥ 0
+  double source_plateau_length = 0;    ///< m, horizontal extent (−x) of the plateau at z = Hs beyond the source crest, ≥ 0
   Vec3 origin{0, 0, 0};            ///< m, foot of the source slope at the upstream end
   double max_edge = 0;             ///< m
 };

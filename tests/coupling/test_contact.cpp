@@ -696,6 +696,29 @@ TEST(Contact, FrictionDissipationEqualsTheLossOfKineticEnergy) {
   EXPECT_LT(sum.energy_error_rel, 1e-4);
 }
 
+// A block that misses the terrain and falls below its lowest point has left the model: the history
+// counts it (blocks_below_terrain), a block resting on the terrain does not.
+TEST(Contact, BlockFallingPastTheTerrainIsCountedAsLeftTheModel) {
+  // Block 0 rests on the 40 m ground; block 1 starts 30 m beside it (its top 1 m above z = 0) and
+  // falls freely: its top passes z = 0 after sqrt(2 * 1 m / g) = 0.45 s.
+  auto s = std::make_shared<Solids>(MPI_COMM_WORLD, blocks({{{0, 0, 0.5}}, {{30, 0, 0.5}}}), std::vector{rock()},
+                                    gravity({0, 0, -kG}));
+  ContactOptions o;
+  auto c = std::make_shared<Contact>(MPI_COMM_WORLD, s, std::vector{rock()}, ground(), o);
+  MemoryOutputs out;
+  CaseConfig cfg = config("left_the_model", 0.6);
+  cfg.output.history_interval = 0.1;
+  Driver d(MPI_COMM_WORLD, cfg, out);
+  d.add(s), d.add(c);
+  d.run();
+  ASSERT_GE(out.rows.size(), 7u);
+  for (const HistoryRow& r : out.rows) {
+    const double t = column(r, "t_s"), top = 1 - 0.5 * kG * t * t;  // block 1's top, free fall
+    if (std::abs(top) < 0.02) continue;  // within a step or two of the crossing
+    EXPECT_EQ(column(r, "blocks_below_terrain"), top < 0 ? 1.0 : 0.0) << "t = " << t;
+  }
+}
+
 // ---- corners and edges --------------------------------------------------------------------------------
 
 namespace {

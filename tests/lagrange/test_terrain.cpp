@@ -149,6 +149,37 @@ TEST(TerrainGenerators, RiverValley) {
   EXPECT_NEAR(Edges(v).check_manifold(v), 2 * 150 + 2 * (ls + lo), 1e-6);
 }
 
+TEST(TerrainGenerators, ValleyPlateausContinueBeyondTheCrests) {
+  ValleyParams p;
+  p.max_edge = 5;
+  p.opposite_plateau_length = 60, p.source_plateau_length = 20;
+  const TerrainMesh m = make_valley(p);
+  const double ls = 150 / std::sin(45 * deg), lo = 110 / std::sin(30 * deg);
+  const double xs = -150 / std::tan(45 * deg), xo = 2.68 + 110 / std::tan(30 * deg);
+  EXPECT_NEAR(m.total_area(), (ls + 2.68 + lo + 60 + 20) * 150, 1e-6);
+  EXPECT_LE(m.max_edge(), 5 * (1 + 1e-12));
+  for (std::size_t t = 0; t < m.triangles(); ++t) {
+    const int id = m.surface_id[t];
+    if (id < 3) continue;
+    const auto n = m.normal(t);
+    ASSERT_NEAR(n[2], 1, 1e-12);  // horizontal, facing up
+    for (int k = 0; k < 3; ++k) {
+      const auto i = std::size_t(m.tri[3 * t + std::size_t(k)]);
+      ASSERT_NEAR(m.z[i], id == 3 ? 110 : 150, 1e-9);
+      if (id == 3) ASSERT_TRUE(m.x[i] >= xo - 1e-9 && m.x[i] <= xo + 60 + 1e-9);
+      else ASSERT_TRUE(m.x[i] >= xs - 20 - 1e-9 && m.x[i] <= xs + 1e-9);
+    }
+  }
+  // welded along both crests: the boundary is only the outer rim (the crests are interior edges)
+  EXPECT_NEAR(Edges(m).check_manifold(m), 2 * 150 + 2 * (ls + 2.68 + lo + 60 + 20), 1e-6);
+  const auto bb = m.bounds();
+  EXPECT_NEAR(bb.lo[0], xs - 20, 1e-9);
+  EXPECT_NEAR(bb.hi[0], xo + 60, 1e-9);
+  p.opposite_plateau_length = -1;
+  EXPECT_EQ(message_of([&] { make_valley(p, "c.yaml", "terrain[0]"); }),
+            "c.yaml: terrain[0].opposite_plateau_length: must be >= 0 m (0: no plateau), got -1");
+}
+
 TEST(TerrainGenerators, TankIsWatertightExceptItsRim) {
   TankParams p;
   p.lo = {0, 0, 0};
