@@ -564,6 +564,7 @@ void Contact::block_geometry(std::size_t b) {
 
 void Contact::build_lists() {
   grid_.find_pairs(vbox_, bb_pairs_);
+  sep_axis_.assign(bb_pairs_.size(), kNoAxis);
   bb_excluded_stale_ = true;
   bt_pairs_.clear();
   if (!tgrid_.empty())
@@ -715,23 +716,36 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   // per block in a row (cx_[8 b .. 8 b + 7]), so the 8 projections are one vector operation; the
   // support corner is found afterwards for the winning face only (same projections, same first
   // minimum: the result is bitwise that of one loop tracking both).
+  // The face axis that separated the pair at its last evaluation is tried first: in a pile most
+  // listed pairs are apart, and the same axis keeps them apart for many steps. It only adds an
+  // early return that the loop below would also take (some axis beyond sep), so the points are
+  // bitwise those without it.
+  // s_f of face f of block R against the corners of block I.
+  const auto face_axis = [&](std::size_t R, std::size_t I, int f) {
+    const double* __restrict ix = &cx_[8 * I];
+    const double* __restrict iy = &cy_[8 * I];
+    const double* __restrict iz = &cz_[8 * I];
+    const std::size_t fi = 6 * R + std::size_t(f);
+    const double nx = fnx_[fi], ny = fny_[fi], nz = fnz_[fi];
+    double q[8];
+    for (int c = 0; c < 8; ++c) q[c] = nx * ix[c] + ny * iy[c] + nz * iz[c];
+    const double m01 = std::min(q[0], q[1]), m23 = std::min(q[2], q[3]);
+    const double m45 = std::min(q[4], q[5]), m67 = std::min(q[6], q[7]);
+    return std::min(std::min(m01, m23), std::min(m45, m67)) - fo_[fi];
+  };
+  std::uint8_t& cached = sep_axis_[pair];
+  if (cached != kNoAxis && face_axis(cached < 6 ? a : b, cached < 6 ? b : a, cached % 6) > sep) return;
   double best_s = -kInf;
   std::size_t ref = a;
   int ref_face = 0;
   for (int side = 0; side < 2; ++side) {
     const std::size_t R = side == 0 ? a : b, I = side == 0 ? b : a;
-    const double* __restrict ix = &cx_[8 * I];
-    const double* __restrict iy = &cy_[8 * I];
-    const double* __restrict iz = &cz_[8 * I];
     for (int f = 0; f < 6; ++f) {
-      const std::size_t fi = 6 * R + std::size_t(f);
-      const double nx = fnx_[fi], ny = fny_[fi], nz = fnz_[fi];
-      double q[8];
-      for (int c = 0; c < 8; ++c) q[c] = nx * ix[c] + ny * iy[c] + nz * iz[c];
-      const double m01 = std::min(q[0], q[1]), m23 = std::min(q[2], q[3]);
-      const double m45 = std::min(q[4], q[5]), m67 = std::min(q[6], q[7]);
-      const double s = std::min(std::min(m01, m23), std::min(m45, m67)) - fo_[fi];
-      if (s > sep) return;  // separated
+      const double s = face_axis(R, I, f);
+      if (s > sep) {  // separated
+        cached = std::uint8_t(6 * side + f);
+        return;
+      }
       if (s > best_s) best_s = s, ref = R, ref_face = f;
     }
   }
@@ -1330,6 +1344,7 @@ void Contact::compute_forces(const StepContext& st) {
   const auto mass = solids_->nodal_mass();
   auto f = solids_->external_force();
   auto g = solids_->gershgorin_workspace();
+  auto phi2 = solids_->damping_factor2_workspace();
   const bool apply = st.dt > 0;  // the constructor's evaluation of x(0) applies nothing
   const double dt_u = st.dt_prev, kt_ratio = opt_.tangential_ratio;
   double e_pen = 0, d_slip = 0, d_damp = 0, area = 0;
@@ -1499,6 +1514,7 @@ void Contact::compute_forces(const StepContext& st) {
       const double xi = node_cmem_[j] > 0 ? node_cmem_[j] / (2.0 * std::sqrt(gt * mass[j])) : 0.0;
       const double phi = std::sqrt(1.0 + xi * xi) - xi;
       g[j] = gt / (phi * phi);
+      phi2[j] = phi * phi;
       xi_max = std::max(xi_max, xi);
       // The memory holds for kHoldSteps after the node's stiffness last reached it, then fades by
       // 1 % a step: a step that followed the open and closed phases of a chattering contact would
@@ -1509,6 +1525,7 @@ void Contact::compute_forces(const StepContext& st) {
       if (count_ - node_loaded_[j] >= kHoldSteps) node_kmem_[j] *= 0.99, node_cmem_[j] *= 0.99;
       if (node_kmem_[j] < 1e-3 * (g[j] - node_kmem_[j])) {
         node_kmem_[j] = 0, node_cmem_[j] = 0;  // faded below 0.1 % of the node's own stiffness
+        phi2[j] = 1;
       } else {
         mem_nodes_[keep++] = mem_nodes_[q];
       }

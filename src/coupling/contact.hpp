@@ -318,6 +318,10 @@ class Contact final : public Module {
   double skin_ = 0;
   BoxGrid grid_;
   std::vector<std::pair<std::int32_t, std::int32_t>> bb_pairs_, bt_pairs_;
+  // per listed block pair: the face axis (6 side + face, side 0 the pair's first block) that last
+  // separated it, kNoAxis: none yet; a hint only (block_pair), reset with the lists
+  static constexpr std::uint8_t kNoAxis = 0xff;
+  std::vector<std::uint8_t> sep_axis_;
   std::vector<double> x_build_, y_build_, z_build_;
   bool built_ = false;
   std::vector<std::int32_t> query_;

@@ -166,6 +166,7 @@ void Contact::load_state(StateReader& r) {
 
   const auto bb = ints("block_pairs", 2 * n_bb), bt = ints("block_terrain_pairs", 2 * n_bt);
   bb_pairs_.resize(n_bb), bt_pairs_.resize(n_bt);
+  sep_axis_.assign(n_bb, kNoAxis);
   for (std::size_t p = 0; p < n_bb; ++p) bb_pairs_[p] = {std::int32_t(bb[2 * p]), std::int32_t(bb[2 * p + 1])};
   for (std::size_t p = 0; p < n_bt; ++p) bt_pairs_[p] = {std::int32_t(bt[2 * p]), std::int32_t(bt[2 * p + 1])};
   const bool built = mine && sizes[kBuilt] != 0;

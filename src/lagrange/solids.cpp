@@ -197,6 +197,7 @@ void Solids::init(MPI_Comm comm) {
     accumulate_gershgorin(ref_, mesh_.hex, law, r.range, g_elem_, opt_.gershgorin);
   }
   g_work_ = g_elem_;
+  phi2_.assign(nn, 1.0);
 
   node_block_.assign(nn, -1);
   for (std::size_t e = 0; e < ne; ++e)
@@ -355,9 +356,13 @@ StableStep Solids::stable_step() const {
   s.where = fmt::format("node {} (block {}) at ({:.6g}, {:.6g}, {:.6g}) m", node, node_block_[n], mesh_.x[n],
                         mesh_.y[n], mesh_.z[n]);
   // What the other modules added to the node's sum (cohesive and contact springs, the contact
-  // dashpots' factor 1/φ²): the step there is √(g_elements / g) of the elements' own.
-  if (g_elem_[n] > 0 && g_work_[n] > g_elem_[n] * (1 + 1e-12))
-    s.where += fmt::format(", x {:.4f} for springs and contact damping", std::sqrt(g_elem_[n] / g_work_[n]));
+  // dashpots' factor 1/φ²): the step there is √(g_elements / g) of the elements' own, of which φ
+  // is the dashpots'.
+  if (g_elem_[n] > 0 && g_work_[n] > g_elem_[n] * (1 + 1e-12)) {
+    const double phi2 = phi2_[n];
+    s.where += fmt::format(", x {:.4f} for springs", std::sqrt(g_elem_[n] / (g_work_[n] * phi2)));
+    if (phi2 < 1) s.where += fmt::format(", x {:.4f} for contact damping", std::sqrt(phi2));
+  }
   if (opt_.bulk_viscosity) {
     // Damping lowers the central-difference limit to (2/ω)(√(1+ξ²) − ξ); ξ ≥ c1 in any element
     // that compresses, and ξ_max of the last evaluation (one step old) beyond that.

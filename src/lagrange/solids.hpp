@@ -176,6 +176,10 @@ class Solids final : public Module {
   /// in the same phase (a spring k n⊗n between two nodes adds 2k to each, to ground k).
   std::span<double> gershgorin_workspace() { return g_work_; }
   std::span<const double> gershgorin_elements() const { return g_elem_; }
+  /// Per-node φ² of a damping factor already folded into gershgorin_workspace() as g / φ² (the
+  /// contact dashpots'), 1 elsewhere: only for the log, which then names springs and damping
+  /// apart. Whoever writes φ² < 1 at a node sets it back to 1 when it stops damping the node.
+  std::span<double> damping_factor2_workspace() { return phi2_; }
   /// Result of the last internal-force evaluation (strain energy, inverted elements, ξ_max).
   const Hex8ForceResult& last_forces() const { return last_; }
 
@@ -263,6 +267,7 @@ class Solids final : public Module {
   std::vector<double> fx_int_, fy_int_, fz_int_, fx_ext_, fy_ext_, fz_ext_;
   std::vector<double> mass_, inv_mass_, mass_step_;  // mass_step_: +∞ at fully fixed nodes
   std::vector<double> g_elem_, g_work_;
+  std::vector<double> phi2_;  // per node, see damping_factor2_workspace()
   std::vector<std::int32_t> node_block_;
   std::vector<std::int32_t> node_structure_;  // index in lagrange.structures, -1: a rock block's node
   std::vector<std::uint8_t> fixed_;
