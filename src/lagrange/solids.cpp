@@ -623,13 +623,14 @@ void Solids::history(HistoryRow& row) const {
   MPI_Allreduce(&ek, &ek_global, 1, MPI_DOUBLE, MPI_SUM, comm_);
   const double M = mass_total_global_;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  double mx = 0, my = 0, mz = 0, front = -kInf, m_local = 0;
+  double mx = 0, my = 0, mz = 0, front = -kInf, m_local = 0, v2_max = 0;
   for (const auto& [run0, run1] : own_node_runs_) for (std::size_t n = run0; n < run1; ++n) {
     if (node_structure_[n] >= 0) continue;
     const double m = mass_[n];
     m_local += m;
     mx += m * mesh_.x[n], my += m * mesh_.y[n], mz += m * mesh_.z[n];
     front = std::max(front, mesh_.x[n]);
+    v2_max = std::max(v2_max, vx_[n] * vx_[n] + vy_[n] * vy_[n] + vz_[n] * vz_[n]);
   }
   row.set("blocks", double(rock_blocks_));
   row.set("blocks_mass_kg", m_local);
@@ -642,6 +643,8 @@ void Solids::history(HistoryRow& row) const {
   row.set("blocks_com_y_m", M > 0 ? my / M : nan);
   row.set("blocks_com_z_m", M > 0 ? mz / M : nan);
   row.set("blocks_front_x_m", front, HistoryRow::Reduce::Max);
+  // The fastest node of the rock blocks: blocks flung out of a pile show here first.
+  row.set("v_max_blocks_m_s", std::sqrt(v2_max), HistoryRow::Reduce::Max);
   row.set("momentum_blocks_x_kg_m_s", E.momentum_kg_m_s[0]);
   row.set("momentum_blocks_y_kg_m_s", E.momentum_kg_m_s[1]);
   row.set("momentum_blocks_z_kg_m_s", E.momentum_kg_m_s[2]);
