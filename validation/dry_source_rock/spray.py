@@ -4,7 +4,7 @@
 Usage: /usr/bin/python3 validation/dry_source_rock/spray.py RUN_DIR --out PREFIX [--crest-x 193.6]
        [--plateau-end-x 393.6] [--terrain-low-z 0]
 
-Reads every block frame RUN_DIR/fields/blocks_NNNNNN.pvtu (times from RUN_DIR/blocks.pvd) and, per
+Reads every block frame RUN_DIR/fields/blocks_NNNNNN.pvtu (.vtu on one rank) (times from RUN_DIR/blocks.pvd) and, per
 frame, counts the blocks (cell centroids; one element per block, m = 1) on the opposite slope
 (x > 60 m, above the river reach), beyond its crest (x > crest), beyond the plateau's end, and below
 the terrain's lowest point, with the median and largest block speed of each group. Writes
@@ -32,7 +32,8 @@ def frames(run):
 
 
 def blocks(path):
-    r = vtk.vtkXMLPUnstructuredGridReader()
+    # one rank writes a .vtu, several a .pvtu of their pieces
+    r = vtk.vtkXMLPUnstructuredGridReader() if path.endswith(".pvtu") else vtk.vtkXMLUnstructuredGridReader()
     r.SetFileName(path)
     r.Update()
     g = r.GetOutput()
