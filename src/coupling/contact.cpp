@@ -715,12 +715,8 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
   // Face axes: s_f = min over the other block's 8 corners of n_f·x − o_f. The corners are stored
   // per block in a row (cx_[8 b .. 8 b + 7]), so the 8 projections are one vector operation; the
   // support corner is found afterwards for the winning face only (same projections, same first
-  // minimum: the result is bitwise that of one loop tracking both).
-  // The face axis that separated the pair at its last evaluation is tried first: in a pile most
-  // listed pairs are apart, and the same axis keeps them apart for many steps. It only adds an
-  // early return that the loop below would also take (some axis beyond sep), so the points are
-  // bitwise those without it.
-  // s_f of face f of block R against the corners of block I.
+  // minimum: the result is bitwise that of one loop tracking both). face_axis(R, I, f) is s_f of
+  // face f of block R against the corners of block I.
   const auto face_axis = [&](std::size_t R, std::size_t I, int f) {
     const double* __restrict ix = &cx_[8 * I];
     const double* __restrict iy = &cy_[8 * I];
@@ -733,6 +729,10 @@ void Contact::block_pair(std::size_t pair, std::int32_t A, std::int32_t B) {
     const double m45 = std::min(q[4], q[5]), m67 = std::min(q[6], q[7]);
     return std::min(std::min(m01, m23), std::min(m45, m67)) - fo_[fi];
   };
+  // The face axis that separated the pair at its last evaluation is tried first: in a pile most
+  // listed pairs are apart, and the same axis keeps them apart for many steps. It only adds an
+  // early return that the loop below would also take (some axis beyond sep), so the points are
+  // bitwise those without it.
   std::uint8_t& cached = sep_axis_[pair];
   if (cached != kNoAxis && face_axis(cached < 6 ? a : b, cached < 6 ? b : a, cached % 6) > sep) return;
   double best_s = -kInf;
