@@ -32,7 +32,8 @@ lagrange:
        k: 2, m: 1, cohesion: false}
 terrain:
   - {type: chute, angle_deg: 35, slope_length: 4, runout_length: 10, width_slope: 2, width_runout_end: 6,
-     origin: [0, 0, 0]}
+     origin: [0, 0, 0],
+     ground_margin: 3}   # the test site's ground around the run-out area (DESIGN.md 3.4 does not bound it): cubes leaving the area keep running on it
 contact:
   penalty_factor: 0.05
   friction_block_block: 0.63

@@ -246,6 +246,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         tc.runout_length = n["runout_length"].as<double>();
         tc.width_slope = n["width_slope"].as<double>();
         tc.width_runout_end = n["width_runout_end"].as<double>();
+        tc.ground_margin = n["ground_margin"].as<double>();
         tc.origin = vec3(n["origin"]);
         tc.max_edge = n["max_edge"].as<double>();
       } else if (type == "valley") {

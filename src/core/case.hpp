@@ -124,7 +124,8 @@ struct TerrainConfig {
   Vec3 point{0, 0, 0}, normal{0, 0, 1};
   double half_length_u = 50, half_length_v = 50;  ///< m
   // chute
-  double angle_deg = 35, slope_length = 4, runout_length = 10, width_slope = 2, width_runout_end = 6;
+  double angle_deg = 35, slope_length = 4, runout_length = 10, width_slope = 2, width_runout_end = 6,
+         ground_margin = 0;  ///< m
   // valley
   double source_angle_deg = 45, opposite_angle_deg = 30, bed_width = 2.68, river_length = 150,
          source_height = 150, opposite_height = 110,

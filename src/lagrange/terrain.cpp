@@ -260,21 +260,31 @@ TerrainMesh make_chute(const ChuteParams& p, const std::string& file, const std:
   need(p.runout_length >= 0, file, key, "runout_length", "must be >= 0 m, got " + num(p.runout_length));
   need_positive(p.width_slope, file, key, "width_slope");
   need_positive(p.width_runout_end, file, key, "width_runout_end");
+  need_finite(p.ground_margin, file, key, "ground_margin");
+  need(p.ground_margin >= 0, file, key, "ground_margin", "must be >= 0 m (0: no ground), got " + num(p.ground_margin));
+  need(p.ground_margin == 0 || p.runout_length > 0, file, key, "ground_margin",
+       "needs a run-out (runout_length > 0): the ground continues the run-out");
   for (double c : p.origin) need_finite(c, file, key, "origin");
   need_max_edge(p.max_edge, file, key);
   const double th = p.angle_deg * std::numbers::pi / 180, L = p.slope_length, Lr = p.runout_length;
-  const double w0 = p.width_slope, w1 = p.width_runout_end, wmax = std::max(w0, w1);
+  const double w0 = p.width_slope, w1 = p.width_runout_end, wmax = std::max(w0, w1), g = p.ground_margin;
+  const double W = 0.5 * w1 + g;  // the ground's half width (y), the run-out's end half width plus the margin
   const Vec3 o = p.origin;
   auto at = [&](double dx, double dy, double dz) { return Vec3{o[0] + dx, o[1] + dy, o[2] + dz}; };
   auto counts = [&](double f) {
-    return std::array<long, 3>{divisions(L, p.max_edge, f), Lr > 0 ? divisions(std::hypot(Lr, 0.5 * (w1 - w0)), p.max_edge, f) : 0,
-                               divisions(wmax, p.max_edge, f)};
+    // slope, run-out (along x), across (y), ground beside the run-out (y), ground beyond its end (x)
+    return std::array<long, 5>{divisions(L, p.max_edge, f),
+                               Lr > 0 ? divisions(std::hypot(Lr, 0.5 * (w1 - w0)), p.max_edge, f) : 0,
+                               divisions(wmax, p.max_edge, f),
+                               g > 0 ? divisions(W - 0.5 * std::min(w0, w1), p.max_edge, f) : 0,
+                               g > 0 ? divisions(g, p.max_edge, f) : 0};
   };
   return refine(
       p.max_edge, file, key,
       [&](double f) {
         const auto c = counts(f);
-        return 2.0 * double(c[0] + c[1]) * double(c[2]);
+        return 2.0 * (double(c[0] + c[1]) * double(c[2]) + 2.0 * double(c[1] * c[3]) + double(c[4] * c[2]) +
+                      2.0 * double(c[4] * c[3]));
       },
       [&](double f) {
         const auto c = counts(f);
@@ -284,6 +294,17 @@ TerrainMesh make_chute(const ChuteParams& p, const std::string& file, const std:
         add_patch(m, at(xt, -0.5 * w0, zt), at(0, -0.5 * w0, 0), at(xt, 0.5 * w0, zt), at(0, 0.5 * w0, 0), c[0], c[2], 0);
         if (Lr > 0)  // run-out: u along +x, v along +y → normal +z
           add_patch(m, at(0, -0.5 * w0, 0), at(Lr, -0.5 * w1, 0), at(0, 0.5 * w0, 0), at(Lr, 0.5 * w1, 0), c[1], c[2], 1);
+        if (g > 0) {
+          // The ground, normal +z, conforming with the run-out's edges (same divisions, so that the
+          // weld leaves no interior rim): beside each side of the run-out from the break to its end,
+          // then beyond the end in three strips across (beside −y, behind the run-out, beside +y).
+          add_patch(m, at(0, 0.5 * w0, 0), at(Lr, 0.5 * w1, 0), at(0, W, 0), at(Lr, W, 0), c[1], c[3], 2);
+          add_patch(m, at(0, -W, 0), at(Lr, -W, 0), at(0, -0.5 * w0, 0), at(Lr, -0.5 * w1, 0), c[1], c[3], 2);
+          add_patch(m, at(Lr, -W, 0), at(Lr + g, -W, 0), at(Lr, -0.5 * w1, 0), at(Lr + g, -0.5 * w1, 0), c[4], c[3], 2);
+          add_patch(m, at(Lr, -0.5 * w1, 0), at(Lr + g, -0.5 * w1, 0), at(Lr, 0.5 * w1, 0), at(Lr + g, 0.5 * w1, 0), c[4],
+                    c[2], 2);
+          add_patch(m, at(Lr, 0.5 * w1, 0), at(Lr + g, 0.5 * w1, 0), at(Lr, W, 0), at(Lr + g, W, 0), c[4], c[3], 2);
+        }
         return m;
       });
 }

@@ -77,13 +77,17 @@ struct PlaneParams {
 
 /// Laboratory rockfall chute. The slope break is at `origin`; the slope rises towards −x
 /// (top edge at x = −L cos θ, z = L sin θ), the run-out is horizontal for 0 ≤ x ≤ Lr; both are
-/// centred on y = origin.y. Surface ids: 0 slope, 1 run-out.
+/// centred on y = origin.y. Optional ground: the run-out's level continued by `ground_margin`
+/// beyond the run-out's two sides and its end, welded to it (the ground the run-out area lies on,
+/// so that cubes that leave the area keep running on it instead of falling out of the model).
+/// Surface ids: 0 slope, 1 run-out, 2 ground.
 struct ChuteParams {
   double angle_deg = 35;         ///< slope angle θ to the horizontal, (0, 90)
   double slope_length = 4;       ///< m, L along the slope
   double runout_length = 10;     ///< m, Lr; 0: no run-out
   double width_slope = 2;        ///< m, w0 (the slope, and the run-out at the break)
   double width_runout_end = 6;   ///< m, w1 at x = Lr
+  double ground_margin = 0;      ///< m, ground beyond the run-out's sides and end, ≥ 0 (0: none; needs Lr > 0)
   Vec3 origin{0, 0, 0};          ///< m, centre of the slope break
   double max_edge = 0;           ///< m
 };

@@ -124,6 +124,39 @@ TEST(TerrainGenerators, LaboratoryChute) {
   EXPECT_NEAR(b.hi[1] - b.lo[1], w1, 1e-12);
 }
 
+TEST(TerrainGenerators, LaboratoryChuteGroundContinuesTheRunOut) {
+  ChuteParams p;  // the DESIGN.md §3.4 chute with 3 m of ground beside and beyond the run-out
+  p.max_edge = 0.25;
+  p.ground_margin = 3;
+  const TerrainMesh m = make_chute(p);
+  const double L = 4, Lr = 10, w0 = 2, w1 = 6, g = 3, W = w1 / 2 + g;
+  // the ground is the rectangle [0, Lr + g] x [-W, W] without the run-out's trapezoid
+  const double runout = Lr * (w0 + w1) / 2, ground = (Lr + g) * 2 * W - runout;
+  EXPECT_NEAR(m.total_area(), L * w0 + runout + ground, 1e-9);
+  EXPECT_LE(m.max_edge(), 0.25 * (1 + 1e-12));
+  double ground_area = 0;
+  for (std::size_t t = 0; t < m.triangles(); ++t) {
+    if (m.surface_id[t] != 2) continue;
+    ground_area += m.area(t);
+    ASSERT_NEAR(m.normal(t)[2], 1, 1e-14) << "triangle " << t;
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(m.z[std::size_t(m.tri[3 * t + std::size_t(k)])], 0.0);
+  }
+  EXPECT_NEAR(ground_area, ground, 1e-9);
+  // conforming and welded to the run-out: the run-out's sides and end are interior edges, the
+  // boundary is the slope's outline and the ground's (its edge along the break, its sides, its end)
+  const double boundary = 2 * L + w0 + 2 * (W - w0 / 2) + 2 * (Lr + g) + 2 * W;
+  EXPECT_NEAR(Edges(m).check_manifold(m), boundary, 1e-9);
+  const auto b = m.bounds();
+  EXPECT_NEAR(b.hi[0], Lr + g, 1e-12);
+  EXPECT_NEAR(b.hi[1] - b.lo[1], 2 * W, 1e-12);
+  p.ground_margin = -1;
+  EXPECT_EQ(message_of([&] { make_chute(p, "c.yaml", "terrain[0]"); }),
+            "c.yaml: terrain[0].ground_margin: must be >= 0 m (0: no ground), got -1");
+  p.ground_margin = 1, p.runout_length = 0;
+  EXPECT_EQ(message_of([&] { make_chute(p, "c.yaml", "terrain[0]"); }),
+            "c.yaml: terrain[0].ground_margin: needs a run-out (runout_length > 0): the ground continues the run-out");
+}
+
 TEST(TerrainGenerators, RiverValley) {
   ValleyParams p;  // DESIGN.md §3.2 reconstruction
   p.max_edge = 5;

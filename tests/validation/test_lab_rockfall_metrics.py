@@ -104,5 +104,27 @@ if abs(float(p5["runout_m"]) - math.sqrt(18.25)) > 1e-9 or p5["front"] != "1" or
     bad.append("turned cube")
 if not os.path.exists(os.path.join(out, "lab_rockfall.png")):
     bad.append("no plot")
+# Where the cubes ended, against the chute's outline and the ground around its run-out. The final
+# centres are 0.51-0.65 m below z = 0: beyond the 0.5 m tolerance all 8 are off the chute and, with
+# no ground, fell out. With the chute lowered by 0.6 m (translate; the other metrics are differences
+# and do not change) they lie within 0.05 m of its level: the four at y = 0.05, 0.15 m are on the
+# run-out (half width 1 + 0.2 x >= 1.01 m at x = 0.07-2.21 m); the four at y = 1.55, 1.65 m are beside it,
+# off the chute, and fell out unless a ground margin (here 3 m) holds them.
+r_all = row
+if (int(r_all["off_chute"]), int(r_all["lost"])) != (8, 8):
+    bad.append(f"off chute / fell out {r_all['off_chute']} / {r_all['lost']}, expected 8 / 8")
+for margin, lost in ((None, 4), (3.0, 0)):
+    extra = f", ground_margin: {margin}" if margin is not None else ""
+    yaml_v = case_yaml.replace("translate: [0, 0, 0]}", "translate: [0, 0, -0.6]" + extra + "}")
+    with h5py.File(os.path.join(run, "state.h5"), "a") as f:
+        f.attrs["case_yaml"] = yaml_v
+    out_v = os.path.join(work, f"out_ground_{margin}")
+    subprocess.run(["/usr/bin/python3", metrics_py, out_v, run], check=True, stdout=subprocess.DEVNULL)
+    with open(os.path.join(out_v, "summary.csv")) as f:
+        rv = next(csv.DictReader(f))
+    got = (int(rv["off_chute"]), int(rv["lost"]), float(rv["L_cg_m"]))
+    print(f"chute lowered 0.6 m, ground_margin {margin}: off chute {got[0]}, fell out {got[1]} (expected 4, {lost})")
+    if got[:2] != (4, lost) or abs(got[2] - math.sqrt(9.5625)) > 1e-9:
+        bad.append(f"ground margin {margin}")
 print("FAIL: " + ", ".join(bad) if bad else "PASS")
 sys.exit(1 if bad else 0)

@@ -30,6 +30,9 @@ and, if present, history.csv (v̄ at the end) and riverblock.log (wall time). De
 * off_chute: cubes whose final centre is not inside the chute's outline (plan view) within 0.5 m of its
   surface (they left the chute sideways or over its end, or were thrown up); they are counted and kept
   in every mean; the gravity-centre metrics are also given for the cubes on the chute alone.
+* lost: the cubes off the chute that are not on the ground around the run-out either (the chute's
+  `ground_margin`, within 0.5 m of z = 0): they fell out of the model. With lost = 0 the
+  whole-assembly metrics are results; with lost > 0 only the on-chute ones are.
 
 Writes OUT_DIR/<case>_positions.csv (one row per cube), OUT_DIR/summary.csv, OUT_DIR/summary.md and,
 when matplotlib is available and there are runs, OUT_DIR/lab_rockfall.png.
@@ -100,7 +103,8 @@ def chute_frame(case):
             th = math.radians(float(t.get("angle_deg", 35.0)))
             origin = np.array(t.get("origin", [0, 0, 0]), dtype=float) + np.array(t.get("translate", [0, 0, 0]), dtype=float)
             geo = {"theta": th, "L": float(t.get("slope_length", 4.0)), "Lr": float(t.get("runout_length", 10.0)),
-                   "w0": float(t.get("width_slope", 2.0)), "w1": float(t.get("width_runout_end", 6.0))}
+                   "w0": float(t.get("width_slope", 2.0)), "w1": float(t.get("width_runout_end", 6.0)),
+                   "ground": float(t.get("ground_margin", 0.0))}
             return np.array([math.cos(th), 0.0, -math.sin(th)]), np.array([math.sin(th), 0.0, math.cos(th)]), origin, geo
     raise SystemExit("metrics.py: the case has no terrain of type chute (needed for the slope frame)")
 
@@ -113,6 +117,15 @@ def on_chute(P, B, geo, tol_m=0.5):
     w = w0 + (w1 - w0) * np.clip(u / Lr, 0, 1) if Lr > 0 else np.full_like(u, w0)
     on_runout = (u > 0) & (u <= Lr) & (np.abs(y) <= w / 2) & (np.abs(z) < tol_m)
     return on_slope | on_runout
+
+
+def on_ground(P, B, geo, tol_m=0.5):
+    """True where a point lies on the ground around the run-out (ground_margin > 0), within tol_m of it."""
+    g = geo["ground"]
+    if not g > 0:
+        return np.zeros(len(P), dtype=bool)
+    u, y, z = P[:, 0] - B[0], P[:, 1] - B[1], P[:, 2] - B[2]
+    return (u >= 0) & (u <= geo["Lr"] + g) & (np.abs(y) <= geo["w1"] / 2 + g) & (np.abs(z) < tol_m)
 
 
 def metrics(state):
@@ -140,6 +153,7 @@ def metrics(state):
     }
     off = ~on_chute(X1, B, geo)
     on = ~off
+    lost = off & ~on_ground(X1, B, geo)
     if on.any():  # the same metrics for the cubes that stayed on the chute (initial and final of that subset)
         G0on = (m[on, None] * X0[on]).sum(axis=0) / m[on].sum()
         G1on = (m[on, None] * X1[on]).sum(axis=0) / m[on].sum()
@@ -150,11 +164,11 @@ def metrics(state):
          "E_Pa": float(case["lagrange"]["materials"][0]["E"]), "t_end_s": state["t_s"], "steps": state["step"],
          "G0": G0, "G1": G1, "L_cg_m": L_cg, "H_cg_m": H_cg, "mu_eq": H_cg / L_cg if L_cg > 0 else math.nan,
          "travel_mean_m": float(travel.mean()), "x_break_G1_m": float((G1 - B) @ dh),
-         "x_break_max_m": float(x_break.max()), "off_chute": int(off.sum()),
+         "x_break_max_m": float(x_break.max()), "off_chute": int(off.sum()), "lost": int(lost.sum()),
          "v_node_max_end_m_s": float(state["v_max_m_s"].max()),
          "v_max_on_chute_end_m_s": float(state["v_max_m_s"][on].max()) if on.any() else math.nan,
          "L_cg_on_chute_m": L_on, "H_cg_on_chute_m": H_on,
-         "mu_eq_on_chute": H_on / L_on if L_on > 0 else math.nan, "travel": travel, "off": off, "x_break": x_break, "groups": groups}
+         "mu_eq_on_chute": H_on / L_on if L_on > 0 else math.nan, "travel": travel, "off": off, "lost_mask": lost, "x_break": x_break, "groups": groups}
     for k, sel in groups.items():
         r[f"runout_{k}_m"] = float(travel[sel].mean())
         r[f"n_{k}"] = int(sel.sum())
@@ -203,7 +217,7 @@ COLUMNS = [  # (key, header, format)
     ("travel_mean_m", "mean cube run-out [m]", "{:.4f}"),
     ("runout_front_m", "front [m]", "{:.4f}"), ("runout_rear_m", "rear [m]", "{:.4f}"),
     ("runout_top_m", "top [m]", "{:.4f}"), ("runout_bottom_m", "bottom [m]", "{:.4f}"),
-    ("off_chute", "off chute", "{}"), ("v_max_on_chute_end_m_s", "max speed on chute end [m/s]", "{:.2e}"),
+    ("off_chute", "off chute", "{}"), ("lost", "fell out", "{}"), ("v_max_on_chute_end_m_s", "max speed on chute end [m/s]", "{:.2e}"),
     ("L_cg_on_chute_m", "L_cg on chute [m]", "{:.4f}"), ("mu_eq_on_chute", "mu_eq on chute", "{:.4f}"),
     ("steps", "steps", "{}"), ("dt_mean_s", "mean dt [s]", "{:.3e}"),
     ("wall_s", "wall [s]", "{:.0f}"), ("energy_error_rel_end", "ledger error end", "{:.2e}"),
@@ -243,16 +257,23 @@ def plot(out_dir, results):
     fig, axes = plt.subplots(1, 2, figsize=(14, 5.5), gridspec_kw={"width_ratios": [1.5, 1]})
     ax = axes[0]
     for r in results:
-        X1, on = r["_plan"], ~r["_off"]
+        X1, on, ground = r["_plan"], ~r["_off"], r["_off"] & ~r["_lost"]
         ax.plot(X1[on, 0], X1[on, 1], "s", ms=2.5, alpha=0.7,
-                label=f"{r['case']} ({r['cubes']} cubes, {r['off_chute']} off the chute)")
-        ax.plot(r["G1"][0], r["G1"][1], "+", ms=12, color=ax.lines[-1].get_color())
+                label=f"{r['case']} ({r['cubes']} cubes, {r['off_chute']} off the chute, {r['lost']} fell out)")
+        col = ax.lines[-1].get_color()
+        if ground.any():
+            ax.plot(X1[ground, 0], X1[ground, 1], "s", ms=2.5, mfc="none", color=col)
+        ax.plot(r["G1"][0], r["G1"][1], "+", ms=12, color=col)
     xs = [ox - L * math.cos(th), ox, ox + Lr, ox + Lr, ox, ox - L * math.cos(th), ox - L * math.cos(th)]
     ys = [w0 / 2, w0 / 2, w1 / 2, -w1 / 2, -w0 / 2, -w0 / 2, w0 / 2]
     ax.plot(xs, ys, "k-", lw=0.8)
+    g = float(t.get("ground_margin", 0))
+    if g > 0:  # the ground's outline; cubes on it are open markers
+        W = w1 / 2 + g
+        ax.plot([ox, ox, ox + Lr + g, ox + Lr + g, ox, ox], [w0 / 2, W, W, -W, -W, -w0 / 2], color="0.5", lw=0.8, ls=":")
     ax.axvline(ox, color="0.6", lw=0.6, ls="--")
-    ax.set_xlim(ox - L * math.cos(th) - 0.3, ox + Lr + 0.3)
-    ax.set_ylim(-w1 / 2 - 0.5, w1 / 2 + 1.5)
+    ax.set_xlim(ox - L * math.cos(th) - 0.3, ox + Lr + max(g, 0.3))
+    ax.set_ylim(-w1 / 2 - max(g, 0.5), w1 / 2 + max(g, 0.5) + 1.0)
     ax.set_xlabel("x [m] (slope break at x = %g m; the slope rises to the left)" % ox)
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal")
@@ -300,7 +321,7 @@ def main(argv):
         r = metrics(st)
         r.update(run_facts(run))
         r["dt_mean_s"] = r["t_end_s"] / r["steps"] if r["steps"] > 0 else math.nan
-        r["_plan"], r["_case"], r["_off"] = st["X1"], st["case"], r["off"]
+        r["_plan"], r["_case"], r["_off"], r["_lost"] = st["X1"], st["case"], r["off"], r["lost_mask"]
         write_positions(os.path.join(out_dir, f"{r['case']}_positions.csv"), st, r)
         results.append(r)
     results.sort(key=lambda r: (r["cubes"], r["case"]))
