@@ -31,6 +31,13 @@ terrain:
      water_solid: false}
   - {type: plane, point: [121.6, 150, 75], normal: [0, -1, 0], half_length_u: 272, half_length_v: 75, max_edge: 10,
      water_solid: false}
+  # The model's far boundary: a wall closing the plateau's end (x = 393.6 m, z = 100-220 m). The
+  # bed impact launches the top layers of a finely fractured rock over the opposite crest at up to
+  # 50-77 m/s (docs/validation.md, session 18), faster than any plateau of sensible length can stop
+  # (v^2 / (2 mu g) = 640 m at 50 m/s); without the wall they fall off its end and the end-state
+  # metrics measure their free fall. The wall stands for the rising ground beyond the ridge.
+  - {type: plane, point: [393.6, 75, 160], normal: [-1, 0, 0], half_length_u: 75, half_length_v: 60, max_edge: 10,
+     water_solid: false}
 contact:
   penalty_factor: 0.1           # LS-DYNA's default; above ~0.2 undamped resting contacts chatter unstably (docs/contact.md)
   friction_block_block: 0.2     # DESIGN.md §2.4: mu = 0.2 for blocks, slopes and broken planes

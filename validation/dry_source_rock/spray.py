@@ -28,7 +28,9 @@ def frames(run):
     with open(os.path.join(run, "blocks.pvd")) as f:
         text = f.read()
     for t, path in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', text):
-        yield float(t), os.path.join(run, path)
+        # a run restarted into a new folder lists the frames before its restart, which are not there
+        if os.path.exists(os.path.join(run, path)):
+            yield float(t), os.path.join(run, path)
 
 
 def blocks(path):
