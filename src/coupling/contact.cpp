@@ -173,6 +173,16 @@ void Contact::Points::keep(const std::vector<std::uint8_t>& mask) {
   for (auto* v : {&nx, &ny, &nz, &depth, &px, &py, &pz, &k, &mu, &m_eff, &sx, &sy, &sz, &ddot, &fd, &ddot_prev,
                   &fd_prev, &off})
     compact(*v, 1);
+  // A residual's partner is an index into these points: renumber it (−1 where the partner is dropped),
+  // or a kept residual whose manifold follows a dropped one would name another point.
+  if (partner.size() == n) {
+    std::vector<std::int32_t> to(n, -1);
+    std::int32_t o = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (mask[i]) to[i] = o++;
+    for (auto& q : partner)
+      if (q >= 0) q = std::size_t(q) < n ? to[std::size_t(q)] : -1;
+  }
   for (auto* v : {&manifold, &block, &partner}) compact(*v, 1);
 }
 
