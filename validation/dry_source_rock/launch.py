@@ -20,37 +20,12 @@ frame (the per-layer counts as columns). Needs VTK's Python module (Debian pytho
 import argparse
 import csv
 import os
-import re
+import sys
 
 import numpy as np
-import vtk
-from vtk.util.numpy_support import vtk_to_numpy
 
-
-def read_blocks(path):
-    """Block centroids and mean velocities, ordered by block id."""
-    r = vtk.vtkXMLPUnstructuredGridReader() if path.endswith(".pvtu") else vtk.vtkXMLUnstructuredGridReader()
-    r.SetFileName(path)
-    r.Update()
-    g = r.GetOutput()
-    x = vtk_to_numpy(g.GetPoints().GetData())
-    conn = vtk_to_numpy(g.GetCells().GetConnectivityArray()).reshape(-1, 8)
-    bid = vtk_to_numpy(g.GetCellData().GetArray("block_id")).astype(np.int64)
-    v = vtk_to_numpy(g.GetPointData().GetArray("velocity_m_s"))
-    nb = int(bid.max()) + 1
-    c, u, cnt = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros(nb)
-    np.add.at(c, bid, x[conn].mean(axis=1))
-    np.add.at(u, bid, v[conn].mean(axis=1))
-    np.add.at(cnt, bid, 1.0)
-    return c / cnt[:, None], u / cnt[:, None]
-
-
-def frames(run):
-    with open(os.path.join(run, "blocks.pvd")) as f:
-        text = f.read()
-    for t, path in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', text):
-        if os.path.exists(os.path.join(run, path)):
-            yield float(t), os.path.join(run, path)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from spray import block_motion, frames  # noqa: E402  (the frame reader shared with spray.py)
 
 
 def lattice_layers(c0, normal, gravity=(0.0, 0.0, -9.81)):
@@ -90,11 +65,11 @@ def main():
     ap.add_argument("--normal", default="0.70710678,0,0.70710678",
                     help="outward normal of the slope the rock starts on (default: the 45° source slope of the valley cases)")
     a = ap.parse_args()
-    c0, _ = read_blocks(a.first_frame)
+    c0, _ = block_motion(a.first_frame)
     layers, n1 = lattice_layers(c0, [float(q) for q in a.normal.split(",")])
     rows = []
     for t, path in frames(a.run):
-        c, v = read_blocks(path)
+        c, v = block_motion(path)
         sp = np.linalg.norm(v, axis=1)
         fast = sp > a.speed
         row = {"t_s": t, "fast": int(fast.sum()), "speed_max_m_s": float(sp.max())}

@@ -33,7 +33,8 @@ def frames(run):
             yield float(t), os.path.join(run, path)
 
 
-def blocks(path):
+def block_motion(path):
+    """Per block (by block id) its centroid and mean velocity: the means over its elements' corners."""
     # one rank writes a .vtu, several a .pvtu of their pieces
     r = vtk.vtkXMLPUnstructuredGridReader() if path.endswith(".pvtu") else vtk.vtkXMLUnstructuredGridReader()
     r.SetFileName(path)
@@ -44,12 +45,17 @@ def blocks(path):
     block = vtk_to_numpy(g.GetCellData().GetArray("block_id")).astype(int)
     conn = vtk_to_numpy(g.GetCells().GetConnectivityArray()).reshape(g.GetNumberOfCells(), 8)
     nb = block.max() + 1
-    # centroid and speed per block: the mean over its elements' corners
     c = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros(nb)
     np.add.at(c[0], block, x[conn].mean(axis=1))
     np.add.at(c[1], block, v[conn].mean(axis=1))
     np.add.at(c[2], block, 1.0)
-    return c[0] / c[2][:, None], np.linalg.norm(c[1] / c[2][:, None], axis=1)
+    return c[0] / c[2][:, None], c[1] / c[2][:, None]
+
+
+def blocks(path):
+    """Per block its centroid and speed."""
+    c, u = block_motion(path)
+    return c, np.linalg.norm(u, axis=1)
 
 
 def main():
