@@ -268,7 +268,7 @@ TerrainMesh make_chute(const ChuteParams& p, const std::string& file, const std:
   need_max_edge(p.max_edge, file, key);
   const double th = p.angle_deg * std::numbers::pi / 180, L = p.slope_length, Lr = p.runout_length;
   const double w0 = p.width_slope, w1 = p.width_runout_end, wmax = std::max(w0, w1), g = p.ground_margin;
-  const double W = 0.5 * w1 + g;  // the ground's half width (y), the run-out's end half width plus the margin
+  const double W = 0.5 * wmax + g;  // the ground's half width (y): the run-out's widest half width plus the margin
   const Vec3 o = p.origin;
   auto at = [&](double dx, double dy, double dz) { return Vec3{o[0] + dx, o[1] + dy, o[2] + dz}; };
   auto counts = [&](double f) {

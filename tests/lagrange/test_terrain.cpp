@@ -149,6 +149,13 @@ TEST(TerrainGenerators, LaboratoryChuteGroundContinuesTheRunOut) {
   const auto b = m.bounds();
   EXPECT_NEAR(b.hi[0], Lr + g, 1e-12);
   EXPECT_NEAR(b.hi[1] - b.lo[1], 2 * W, 1e-12);
+  {  // a run-out that narrows (w1 < w0): the ground is max(w0, w1)/2 + g wide, every triangle faces up
+    ChuteParams q = p;
+    q.width_slope = 6, q.width_runout_end = 2, q.ground_margin = 1;
+    const TerrainMesh n = make_chute(q);
+    for (std::size_t t = 0; t < n.triangles(); ++t) ASSERT_GT(n.normal(t)[2], 0) << "triangle " << t;
+    EXPECT_NEAR(n.total_area(), 4 * 6 + (10 + 1) * 2 * (3 + 1), 1e-9);  // slope + the ground's rectangle
+  }
   p.ground_margin = -1;
   EXPECT_EQ(message_of([&] { make_chute(p, "c.yaml", "terrain[0]"); }),
             "c.yaml: terrain[0].ground_margin: must be >= 0 m (0: no ground), got -1");
