@@ -13,32 +13,27 @@ module (Debian python3-vtk9, in /usr/bin/python3), numpy and matplotlib; renders
 """
 import argparse
 import os
-import re
+import sys
 
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-import numpy as np
-import vtk
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from vtk.util.numpy_support import vtk_to_numpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from spray import frames, read_grid  # noqa: E402  (the frame reader shared with spray.py)
+
 
 def frame_near(run, t):
-    with open(os.path.join(run, "interfaces.pvd")) as f:
-        text = f.read()
-    found = [(float(ts), os.path.join(run, p)) for ts, p in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', text)
-             if os.path.exists(os.path.join(run, p))]
+    found = list(frames(run, "interfaces"))
     if not found:
         raise SystemExit(f"planes_picture.py: {run}/interfaces.pvd lists no interface frame that exists")
     return min(found, key=lambda f: abs(f[0] - t)) if t is not None else found[-1]
 
 
 def planes(path):
-    r = vtk.vtkXMLPUnstructuredGridReader() if path.endswith(".pvtu") else vtk.vtkXMLUnstructuredGridReader()
-    r.SetFileName(path)
-    r.Update()
-    g = r.GetOutput()
+    g = read_grid(path)
     x = vtk_to_numpy(g.GetPoints().GetData())
     conn = vtk_to_numpy(g.GetCells().GetConnectivityArray()).reshape(g.GetNumberOfCells(), 3)
     bt = vtk_to_numpy(g.GetCellData().GetArray("break_time_s"))

@@ -24,8 +24,9 @@ import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
 
-def frames(run):
-    with open(os.path.join(run, "blocks.pvd")) as f:
+def frames(run, name="blocks"):
+    """(time, path) of the frames RUN/<name>.pvd lists ("blocks" or "interfaces")."""
+    with open(os.path.join(run, name + ".pvd")) as f:
         text = f.read()
     for t, path in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', text):
         # a run restarted into a new folder lists the frames before its restart, which are not there
@@ -33,13 +34,17 @@ def frames(run):
             yield float(t), os.path.join(run, path)
 
 
-def block_motion(path):
-    """Per block (by block id) its centroid and mean velocity: the means over its elements' corners."""
-    # one rank writes a .vtu, several a .pvtu of their pieces
+def read_grid(path):
+    """The unstructured grid of one frame: one rank writes a .vtu, several a .pvtu of their pieces."""
     r = vtk.vtkXMLPUnstructuredGridReader() if path.endswith(".pvtu") else vtk.vtkXMLUnstructuredGridReader()
     r.SetFileName(path)
     r.Update()
-    g = r.GetOutput()
+    return r.GetOutput()
+
+
+def block_motion(path):
+    """Per block (by block id) its centroid and mean velocity: the means over its elements' corners."""
+    g = read_grid(path)
     x = vtk_to_numpy(g.GetPoints().GetData())
     v = vtk_to_numpy(g.GetPointData().GetArray("velocity_m_s"))
     block = vtk_to_numpy(g.GetCellData().GetArray("block_id")).astype(int)

@@ -125,7 +125,8 @@ def on_ground(P, B, geo, tol_m=0.5):
     if not g > 0:
         return np.zeros(len(P), dtype=bool)
     u, y, z = P[:, 0] - B[0], P[:, 1] - B[1], P[:, 2] - B[2]
-    return (u >= 0) & (u <= geo["Lr"] + g) & (np.abs(y) <= geo["w1"] / 2 + g) & (np.abs(z) < tol_m)
+    W = max(geo["w0"], geo["w1"]) / 2 + g  # the ground's half width, as the terrain generator makes it
+    return (u >= 0) & (u <= geo["Lr"] + g) & (np.abs(y) <= W) & (np.abs(z) < tol_m)
 
 
 def metrics(state):
@@ -269,7 +270,7 @@ def plot(out_dir, results):
     ax.plot(xs, ys, "k-", lw=0.8)
     g = float(t.get("ground_margin", 0))
     if g > 0:  # the ground's outline; cubes on it are open markers
-        W = w1 / 2 + g
+        W = max(w0, w1) / 2 + g
         ax.plot([ox, ox, ox + Lr + g, ox + Lr + g, ox, ox], [w0 / 2, W, W, -W, -W, -w0 / 2], color="0.5", lw=0.8, ls=":")
     ax.axvline(ox, color="0.6", lw=0.6, ls="--")
     ax.set_xlim(ox - L * math.cos(th) - 0.3, ox + Lr + max(g, 0.3))
