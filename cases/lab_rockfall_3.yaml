@@ -34,7 +34,8 @@ lagrange:
 terrain:
   - {type: chute, angle_deg: 35, slope_length: 4, runout_length: 10, width_slope: 2, width_runout_end: 6,
      origin: [0, 0, 0],
-     ground_margin: 3}   # the test site's ground around the run-out area (DESIGN.md 3.4 does not bound it): cubes leaving the area keep running on it
+     ground_margin: 3,   # the test site's ground around the run-out area (DESIGN.md 3.4 does not bound it): cubes leaving the area keep running on it
+     hillside: true}     # the hill beside the slabs, at the slope's angle (docs/terrain.md "Hillside"): cubes leaving the slope sideways stay in the model
 contact:
   penalty_factor: 0.05
   friction_block_block: 0.63

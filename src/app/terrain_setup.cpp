@@ -29,7 +29,7 @@ lagrange::TerrainMesh build_terrain(const CaseConfig& cfg, TerrainUse use) {
         lagrange::ChuteParams p;
         p.angle_deg = t.angle_deg, p.slope_length = t.slope_length, p.runout_length = t.runout_length;
         p.width_slope = t.width_slope, p.width_runout_end = t.width_runout_end, p.origin = t.origin;
-        p.ground_margin = t.ground_margin, p.max_edge = t.max_edge;
+        p.ground_margin = t.ground_margin, p.hillside = t.hillside, p.max_edge = t.max_edge;
         m = lagrange::make_chute(p, cfg.file, key);
         break;
       }

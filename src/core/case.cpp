@@ -247,6 +247,7 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
         tc.width_slope = n["width_slope"].as<double>();
         tc.width_runout_end = n["width_runout_end"].as<double>();
         tc.ground_margin = n["ground_margin"].as<double>();
+        tc.hillside = n["hillside"].as<bool>();
         tc.origin = vec3(n["origin"]);
         tc.max_edge = n["max_edge"].as<double>();
       } else if (type == "valley") {

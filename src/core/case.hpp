@@ -126,6 +126,7 @@ struct TerrainConfig {
   // chute
   double angle_deg = 35, slope_length = 4, runout_length = 10, width_slope = 2, width_runout_end = 6,
          ground_margin = 0;  ///< m
+  bool hillside = false;     ///< chute: the slope's plane continued beside the slope
   // valley
   double source_angle_deg = 45, opposite_angle_deg = 30, bed_width = 2.68, river_length = 150,
          source_height = 150, opposite_height = 110,

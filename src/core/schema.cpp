@@ -251,6 +251,7 @@ Spec make_schema() {
         gt(real("width_slope", "2", "m", "width of the slope and of the run-out at the break"), 0.0),
         gt(real("width_runout_end", "6", "m", "width at the end of the run-out"), 0.0),
         ge(real("ground_margin", "0", "m", "horizontal ground at the run-out's level beyond its two sides and its end (0: none, cubes that leave the run-out fall out of the model; needs runout_length > 0)"), 0.0),
+        boolean("hillside", "false", "the slope's plane continued beside the slope's two sides out to the ground's half width max(width_slope, width_runout_end)/2 + ground_margin (the hill the slope lies on: cubes that leave the slope sideways stay in the model; needs ground_margin > 0)"),
         vec3("origin", "[0, 0, 0]", "m", "centre of the slope break"), max_edge(), translate(), water_solid()}},
       {"valley",
        {angle("source_angle_deg", "45", "source slope angle"), angle("opposite_angle_deg", "30", "opposite slope angle"),

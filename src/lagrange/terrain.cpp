@@ -264,6 +264,8 @@ TerrainMesh make_chute(const ChuteParams& p, const std::string& file, const std:
   need(p.ground_margin >= 0, file, key, "ground_margin", "must be >= 0 m (0: no ground), got " + num(p.ground_margin));
   need(p.ground_margin == 0 || p.runout_length > 0, file, key, "ground_margin",
        "needs a run-out (runout_length > 0): the ground continues the run-out");
+  need(!p.hillside || p.ground_margin > 0, file, key, "hillside",
+       "needs ground_margin > 0: the hillside reaches out to the ground's half width and meets the ground");
   for (double c : p.origin) need_finite(c, file, key, "origin");
   need_max_edge(p.max_edge, file, key);
   const double th = p.angle_deg * std::numbers::pi / 180, L = p.slope_length, Lr = p.runout_length;
@@ -284,7 +286,7 @@ TerrainMesh make_chute(const ChuteParams& p, const std::string& file, const std:
       [&](double f) {
         const auto c = counts(f);
         return 2.0 * (double(c[0] + c[1]) * double(c[2]) + 2.0 * double(c[1] * c[3]) + double(c[4] * c[2]) +
-                      2.0 * double(c[4] * c[3]));
+                      2.0 * double(c[4] * c[3]) + (p.hillside ? 2.0 * double(c[0] * c[3]) : 0.0));
       },
       [&](double f) {
         const auto c = counts(f);
@@ -304,6 +306,13 @@ TerrainMesh make_chute(const ChuteParams& p, const std::string& file, const std:
           add_patch(m, at(Lr, -0.5 * w1, 0), at(Lr + g, -0.5 * w1, 0), at(Lr, 0.5 * w1, 0), at(Lr + g, 0.5 * w1, 0), c[4],
                     c[2], 2);
           add_patch(m, at(Lr, 0.5 * w1, 0), at(Lr + g, 0.5 * w1, 0), at(Lr, W, 0), at(Lr + g, W, 0), c[4], c[3], 2);
+        }
+        if (p.hillside) {
+          // The hillside, in the slope's plane beside each of its sides out to |y| = W, with the
+          // slope's divisions along it and the ground's across it: conforming with the slope's
+          // sides and with the ground's edge along the break.
+          add_patch(m, at(xt, 0.5 * w0, zt), at(0, 0.5 * w0, 0), at(xt, W, zt), at(0, W, 0), c[0], c[3], 3);
+          add_patch(m, at(xt, -W, zt), at(0, -W, 0), at(xt, -0.5 * w0, zt), at(0, -0.5 * w0, 0), c[0], c[3], 3);
         }
         return m;
       });

@@ -80,7 +80,10 @@ struct PlaneParams {
 /// centred on y = origin.y. Optional ground: the run-out's level continued by `ground_margin`
 /// beyond the run-out's two sides and its end, welded to it (the ground the run-out area lies on,
 /// so that cubes that leave the area keep running on it instead of falling out of the model).
-/// Surface ids: 0 slope, 1 run-out, 2 ground.
+/// Optional hillside (needs the ground): the slope's plane continued beside the slope's two sides
+/// out to the ground's half width, welded to the slope and to the ground (the hill the slope's
+/// slabs lie on, so that cubes that leave the slope sideways stay in the model).
+/// Surface ids: 0 slope, 1 run-out, 2 ground, 3 hillside.
 struct ChuteParams {
   double angle_deg = 35;         ///< slope angle θ to the horizontal, (0, 90)
   double slope_length = 4;       ///< m, L along the slope
@@ -88,6 +91,7 @@ struct ChuteParams {
   double width_slope = 2;        ///< m, w0 (the slope, and the run-out at the break)
   double width_runout_end = 6;   ///< m, w1 at x = Lr
   double ground_margin = 0;      ///< m, ground beyond the run-out's sides and end, ≥ 0 (0: none; needs Lr > 0)
+  bool hillside = false;         ///< the slope's plane beside the slope out to max(w0, w1)/2 + g (needs g > 0)
   Vec3 origin{0, 0, 0};          ///< m, centre of the slope break
   double max_edge = 0;           ///< m
 };

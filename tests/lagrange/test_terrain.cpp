@@ -124,7 +124,7 @@ TEST(TerrainGenerators, LaboratoryChute) {
   EXPECT_NEAR(b.hi[1] - b.lo[1], w1, 1e-12);
 }
 
-TEST(TerrainGenerators, LaboratoryChuteGroundContinuesTheRunOut) {
+TEST(TerrainGenerators, LaboratoryChuteGroundAndHillsideContinueTheRunOutAndTheSlope) {
   ChuteParams p;  // the DESIGN.md §3.4 chute with 3 m of ground beside and beyond the run-out
   p.max_edge = 0.25;
   p.ground_margin = 3;
@@ -155,6 +155,37 @@ TEST(TerrainGenerators, LaboratoryChuteGroundContinuesTheRunOut) {
     const TerrainMesh n = make_chute(q);
     for (std::size_t t = 0; t < n.triangles(); ++t) ASSERT_GT(n.normal(t)[2], 0) << "triangle " << t;
     EXPECT_NEAR(n.total_area(), 4 * 6 + (10 + 1) * 2 * (3 + 1), 1e-9);  // slope + the ground's rectangle
+  }
+  {  // with the hillside: the slope's plane continued beside the slope out to |y| = W, welded to the
+     // slope's sides and to the ground's edge along the break
+    ChuteParams q = p;
+    q.hillside = true;
+    const TerrainMesh h = make_chute(q);
+    EXPECT_NEAR(h.total_area(), L * 2 * W + runout + ground, 1e-9);
+    EXPECT_LE(h.max_edge(), 0.25 * (1 + 1e-12));
+    double hill_area = 0;
+    for (std::size_t t = 0; t < h.triangles(); ++t) {
+      if (h.surface_id[t] != 3) continue;
+      hill_area += h.area(t);
+      const auto n = h.normal(t);
+      ASSERT_NEAR(n[0], std::sin(35 * deg), 1e-12) << "triangle " << t;
+      ASSERT_NEAR(n[1], 0, 1e-12) << "triangle " << t;
+      ASSERT_NEAR(n[2], std::cos(35 * deg), 1e-12) << "triangle " << t;
+      for (int k = 0; k < 3; ++k) {  // beside the slope: w0/2 <= |y| <= W, in the slope's plane
+        const auto v = std::size_t(h.tri[3 * t + std::size_t(k)]);
+        ASSERT_GE(std::abs(h.y[v]), w0 / 2 - 1e-12);
+        ASSERT_LE(std::abs(h.y[v]), W + 1e-12);
+        ASSERT_NEAR(h.x[v] * std::sin(35 * deg) + h.z[v] * std::cos(35 * deg), 0, 1e-12);
+      }
+    }
+    EXPECT_NEAR(hill_area, L * 2 * (W - w0 / 2), 1e-9);
+    // boundary: the top edge across 2W, the hillside's outer sides, the ground's sides and end
+    EXPECT_NEAR(Edges(h).check_manifold(h), 2 * W + 2 * L + 2 * (Lr + g) + 2 * W, 1e-9);
+    ChuteParams r = q;
+    r.ground_margin = 0;
+    EXPECT_EQ(message_of([&] { make_chute(r, "c.yaml", "terrain[0]"); }),
+              "c.yaml: terrain[0].hillside: needs ground_margin > 0: the hillside reaches out to the ground's half "
+              "width and meets the ground");
   }
   p.ground_margin = -1;
   EXPECT_EQ(message_of([&] { make_chute(p, "c.yaml", "terrain[0]"); }),

@@ -126,5 +126,20 @@ for margin, lost in ((None, 4), (3.0, 0)):
     print(f"chute lowered 0.6 m, ground_margin {margin}: off chute {got[0]}, fell out {got[1]} (expected 4, {lost})")
     if got[:2] != (4, lost) or abs(got[2] - math.sqrt(9.5625)) > 1e-9:
         bad.append(f"ground margin {margin}")
+# The hillside (chute `hillside: true`): beside the slope, in the slope's plane, out to the ground's
+# half width W = max(w0, w1)/2 + g = 3 + 3 = 6 m. Points 1 m up the slope (u = -cos 35°), by hand:
+# on the plane at y = 3 m and y = -5.9 m (inside W) are on it; 0.6 m below the plane, or at y = 6.2 m
+# (beyond W), or with the hillside off, they are not; the run-out's ground is unaffected.
+sys.path.insert(0, os.path.dirname(os.path.abspath(metrics_py)))
+import metrics as lab_metrics  # noqa: E402
+geo = {"theta": th, "L": 4.0, "Lr": 10.0, "w0": 2.0, "w1": 6.0, "ground": 3.0, "hillside": True}
+u1, z1 = -math.cos(th), math.sin(th)
+P = np.array([[u1, 3.0, z1], [u1, -5.9, z1], [u1, 3.0, z1 - 0.6], [u1, 6.2, z1], [5.0, 5.0, 0.0]])
+want = [True, True, False, False, True]
+got_h = list(lab_metrics.on_ground(P, np.zeros(3), geo))
+got_n = list(lab_metrics.on_ground(P, np.zeros(3), dict(geo, hillside=False)))
+print(f"hillside: on the ground/hillside {got_h} (expected {want}); without it {got_n}")
+if got_h != want or got_n != [False, False, False, False, True]:
+    bad.append("hillside")
 print("FAIL: " + ", ".join(bad) if bad else "PASS")
 sys.exit(1 if bad else 0)

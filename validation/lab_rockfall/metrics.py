@@ -31,7 +31,8 @@ and, if present, history.csv (v̄ at the end) and riverblock.log (wall time). De
   surface (they left the chute sideways or over its end, or were thrown up); they are counted and kept
   in every mean; the gravity-centre metrics are also given for the cubes on the chute alone.
 * lost: the cubes off the chute that are not on the ground around the run-out either (the chute's
-  `ground_margin`, within 0.5 m of z = 0): they fell out of the model. With lost = 0 the
+  `ground_margin`, within 0.5 m of z = 0) nor on the hillside beside the slope (`hillside`, within
+  0.5 m of the slope's plane): they fell out of the model. With lost = 0 the
   whole-assembly metrics are results; with lost > 0 only the on-chute ones are.
 
 Writes OUT_DIR/<case>_positions.csv (one row per cube), OUT_DIR/summary.csv, OUT_DIR/summary.md and,
@@ -104,7 +105,7 @@ def chute_frame(case):
             origin = np.array(t.get("origin", [0, 0, 0]), dtype=float) + np.array(t.get("translate", [0, 0, 0]), dtype=float)
             geo = {"theta": th, "L": float(t.get("slope_length", 4.0)), "Lr": float(t.get("runout_length", 10.0)),
                    "w0": float(t.get("width_slope", 2.0)), "w1": float(t.get("width_runout_end", 6.0)),
-                   "ground": float(t.get("ground_margin", 0.0))}
+                   "ground": float(t.get("ground_margin", 0.0)), "hillside": bool(t.get("hillside", False))}
             return np.array([math.cos(th), 0.0, -math.sin(th)]), np.array([math.sin(th), 0.0, math.cos(th)]), origin, geo
     raise SystemExit("metrics.py: the case has no terrain of type chute (needed for the slope frame)")
 
@@ -120,13 +121,18 @@ def on_chute(P, B, geo, tol_m=0.5):
 
 
 def on_ground(P, B, geo, tol_m=0.5):
-    """True where a point lies on the ground around the run-out (ground_margin > 0), within tol_m of it."""
+    """True where a point lies on the ground around the run-out (ground_margin > 0) or on the hillside
+    beside the slope (hillside: true), within tol_m of it."""
     g = geo["ground"]
     if not g > 0:
         return np.zeros(len(P), dtype=bool)
     u, y, z = P[:, 0] - B[0], P[:, 1] - B[1], P[:, 2] - B[2]
     W = max(geo["w0"], geo["w1"]) / 2 + g  # the ground's half width, as the terrain generator makes it
-    return (u >= 0) & (u <= geo["Lr"] + g) & (np.abs(y) <= W) & (np.abs(z) < tol_m)
+    ground = (u >= 0) & (u <= geo["Lr"] + g) & (np.abs(y) <= W) & (np.abs(z) < tol_m)
+    if geo.get("hillside"):  # the slope's plane beside the slope out to |y| = W (terrain generator)
+        th = geo["theta"]
+        ground |= (u >= -geo["L"] * math.cos(th)) & (u <= 0) & (np.abs(y) <= W) & (np.abs(z + u * math.tan(th)) < tol_m)
+    return ground
 
 
 def metrics(state):
@@ -271,7 +277,9 @@ def plot(out_dir, results):
     g = float(t.get("ground_margin", 0))
     if g > 0:  # the ground's outline; cubes on it are open markers
         W = max(w0, w1) / 2 + g
-        ax.plot([ox, ox, ox + Lr + g, ox + Lr + g, ox, ox], [w0 / 2, W, W, -W, -W, -w0 / 2], color="0.5", lw=0.8, ls=":")
+        x0 = ox - L * math.cos(th) if t.get("hillside") else ox  # the hillside's outline, when there is one
+        ax.plot([x0, x0, ox + Lr + g, ox + Lr + g, x0, x0], [w0 / 2 if x0 == ox else W, W, W, -W, -W, -w0 / 2 if x0 == ox else -W],
+                color="0.5", lw=0.8, ls=":")
     ax.axvline(ox, color="0.6", lw=0.6, ls="--")
     ax.set_xlim(ox - L * math.cos(th) - 0.3, ox + Lr + max(g, 0.3))
     ax.set_ylim(-w1 / 2 - max(g, 0.5), w1 / 2 + max(g, 0.5) + 1.0)
