@@ -187,6 +187,12 @@ set_tests_properties(cli.summary_metrics PROPERTIES PROCESSORS 2)
 add_test(NAME validation.lab_rockfall.metrics_synthetic
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_lab_rockfall_metrics.py
                  ${RB_SOURCE_DIR}/validation/lab_rockfall/metrics.py ${CMAKE_CURRENT_BINARY_DIR}/lab_rockfall_metrics)
+# The river run's physical sanity checks (validation/river_blocking/sanity.py, issue #7 item 5) on
+# synthetic histories with hand-made answers: a k = 0 slide at g (sin 45° - 0.2 cos 45°) passes, and
+# each of four planted faults fails exactly its own check.
+add_test(NAME validation.river_blocking.sanity_synthetic
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_river_sanity.py
+                 ${RB_SOURCE_DIR}/validation/river_blocking/sanity.py ${CMAKE_CURRENT_BINARY_DIR}/river_sanity)
 add_test(NAME validation.lab_rockfall.single_cube
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/lab_rockfall_single_cube.py $<TARGET_FILE:riverblock>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/lab_rockfall/single_cube_slope.yaml
