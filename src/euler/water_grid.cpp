@@ -111,10 +111,17 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity,
           h.cells = 1;
           for (std::size_t a = 0; a < 3; ++a) {
             const long os = box_.os[a], oe = box_.oe[a];
+            // Along an axis the neighbour shares (dir 0), the slab is the owned range plus, where it
+            // ends at the grid's upper boundary, the layer above it: the boundary faces along that
+            // axis (index n) are stored there, and the neighbour's flux through the faces the two
+            // ranks share reads them (an open boundary's face velocities are unknowns, not a
+            // condition each rank could fill itself). The decomposition is a tensor product, so the
+            // neighbour's range along that axis is the same and the slabs match.
+            const long top = dir[a] == 0 && oe == box_.n[a] ? 1 : 0;
             h.s_lo[a] = dir[a] < 0 ? os : dir[a] == 0 ? os : oe - width;
-            h.s_hi[a] = dir[a] < 0 ? os + width : oe;
+            h.s_hi[a] = dir[a] < 0 ? os + width : oe + top;
             h.r_lo[a] = dir[a] < 0 ? os - width : dir[a] == 0 ? os : oe;
-            h.r_hi[a] = dir[a] < 0 ? os : dir[a] == 0 ? oe : oe + width;
+            h.r_hi[a] = dir[a] < 0 ? os : dir[a] == 0 ? oe + top : oe + width;
             h.cells *= std::size_t(h.s_hi[a] - h.s_lo[a]);
           }
           h.offset = offset;

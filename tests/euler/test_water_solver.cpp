@@ -203,6 +203,41 @@ TEST(WaterSolver, DamBreakIsTheSameOnEveryRankCount) {
   EXPECT_NEAR(fp, f1, 1e-12);
 }
 
+TEST(WaterSolver, OutflowThroughTheOpenTopIsTheSameOnEveryRankCount) {
+  // A column standing to the open top of the box across the ranks' split (x = 0.15 m on 2 ranks)
+  // collapses; its top row empties while water flows across the split (hardly any leaves: the top
+  // face velocities point down). The faces of the open top
+  // are stored one cell above the grid; the ghost exchange must carry those of the neighbour's
+  // columns too, or the two ranks compute different fluxes through their shared faces there and
+  // water appears (session 19: 2.7e-10 of the river's water in the k = 0 run on 2 ranks, none on
+  // one; here 4.4e-8 of the column before the fix). Mass + outflow is conserved on every rank count and equals the one-rank run's.
+  auto e = grid({30, 4, 20}, 0.01, 30);
+  e.boundaries[5] = rb::BoundaryKind::Open;
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.2, 0.04, 0.2}, 0});
+  rb::euler::WaterGrid serial(MPI_COMM_SELF, e, {0, 0, -9.81});
+  rb::euler::WaterGrid parallel(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  const double m0 = serial.local_mass();
+  double t = 0, dt_prev = 0, worst = 0, worst_serial = 0;
+  for (long n = 0; n < 400; ++n) {
+    const double dt = 0.9 * std::min(serial.stable_step().dt, max(-parallel.stable_step().dt) * -1.0);
+    rb::StepContext s;
+    s.step = n, s.t = t, s.dt_prev = dt_prev, s.dt = dt;
+    serial.advance(s);
+    parallel.advance(s);
+    t += dt, dt_prev = dt;
+    worst = std::max(worst, std::abs(sum(parallel.local_mass()) + sum(parallel.local_outflow_mass()) - m0));
+    worst_serial = std::max(worst_serial, std::abs(serial.local_mass() + serial.local_outflow_mass() - m0));
+  }
+  const double m1 = serial.local_mass(), mp = sum(parallel.local_mass());
+  const double o1 = serial.local_outflow_mass(), op = sum(parallel.local_outflow_mass());
+  std::printf("open top: outflow %.6g kg of %.6g kg; |m + out - m0| <= %.3g (this run) and %.3g (one rank) of m0; "
+              "mass vs one rank %.3g\n", op, m0, worst / m0, worst_serial / m0, std::abs(mp - m1) / m1);
+  EXPECT_LT(worst, 1e-12 * m0);
+  EXPECT_LT(worst_serial, 1e-12 * m0);
+  EXPECT_NEAR(mp, m1, 1e-12 * m1);
+  EXPECT_NEAR(op, o1, 1e-12 * m1);
+}
+
 // A sphere of water carried along the grid diagonal by a uniform velocity, no gravity, no
 // pressure (c0 small, the sphere unloaded): the exact solution is the same sphere shifted by
 // u t. L1 error of α relative to the sphere's volume at R/h = 4 and 8, and its order; an
