@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include "core/case.hpp"
 #include "core/history.hpp"
@@ -22,6 +23,22 @@ rb::EulerConfig grid(rb::Int3 cells, double h, double c0, int samples = 4) {
 double sum(double v) { return rb::test::sum_all(v); }
 double max(double v) { return rb::test::max_all(v); }
 using Runner = rb::test::WaterRunner;
+
+// Advance a one-rank grid and this run's (decomposed) grid side by side for `steps` steps with one
+// step size for both (the parallel global minimum equals the serial one); `after` runs after each.
+void in_lockstep(rb::euler::WaterGrid& serial, rb::euler::WaterGrid& parallel, long steps,
+                 const std::function<void()>& after = [] {}) {
+  double t = 0, dt_prev = 0;
+  for (long n = 0; n < steps; ++n) {
+    const double dt = 0.9 * std::min(serial.stable_step().dt, max(-parallel.stable_step().dt) * -1.0);
+    rb::StepContext s;
+    s.step = n, s.t = t, s.dt_prev = dt_prev, s.dt = dt;
+    serial.advance(s);
+    parallel.advance(s);
+    t += dt, dt_prev = dt;
+    after();
+  }
+}
 
 }  // namespace
 
@@ -179,16 +196,7 @@ TEST(WaterSolver, DamBreakIsTheSameOnEveryRankCount) {
   e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.04, 0.2}, 0});
   rb::euler::WaterGrid serial(MPI_COMM_SELF, e, {0, 0, -9.81});
   rb::euler::WaterGrid parallel(MPI_COMM_WORLD, e, {0, 0, -9.81});
-  double t = 0, dt_prev = 0;
-  for (long n = 0; n < 300; ++n) {
-    // One step size for both (the parallel global minimum equals the serial one).
-    const double dt = 0.9 * std::min(serial.stable_step().dt, max(-parallel.stable_step().dt) * -1.0);
-    rb::StepContext s;
-    s.step = n, s.t = t, s.dt_prev = dt_prev, s.dt = dt;
-    serial.advance(s);
-    parallel.advance(s);
-    t += dt, dt_prev = dt;
-  }
+  in_lockstep(serial, parallel, 300);
   const double m1 = serial.local_mass(), mp = sum(parallel.local_mass());
   EXPECT_NEAR(mp, m1, 1e-12 * m1);
   auto front = [](const rb::euler::WaterGrid& w) {
@@ -217,17 +225,11 @@ TEST(WaterSolver, OutflowThroughTheOpenTopIsTheSameOnEveryRankCount) {
   rb::euler::WaterGrid serial(MPI_COMM_SELF, e, {0, 0, -9.81});
   rb::euler::WaterGrid parallel(MPI_COMM_WORLD, e, {0, 0, -9.81});
   const double m0 = serial.local_mass();
-  double t = 0, dt_prev = 0, worst = 0, worst_serial = 0;
-  for (long n = 0; n < 400; ++n) {
-    const double dt = 0.9 * std::min(serial.stable_step().dt, max(-parallel.stable_step().dt) * -1.0);
-    rb::StepContext s;
-    s.step = n, s.t = t, s.dt_prev = dt_prev, s.dt = dt;
-    serial.advance(s);
-    parallel.advance(s);
-    t += dt, dt_prev = dt;
+  double worst = 0, worst_serial = 0;
+  in_lockstep(serial, parallel, 400, [&] {
     worst = std::max(worst, std::abs(sum(parallel.local_mass()) + sum(parallel.local_outflow_mass()) - m0));
     worst_serial = std::max(worst_serial, std::abs(serial.local_mass() + serial.local_outflow_mass() - m0));
-  }
+  });
   const double m1 = serial.local_mass(), mp = sum(parallel.local_mass());
   const double o1 = serial.local_outflow_mass(), op = sum(parallel.local_outflow_mass());
   std::printf("open top: outflow %.6g kg of %.6g kg; |m + out - m0| <= %.3g (this run) and %.3g (one rank) of m0; "
