@@ -211,7 +211,7 @@ TEST(WaterSolver, DamBreakIsTheSameOnEveryRankCount) {
   EXPECT_NEAR(fp, f1, 1e-12);
 }
 
-TEST(WaterSolver, OutflowThroughTheOpenTopIsTheSameOnEveryRankCount) {
+TEST(WaterSolver, AColumnToTheOpenTopIsTheSameOnEveryRankCount) {
   // A column standing to the open top of the box across the ranks' split (x = 0.15 m on 2 ranks)
   // collapses; its top row empties while water flows across the split (hardly any leaves: the top
   // face velocities point down). The faces of the open top
