@@ -125,6 +125,18 @@ assert rows[1]["dam.length_m"] == "" and rows[1]["metrics_from"] == "history.csv
 print("ok: summary.json row")
 EOF
     [ -s "$out/s/sweep_dam_profile.png" ] || fail "no sweep_dam_profile.png from dam_profile.csv"
+    # The wave-height figure takes riverblock's own column (eta_max_outside_splash_m; session 19: the
+    # sweep looked for wave_height* only and never drew it for a river run).
+    "$py" - "$out/s/runs/k_1/history.csv" <<'EOF' || fail "could not add the wave column"
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+rows[0].append("eta_max_outside_splash_m")
+for i, r in enumerate(rows[1:]):
+    r.append(str(0.1 * i))
+csv.writer(open(sys.argv[1], "w", newline="")).writerows(rows)
+EOF
+    "${sw[@]}" --param "$param" --summary-only > "$out/summary2.log" 2>&1 || fail "--summary-only: $(cat "$out/summary2.log")"
+    [ -s "$out/s/sweep_wave_height.png" ] || fail "no sweep_wave_height.png from eta_max_outside_splash_m"
     # Bad input: exit code 2, one line on stderr, nothing run.
     expect_error() {  # PATTERN ARGS...
       local pat=$1; shift
