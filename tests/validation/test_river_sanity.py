@@ -51,8 +51,7 @@ def verdicts(run):
     print(p.stdout)
     with open(os.path.join(run, "checks.csv")) as f:
         rows = [r for r in csv.DictReader(f) if r["verdict"]]
-    return p.returncode, {r["check"].split(":")[0] + ":" + r["check"].split(":")[1][:12] if r["check"].startswith("k = 0")
-                          else r["check"].split(" (")[0]: r["verdict"] for r in rows}
+    return p.returncode, {r["check"]: r["verdict"] for r in rows}
 
 
 bad = []

@@ -22,14 +22,14 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from vtk.util.numpy_support import vtk_to_numpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from spray import frames, read_grid  # noqa: E402  (the frame reader shared with spray.py)
+from spray import nearest_frame, read_grid  # noqa: E402  (the frame reader shared with spray.py)
 
 
 def frame_near(run, t):
-    found = list(frames(run, "interfaces"))
-    if not found:
+    found = nearest_frame(run, "interfaces", t)
+    if found is None:
         raise SystemExit(f"planes_picture.py: {run}/interfaces.pvd lists no interface frame that exists")
-    return min(found, key=lambda f: abs(f[0] - t)) if t is not None else found[-1]
+    return found
 
 
 def planes(path):

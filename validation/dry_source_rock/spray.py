@@ -34,6 +34,15 @@ def frames(run, name="blocks"):
             yield float(t), os.path.join(run, path)
 
 
+def nearest_frame(run, name, t=None):
+    """(time, path) of the frame RUN/<name>.pvd lists nearest to time t (the last one when t is None);
+    None when it lists no frame that exists."""
+    found = list(frames(run, name))
+    if not found:
+        return None
+    return min(found, key=lambda f: abs(f[0] - t)) if t is not None else found[-1]
+
+
 def read_grid(path):
     """The unstructured grid of one frame: one rank writes a .vtu, several a .pvtu of their pieces."""
     r = vtk.vtkXMLPUnstructuredGridReader() if path.endswith(".pvtu") else vtk.vtkXMLUnstructuredGridReader()

@@ -110,11 +110,19 @@ def chute_frame(case):
     raise SystemExit("metrics.py: the case has no terrain of type chute (needed for the slope frame)")
 
 
+def on_slope_plane(u, y, z, geo, half_width, tol_m):
+    """True where a point (relative to the slope break) lies over the slope's length, within
+    |y| <= half_width, within tol_m of the slope's plane."""
+    th = geo["theta"]
+    return ((u >= -geo["L"] * math.cos(th)) & (u <= 0) & (np.abs(y) <= half_width) &
+            (np.abs(z + u * math.tan(th)) < tol_m))
+
+
 def on_chute(P, B, geo, tol_m=0.5):
     """True where a point lies inside the chute's outline (plan view) within tol_m of its surface."""
     u, y, z = P[:, 0] - B[0], P[:, 1] - B[1], P[:, 2] - B[2]
-    th, L, Lr, w0, w1 = geo["theta"], geo["L"], geo["Lr"], geo["w0"], geo["w1"]
-    on_slope = (u >= -L * math.cos(th)) & (u <= 0) & (np.abs(y) <= w0 / 2) & (np.abs(z + u * math.tan(th)) < tol_m)
+    Lr, w0, w1 = geo["Lr"], geo["w0"], geo["w1"]
+    on_slope = on_slope_plane(u, y, z, geo, w0 / 2, tol_m)
     w = w0 + (w1 - w0) * np.clip(u / Lr, 0, 1) if Lr > 0 else np.full_like(u, w0)
     on_runout = (u > 0) & (u <= Lr) & (np.abs(y) <= w / 2) & (np.abs(z) < tol_m)
     return on_slope | on_runout
@@ -130,8 +138,7 @@ def on_ground(P, B, geo, tol_m=0.5):
     W = max(geo["w0"], geo["w1"]) / 2 + g  # the ground's half width, as the terrain generator makes it
     ground = (u >= 0) & (u <= geo["Lr"] + g) & (np.abs(y) <= W) & (np.abs(z) < tol_m)
     if geo.get("hillside"):  # the slope's plane beside the slope out to |y| = W (terrain generator)
-        th = geo["theta"]
-        ground |= (u >= -geo["L"] * math.cos(th)) & (u <= 0) & (np.abs(y) <= W) & (np.abs(z + u * math.tan(th)) < tol_m)
+        ground |= on_slope_plane(u, y, z, geo, W, tol_m)
     return ground
 
 

@@ -27,7 +27,7 @@ import vtk
 from vtk.util.numpy_support import vtk_to_numpy
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "dry_source_rock"))
-from spray import frames, read_grid  # noqa: E402  (the frames' readers, shared)
+from spray import nearest_frame, read_grid  # noqa: E402  (the frames' readers, shared)
 from matplotlib.collections import PolyCollection  # noqa: E402
 
 # The six faces of a VTK hexahedron (node order 0-3 bottom, 4-7 top).
@@ -53,10 +53,10 @@ def draw_elements(ax, corners, speed, axes, vmax):
 
 def nearest(run, name, t):
     """(time, path) of RUN/<name>.pvd's frame nearest to t."""
-    fr = list(frames(run, name))
-    if not fr:
+    found = nearest_frame(run, name, t)
+    if found is None:
         raise SystemExit(f"snapshot.py: {run}/{name}.pvd lists no frame on disk")
-    return min(fr, key=lambda f: abs(f[0] - t))
+    return found
 
 
 def read_water(path):
@@ -129,9 +129,9 @@ def main():
     im = ax[1].imshow(np.ma.masked_less(alpha[:, j, :], 1e-3), origin="lower", extent=ext_xz, cmap="Blues",
                       vmin=0, vmax=1, aspect="equal")
     fig.colorbar(im, ax=ax[1], label="water volume fraction α", shrink=0.8)
-    tt = list(frames(a.run, "terrain"))
+    tt = nearest_frame(a.run, "terrain", a.time)
     if tt:
-        for x0, z0, x1, z1 in terrain_trace(min(tt, key=lambda f: abs(f[0] - a.time))[1], y):
+        for x0, z0, x1, z1 in terrain_trace(tt[1], y):
             ax[1].plot([x0, x1], [z0, z1], color="0.2", lw=0.8)
     near = np.abs(c[:, 1] - y) <= a.slab + 0.5 * np.ptp(corners[:, :, 1], axis=1)  # elements reaching the slab
     sc = draw_elements(ax[1], corners[near], speed[near], (0, 2), vmax)
