@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <type_traits>
 #include <variant>
@@ -55,15 +56,28 @@ inline double step_open_volume(const FieldPtrs& f, const SolverParams& s, std::s
 }
 
 // The share of a cut cell's solid volume that counts as water in its stress weight and in the
-// weight of its faces (remap.hpp, accelerate), as a function of the fill W / (θ V) of its open
-// part: all of it once the open part is at least kSolidShareFill full (a submerged cut cell, or a surface
-// cell whose solid lies below the water line), linearly less below, none for a film — whose
-// pressure must not act over the solid's share of the cell.
+// weight of its faces (remap.hpp, accelerate), as a function of the fill F = W / (θ V) of its open
+// part. The share is there for hydrostatics: its weight is carried by the pressure it adds to the
+// cell's stress, σ (1 − θ) p. A film (water over void, p ≈ 0) has no such pressure, so a share
+// there is a weight nobody carries: gravity accelerates the film faster than g along the bed and
+// its work is not the water's potential energy (measured: films on the river case's slopes at
+// 31–45 m/s, the ledger error growing by 1.8e8 J/s; docs/euler.md, "Films").
+// Piecewise linear through (0, 0), (F0, σ0), (1, 1) for a cell that starts with a water line in
+// it (F0, σ0: its initial fill and submerged rock fraction, so that the initial state is exact);
+// for a cell that starts dry or full, zero up to kSolidShareFilm and linear to 1 at F = 1.
+constexpr double kSolidShareFilm = 0.8;
 inline double solid_share(double fill, double f0, double r0) {
-  // Piecewise linear through (0, 0), (f0, r0), (1, 1): exact in the initial state, r = fill for a
-  // cell that started dry or full.
-  if (fill <= f0) return f0 > 0 ? r0 * fill / f0 : 0.0;
-  return f0 < 1 ? std::min(1.0, r0 + (1.0 - r0) * (fill - f0) / (1.0 - f0)) : 1.0;
+  if (!(f0 > 0) || !(f0 < 1)) return std::clamp((fill - kSolidShareFilm) / (1.0 - kSolidShareFilm), 0.0, 1.0);
+  if (fill <= f0) return r0 * fill / f0;
+  return std::min(1.0, r0 + (1.0 - r0) * (fill - f0) / (1.0 - f0));
+}
+
+// The mass of the solid's share of cut cell q (V = h³) that counts in the weight of its faces: the
+// solid counted as water of the cell's density (accelerate).
+inline double solid_mass(const FieldPtrs& f, std::size_t q, double V) {
+  if (!f.theta || !(f.W[q] > 0)) return 0.0;
+  const double Vo = f.theta[q] * V;
+  return (V - Vo) * solid_share(f.W[q] / Vo, f.fill0[q], f.share0[q]) * f.m[q] / f.W[q];
 }
 
 inline bool in_domain(const LocalBox& b, long i, long j, long k) {
@@ -324,12 +338,7 @@ void accelerate(const LocalBox& b, const FieldPtrs& f, const SolverParams& s, do
           // Weight: the solid in the two cells counts as water of their density (see the header).
           const std::size_t L = c - sd;
           const double V = s.h * A;
-          const auto solid_mass = [&](std::size_t q) {
-            if (!(f.W[q] > 0)) return 0.0;
-            const double Vo = f.theta[q] * V;
-            return (V - Vo) * solid_share(f.W[q] / Vo, f.fill0[q], f.share0[q]) * f.m[q] / f.W[q];
-          };
-          const double Mg = a * 0.5 * ((f.m[L] + solid_mass(L)) + (f.m[c] + solid_mass(c)));
+          const double Mg = a * 0.5 * ((f.m[L] + solid_mass(f, L, V)) + (f.m[c] + solid_mass(f, c, V)));
           const double u_new =
               f.u[d][c] + dt * (a * A * (f.P[c - sd] - f.P[c]) + fv + Mg * s.g[std::size_t(d)]) / M;
           f.ub[d][c] = 0.5 * (f.u[d][c] + u_new);
@@ -370,9 +379,28 @@ double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverPar
           if (full(sc)) continue;  // a full cell against void: its pressure drives the face (p = 0 beyond)
           const std::size_t far_face = eL ? R + sd : L;             // face of s away from the void
           const std::size_t far_cell = eL ? R + sd : L - sd;        // the cell beyond it
-          if (empty(far_cell)) continue;
-          f.ub[d][R] += 0.5 * (f.u[d][far_face] - f.u[d][R]);  // ub = ½ (u(n) + u(n+1))
           const double M = 0.5 * (f.m[L] + f.m[R]);
+          if (empty(far_cell)) {
+            // A film on the terrain (a cut surface cell with nothing wet beyond it): its water lies
+            // on the rock and cannot fall through it, so the face may carry it out into the void
+            // (ballistic) but not drive the void into it. Left ballistic, gravity accelerated the
+            // face above a film on a slope without limit while it moved no water (its donor is
+            // empty): kinetic energy from no potential energy, 81 % of the water's at 30 s in the
+            // river case (docs/euler.md, "Films on the terrain"). A film on a grid wall gets u = 0
+            // from the wall's face below.
+            const bool inward = eL ? f.u[d][R] > 0 : f.u[d][R] < 0;
+            // Unsupported: the cell's pressure carries less than 90 % of the face's weight (½ of the
+            // cell's water and rock share); a surface cell of a still pool carries all of it.
+            const double weight = 0.5 * (f.m[sc] + solid_mass(f, sc, V)) * std::abs(s.g[std::size_t(d)]);
+            const bool unsupported = s.h * s.h * f.P[sc] < 0.9 * weight;
+            if (inward && theta_of(f, sc) < 1 && unsupported) {
+              f.ub[d][R] -= 0.5 * f.u[d][R];
+              work -= 0.5 * M * f.u[d][R] * f.u[d][R];
+              f.u[d][R] = 0.0;
+            }
+            continue;
+          }
+          f.ub[d][R] += 0.5 * (f.u[d][far_face] - f.u[d][R]);  // ub = ½ (u(n) + u(n+1))
           work += 0.5 * M * (f.u[d][far_face] * f.u[d][far_face] - f.u[d][R] * f.u[d][R]);
           f.u[d][R] = f.u[d][far_face];
         }

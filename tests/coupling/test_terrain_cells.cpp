@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -76,6 +77,22 @@ TEST(TerrainCells, StillPoolOverASlopingBedStaysStill) {
                 r.steps, std::sqrt(9.81 * 0.125));
     EXPECT_LT(umax, 1e-6 * std::sqrt(9.81 * 0.125)) << angle << " deg";
   }
+}
+
+TEST(TerrainCells, APuddleThinnerThanACellOnACutBedStaysStill) {
+  // A puddle 4 mm deep on a flat bed at z = 13 mm (h = 1 cm): every wet cell is a cut cell whose
+  // lower face is closed by the rock and whose upper face borders the air. The free surface's face
+  // takes its velocity from the face beyond the surface cell (Harlow & Welch); here that face is the
+  // rock (u = 0). The puddle must stay still.
+  auto e = grid({20, 3, 6}, 0.01, 50);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.017});
+  HalfSpace bed({0, 0, 1}, 0.013);
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81}, &bed);
+  Runner r{w};
+  r.until(0.5);
+  const double umax = max(w.local_max_speed());
+  std::printf("puddle 4 mm deep on a cut bed: max speed %.3e m/s after %ld steps\n", umax, r.steps);
+  EXPECT_LT(umax, 1e-6 * std::sqrt(9.81 * 0.004));
 }
 
 TEST(TerrainCells, OpenFractionsAndAperturesMatchTheAnalyticCut) {
@@ -160,6 +177,57 @@ TEST(TerrainCells, ColumnCollapsingOntoASlopeKeepsItsMassAndStaysOutOfTheSolid) 
               worst, r.steps, worst_e, 100 * worst_e / released, released);
   EXPECT_LT(worst, 1e-12);
   EXPECT_LT(worst_e, 0.02 * released);
+}
+
+TEST(TerrainCells, WaterSloshingOnASlopeLeavesFilmsThatGainNoEnergy) {
+  // A wedge of water released at the top of a 45° bed that passes through the cell diagonals (as
+  // the river case's source slope) runs down, sloshes in the tank and back up the bed, and leaves
+  // films on it: cut cells half open, a fraction full, the rock below them and air above. The
+  // face between such a film and the air used to fall freely under gravity while moving no water
+  // (remap.cpp free_surface_faces), and the rock's share in the weight of films made it fall
+  // faster (solid_share): kinetic energy from no potential energy. Ledger error over 2 s, of the
+  // potential energy released, in h = 2 cm cells: 52 % before both fixes (the water's kinetic
+  // energy growing from 1.5 s on), 3.0 % after (made in the splash at 0.5–1 s, flat afterwards);
+  // in 1 cm cells 21 %, 6.8 % with the share fix alone, 2.0 % with both.
+  auto e = grid({40, 3, 18}, 0.02, 40);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0.0, 0, 0.2}, {0.12, 0.06, 0.36}, 0});
+  rb::lagrange::PlaneParams pp;
+  pp.point = {0.0, 0.03, 0.3};
+  pp.normal = {1, 0, 1};  // the bed z = 0.3 − x reaches the floor at x = 0.3 m
+  pp.half_size = {2.0, 1.0};
+  const rb::coupling::TerrainSolid bed(rb::lagrange::make_plane(pp), 0.02);
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81}, &bed);
+  const auto terms = [&] {
+    rb::Ledger l;
+    w.energy(l);
+    double total = 0, ek = 0, ep = 0;
+    for (const auto& term : l.terms()) {
+      const double v = sum(term.value);
+      total += term.role == rb::Ledger::Role::Work ? -v : v;
+      if (term.name == "Ek_water") ek = v;
+      if (term.name == "Ep_water") ep = v;
+    }
+    return std::array<double, 3>{total, ek, ep};
+  };
+  const auto s0 = terms();
+  Runner r{w};
+  double worst = 0, ep_min = s0[2], ek_late = 0, ek_mid = 0;
+  while (r.t < 2.0 && !HasFatalFailure()) {
+    r.step();
+    if (r.steps % 20) continue;
+    const auto s = terms();
+    ep_min = std::min(ep_min, s[2]);
+    worst = std::max(worst, std::abs(s[0] - s0[0]));
+    if (r.t > 1.0 && r.t < 1.5) ek_mid = std::max(ek_mid, s[1]);
+    if (r.t > 1.5) ek_late = std::max(ek_late, s[1]);
+  }
+  ASSERT_FALSE(HasFatalFailure());
+  const double released = s0[2] - ep_min;
+  std::printf("sloshing on a 45 deg bed, %ld steps: potential energy released %.4e J; ledger worst |E - E0| = %.2f %% "
+              "of it; largest kinetic energy over 1-1.5 s %.2f %%, after 1.5 s %.2f %% of it\n",
+              r.steps, released, 100 * worst / released, 100 * ek_mid / released, 100 * ek_late / released);
+  EXPECT_LT(worst, 0.05 * released);
+  EXPECT_LT(ek_late, ek_mid);  // the sloshing decays
 }
 
 TEST(TerrainCells, InitialWaterFillsOnlyTheOpenPart) {
