@@ -104,6 +104,8 @@ case "$mode" in
       [ -s "$out/s/$f" ] || fail "no $f"
     done
     grep -q "Not plotted: sweep_Ek_water.png" "$out/s/sweep_summary.md" || fail "the absent water columns are not reported"
+    "$py" -c 'import sys, yaml; d = yaml.safe_load(open(sys.argv[1]))["case"]["description"]; sys.exit(not d.endswith("[sweep: lagrange.source_rock[0].k = 1]"))' \
+      "$out/s/cases/k_1.yaml" || fail "k_1's case does not say its swept value in its description"
     before=$(log_sums "$out/s")
     "${sw[@]}" --param "$param" --no-plots > "$out/sweep2.log" 2>&1 || fail "the second sweep failed: $(tail -5 "$out/sweep2.log")"
     [ "$(grep -c 'done already, skipped' "$out/sweep2.log")" -eq 2 ] || fail "the second sweep did not skip both: $(cat "$out/sweep2.log")"
