@@ -358,6 +358,22 @@ double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverPar
   const auto full = [&](std::size_t c) {
     return f.W[c] >= (1.0 - s.alpha_full) * V * std::max(0.0, theta_of(f, c) - (f.phi ? f.phi[c] : 0.0));
   };
+  // Set face R's velocity u(n+1) from accelerate's u' to v = 0, for a face that moves no water (the
+  // film clamp below). Its kinetic energy changes by −½ M u(n)²; of that, the pressure part of
+  // accelerate's force will be booked as F_p ū Δt with the new ū = ½ (u(n) + v) by the Lagrange
+  // phase (E −= P ΔV), and the gravity part nowhere (no mass moves), so the free-surface work is
+  // M (v − u') ū, exact but for the gravity term ½ u(n) F_g Δt. Booked as ½ M (v² − u'²), the
+  // clamp left F Δt (u' − v) / 2 per face unbooked: validation/block_into_water's ledger error rose
+  // from 0.39 to 1.19 % of the released energy at 1.4 s; with this, 0.35 %. The Harlow–Welch
+  // extrapolation below moves water, whose potential energy the remap books with a first-order
+  // splitting error; there ½ M (v² − u'²) is kept (measured: the open-grid ledger test closes to
+  // 0.79 % with it, to 1.06 % with M (v − u') ū).
+  const auto set_face = [&](int d, std::size_t R, double M, double v) {
+    const double u1 = f.u[d][R], u0 = 2.0 * f.ub[d][R] - u1;  // accelerate left ū = ½ (u(n) + u')
+    f.ub[d][R] = 0.5 * (u0 + v);
+    f.u[d][R] = v;
+    return M * (v - u1) * f.ub[d][R];
+  };
   for (int d = 0; d < 3; ++d) {
     const std::size_t sd = std::size_t(b.stride(d));
     for_rows(b, {b.os[0], b.os[1], b.os[2]}, {b.oe[0] + (d == 0 && b.oe[0] == b.n[0] ? 1 : 0), b.oe[1] + (d == 1 && b.oe[1] == b.n[1] ? 1 : 0), b.oe[2] + (d == 2 && b.oe[2] == b.n[2] ? 1 : 0)}, [&](long j, long k, long i0, long i1) {
@@ -393,11 +409,7 @@ double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverPar
             // cell's water and rock share); a surface cell of a still pool carries all of it.
             const double weight = 0.5 * (f.m[sc] + solid_mass(f, sc, V)) * std::abs(s.g[std::size_t(d)]);
             const bool unsupported = s.h * s.h * f.P[sc] < 0.9 * weight;
-            if (inward && theta_of(f, sc) < 1 && unsupported) {
-              f.ub[d][R] -= 0.5 * f.u[d][R];
-              work -= 0.5 * M * f.u[d][R] * f.u[d][R];
-              f.u[d][R] = 0.0;
-            }
+            if (inward && theta_of(f, sc) < 1 && unsupported) work += set_face(d, R, M, 0.0);
             continue;
           }
           f.ub[d][R] += 0.5 * (f.u[d][far_face] - f.u[d][R]);  // ub = ½ (u(n) + u(n+1))
