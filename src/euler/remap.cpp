@@ -363,11 +363,12 @@ double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverPar
   // accelerate's force will be booked as F_p ū Δt with the new ū = ½ (u(n) + v) by the Lagrange
   // phase (E −= P ΔV), and the gravity part nowhere (no mass moves), so the free-surface work is
   // M (v − u') ū, exact but for the gravity term ½ u(n) F_g Δt. Booked as ½ M (v² − u'²), the
-  // clamp left F Δt (u' − v) / 2 per face unbooked: validation/block_into_water's ledger error rose
-  // from 0.39 to 1.19 % of the released energy at 1.4 s; with this, 0.35 %. The Harlow–Welch
-  // extrapolation below moves water, whose potential energy the remap books with a first-order
-  // splitting error; there ½ M (v² − u'²) is kept (measured: the open-grid ledger test closes to
-  // 0.79 % with it, to 1.06 % with M (v − u') ū).
+  // clamp left F Δt (u' − v) / 2 per face unbooked (validation/block_into_water's ledger error at
+  // 1.4 s: 1.19 % of the released energy, 1.02 % with this; 0.39 % before the clamp). The
+  // Harlow–Welch extrapolation below moves water, whose potential energy the remap books with a
+  // first-order splitting error; there ½ M (v² − u'²) is kept: with M (v − u') ū the open-grid
+  // ledger test closes to 1.06 % instead of 0.79 %, block_into_water to 0.35 % instead of 1.02 %
+  // (docs/euler.md, "Films on the terrain": an open question).
   const auto set_face = [&](int d, std::size_t R, double M, double v) {
     const double u1 = f.u[d][R], u0 = 2.0 * f.ub[d][R] - u1;  // accelerate left ū = ½ (u(n) + u')
     f.ub[d][R] = 0.5 * (u0 + v);
