@@ -193,6 +193,12 @@ add_test(NAME validation.lab_rockfall.metrics_synthetic
 add_test(NAME validation.river_blocking.sanity_synthetic
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_river_sanity.py
                  ${RB_SOURCE_DIR}/validation/river_blocking/sanity.py ${CMAKE_CURRENT_BINARY_DIR}/river_sanity)
+# validation/river_blocking/face_energy.py (where the water's kinetic energy sits, face by face) on a
+# short real run: its faces add up to the ledger's Ek_water_J.
+add_test(NAME validation.river_blocking.face_energy
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_face_energy.py $<TARGET_FILE:riverblock>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/river/slosh45_h2.yaml
+                 ${RB_SOURCE_DIR}/validation/river_blocking/face_energy.py ${CMAKE_CURRENT_BINARY_DIR}/face_energy)
 add_test(NAME validation.lab_rockfall.single_cube
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/lab_rockfall_single_cube.py $<TARGET_FILE:riverblock>
                  ${CMAKE_CURRENT_SOURCE_DIR}/data/lab_rockfall/single_cube_slope.yaml
