@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <type_traits>
 #include <variant>
@@ -61,7 +60,7 @@ inline double step_open_volume(const FieldPtrs& f, const SolverParams& s, std::s
 // cell's stress, σ (1 − θ) p. A film (water over void, p ≈ 0) has no such pressure, so a share
 // there is a weight nobody carries: gravity accelerates the film faster than g along the bed and
 // its work is not the water's potential energy (measured: films on the river case's slopes at
-// 31–45 m/s, the ledger error growing by 1.8e8 J/s; docs/euler.md, "Films").
+// 31–45 m/s, the ledger error growing by 1.8e8 J/s; docs/euler.md, "Films on the terrain").
 // Piecewise linear through (0, 0), (F0, σ0), (1, 1) for a cell that starts with a water line in
 // it (F0, σ0: its initial fill and submerged rock fraction, so that the initial state is exact);
 // for a cell that starts dry or full, zero up to kSolidShareFilm and linear to 1 at F = 1.
@@ -406,11 +405,11 @@ double free_surface_faces(const LocalBox& b, const FieldPtrs& f, const SolverPar
             // river case (docs/euler.md, "Films on the terrain"). A film on a grid wall gets u = 0
             // from the wall's face below.
             const bool inward = eL ? f.u[d][R] > 0 : f.u[d][R] < 0;
+            if (!inward || !(theta_of(f, sc) < 1)) continue;
             // Unsupported: the cell's pressure carries less than 90 % of the face's weight (½ of the
             // cell's water and rock share); a surface cell of a still pool carries all of it.
             const double weight = 0.5 * (f.m[sc] + solid_mass(f, sc, V)) * std::abs(s.g[std::size_t(d)]);
-            const bool unsupported = s.h * s.h * f.P[sc] < 0.9 * weight;
-            if (inward && theta_of(f, sc) < 1 && unsupported) work += set_face(d, R, M, 0.0);
+            if (s.h * s.h * f.P[sc] < 0.9 * weight) work += set_face(d, R, M, 0.0);
             continue;
           }
           f.ub[d][R] += 0.5 * (f.u[d][far_face] - f.u[d][R]);  // ub = ½ (u(n) + u(n+1))

@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
-#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -81,9 +80,9 @@ TEST(TerrainCells, StillPoolOverASlopingBedStaysStill) {
 
 TEST(TerrainCells, APuddleThinnerThanACellOnACutBedStaysStill) {
   // A puddle 4 mm deep on a flat bed at z = 13 mm (h = 1 cm): every wet cell is a cut cell whose
-  // lower face is closed by the rock and whose upper face borders the air. The free surface's face
-  // takes its velocity from the face beyond the surface cell (Harlow & Welch); here that face is the
-  // rock (u = 0). The puddle must stay still.
+  // lower face is closed by the rock and whose upper face borders the air, so the free surface's
+  // face has no wet face beyond its cell to take a velocity from (remap.cpp free_surface_faces,
+  // the film case); the discrete hydrostatic start must hold it. The puddle must stay still.
   auto e = grid({20, 3, 6}, 0.01, 50);
   e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.017});
   HalfSpace bed({0, 0, 1}, 0.013);
@@ -148,27 +147,17 @@ TEST(TerrainCells, ColumnCollapsingOntoASlopeKeepsItsMassAndStaysOutOfTheSolid) 
   e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.03, 0.2}, 0});
   HalfSpace ramp({-std::tan(30 * deg), 0, 1}, -0.15 * std::tan(30 * deg));  // z < (x − 0.15) tan 30°
   rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81}, &ramp);
-  const auto total = [&] {
-    rb::Ledger l;
-    w.energy(l);
-    double t = 0;
-    for (const auto& term : l.terms()) t += sum(term.role == rb::Ledger::Role::Work ? -term.value : term.value);
-    return t;
-  };
-  const auto term = [&](const char* name) {
-    rb::Ledger l;
-    w.energy(l);
-    for (const auto& t : l.terms())
-      if (t.name == name) return sum(t.value);
-    return 0.0;
-  };
-  const double m0 = sum(w.local_mass()), e0 = total(), ep0 = term("Ep_water");
+  const auto l0 = rb::test::ledger_sums(w);
+  const double m0 = sum(w.local_mass()), e0 = l0.total, ep0 = l0["Ep_water"];
   Runner r{w};
   double worst = 0, worst_e = 0, ep_min = ep0;
   while (r.t < 0.6 && !HasFatalFailure()) {
     r.step();
     worst = std::max(worst, std::abs(sum(w.local_mass()) / m0 - 1));
-    if (r.steps % 20 == 0) worst_e = std::max(worst_e, std::abs(total() - e0)), ep_min = std::min(ep_min, term("Ep_water"));
+    if (r.steps % 20 == 0) {
+      const auto l = rb::test::ledger_sums(w);
+      worst_e = std::max(worst_e, std::abs(l.total - e0)), ep_min = std::min(ep_min, l["Ep_water"]);
+    }
   }
   ASSERT_FALSE(HasFatalFailure());
   const double released = ep0 - ep_min;
@@ -197,32 +186,20 @@ TEST(TerrainCells, WaterSloshingOnASlopeLeavesFilmsThatGainNoEnergy) {
   pp.half_size = {2.0, 1.0};
   const rb::coupling::TerrainSolid bed(rb::lagrange::make_plane(pp), 0.02);
   rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81}, &bed);
-  const auto terms = [&] {
-    rb::Ledger l;
-    w.energy(l);
-    double total = 0, ek = 0, ep = 0;
-    for (const auto& term : l.terms()) {
-      const double v = sum(term.value);
-      total += term.role == rb::Ledger::Role::Work ? -v : v;
-      if (term.name == "Ek_water") ek = v;
-      if (term.name == "Ep_water") ep = v;
-    }
-    return std::array<double, 3>{total, ek, ep};
-  };
-  const auto s0 = terms();
+  const auto s0 = rb::test::ledger_sums(w);
   Runner r{w};
-  double worst = 0, ep_min = s0[2], ek_late = 0, ek_mid = 0;
+  double worst = 0, ep_min = s0["Ep_water"], ek_late = 0, ek_mid = 0;
   while (r.t < 2.0 && !HasFatalFailure()) {
     r.step();
     if (r.steps % 20) continue;
-    const auto s = terms();
-    ep_min = std::min(ep_min, s[2]);
-    worst = std::max(worst, std::abs(s[0] - s0[0]));
-    if (r.t > 1.0 && r.t < 1.5) ek_mid = std::max(ek_mid, s[1]);
-    if (r.t > 1.5) ek_late = std::max(ek_late, s[1]);
+    const auto s = rb::test::ledger_sums(w);
+    ep_min = std::min(ep_min, s["Ep_water"]);
+    worst = std::max(worst, std::abs(s.total - s0.total));
+    if (r.t > 1.0 && r.t < 1.5) ek_mid = std::max(ek_mid, s["Ek_water"]);
+    if (r.t > 1.5) ek_late = std::max(ek_late, s["Ek_water"]);
   }
   ASSERT_FALSE(HasFatalFailure());
-  const double released = s0[2] - ep_min;
+  const double released = s0["Ep_water"] - ep_min;
   std::printf("sloshing on a 45 deg bed, %ld steps: potential energy released %.4e J; ledger worst |E - E0| = %.2f %% "
               "of it; largest kinetic energy over 1-1.5 s %.2f %%, after 1.5 s %.2f %% of it\n",
               r.steps, released, 100 * worst / released, 100 * ek_mid / released, 100 * ek_late / released);

@@ -319,13 +319,7 @@ TEST(WaterSolver, EnergyLedgerClosesThroughRunUpAndOutflow) {
   e.boundaries[5] = rb::BoundaryKind::Open;
   e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.04, 0.19}, 0});
   rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81});
-  const auto total = [&] {
-    rb::Ledger l;
-    w.energy(l);
-    double t = 0;
-    for (const auto& term : l.terms()) t += sum(term.role == rb::Ledger::Role::Work ? -term.value : term.value);
-    return t;
-  };
+  const auto total = [&] { return rb::test::ledger_sums(w).total; };
   const double m = sum(w.local_mass()), ep0 = m * 9.81 * 0.095, e0 = total();
   Runner r{w};
   double worst = 0;

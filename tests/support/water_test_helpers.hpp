@@ -6,8 +6,11 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <map>
+#include <string>
 
 #include "core/case.hpp"
+#include "core/ledger.hpp"
 #include "euler/water_grid.hpp"
 
 namespace rb::test {
@@ -34,6 +37,28 @@ inline double max_all(double v) {
   double s = 0;
   MPI_Allreduce(&v, &s, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
   return s;
+}
+
+/// The water's energy ledger summed over the ranks: its balance (stores and dissipation minus
+/// work, constant when the ledger closes) and each term by name [J].
+struct LedgerSums {
+  double total = 0;
+  std::map<std::string, double> terms;
+  double operator[](const std::string& name) const {
+    const auto it = terms.find(name);
+    return it == terms.end() ? 0.0 : it->second;
+  }
+};
+inline LedgerSums ledger_sums(const rb::euler::WaterGrid& w) {
+  rb::Ledger l;
+  w.energy(l);
+  LedgerSums r;
+  for (const auto& term : l.terms()) {
+    const double v = sum_all(term.value);
+    r.terms[term.name] = v;
+    r.total += term.role == rb::Ledger::Role::Work ? -v : v;
+  }
+  return r;
 }
 
 /// The driver's loop without outputs: dt = f · global stable bound, growth ≤ 1.1 per step; a
