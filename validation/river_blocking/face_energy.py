@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Where the water's kinetic energy sits, face by face, in a run's checkpoint.
 
-    face_energy.py RUN [--frame N] [--c0 1500] [--rho0 1000] [--top 10]
+    face_energy.py RUN [--time T] [--c0 1500] [--rho0 1000] [--top 10]
 
 Reads RUN/checkpoint.h5 (face velocities u, ub; cell masses and water volumes) and the open
-fractions of the terrain's cut cells from the field frame RUN/fields/water_N (.pvti or .vti; default:
-the last one). The staggered kinetic energy of face f is ½ M_f u_f², M_f = ½ (m_L + m_R), as in the
+fractions of the terrain's cut cells from the water frame RUN/water.pvd lists nearest to T (default:
+the last one; the open fractions do not change in time). The staggered kinetic energy of face f is ½ M_f u_f², M_f = ½ (m_L + m_R), as in the
 ledger's Ek_water. Prints per axis: all faces, the free-surface faces (one side empty) and among them
 those beside a film (a cut cell less than 80 % full, nothing wet beyond it), split into outward
 (carrying the film into the air) and inward (driving the air into the film); then the largest
@@ -13,40 +13,33 @@ inward faces with their cell's fill, open fraction and pressure (from the Us-Up 
 docs/coupling.md, "Session 20", shows what it found in the river case.
 """
 import argparse
-import glob
 import os
-import re
 import sys
 
 import h5py
 import numpy as np
-import vtk
-from vtk.util.numpy_support import vtk_to_numpy
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "dry_source_rock"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from spray import nearest_frame  # noqa: E402  (the frames' readers, shared)
+from snapshot import read_water  # noqa: E402
 
 
-def open_fraction(run, frame, shape):
-    files = sorted(glob.glob(os.path.join(run, "fields", "water_*.pvti")) or glob.glob(os.path.join(run, "fields", "water_*.vti")))
-    if not files:
-        sys.exit(f"face_energy.py: {run}/fields: no water_*.pvti or .vti frames")
-    if frame is not None:
-        files = [f for f in files if re.search(rf"water_0*{frame}\.p?vti$", f)]
-        if not files:
-            sys.exit(f"face_energy.py: {run}/fields: no frame {frame}")
-    path = files[-1]
-    r = vtk.vtkXMLPImageDataReader() if path.endswith(".pvti") else vtk.vtkXMLImageDataReader()
-    r.SetFileName(path)
-    r.Update()
-    a = r.GetOutput().GetCellData().GetArray("open_fraction")
-    if a is None:
-        sys.exit(f"face_energy.py: {path}: no cell field open_fraction")
-    h = r.GetOutput().GetSpacing()[0]
-    return vtk_to_numpy(a).reshape(shape), h, path
+def open_fraction(run, t):
+    """The cut cells' open fractions (z, y, x) and h from the water frame nearest to t, and its path."""
+    found = nearest_frame(run, "water", t)
+    if found is None:
+        sys.exit(f"face_energy.py: {run}/water.pvd lists no frame on disk")
+    cells, _, spacing = read_water(found[1])
+    if "open_fraction" not in cells:
+        sys.exit(f"face_energy.py: {found[1]}: no cell field open_fraction")
+    return cells["open_fraction"], spacing[0], found[1]
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("run")
-    ap.add_argument("--frame", type=int)
+    ap.add_argument("--time", type=float, help="s; the water frame nearest to it gives the open fractions")
     ap.add_argument("--c0", type=float, default=1500.0)
     ap.add_argument("--rho0", type=float, default=1000.0)
     ap.add_argument("--top", type=int, default=10)
@@ -57,7 +50,7 @@ def main():
     f = h5py.File(path, "r")["euler"]
     m, W = f["m_kg"][:], f["W_m3"][:]
     u = [f["ux_m_s"][:], f["uy_m_s"][:], f["uz_m_s"][:]]
-    th, h, frame_path = open_fraction(a.run, a.frame, m.shape)
+    th, h, frame_path = open_fraction(a.run, a.time)
     V = h ** 3
     F = np.divide(W, th * V, out=np.zeros_like(W), where=th > 0)
     empty = W < 1e-6 * V
