@@ -36,6 +36,9 @@ euler:
   cells: [154, 75, 59]   # the same box as river_blocking.yaml at h = 2 m
   h: 2.0
   samples: 4
+  # Isolated mist below 1e-6 of a cell (8 cm3 at h = 2 m) is removed and booked (docs/euler.md
+  # "Traces"): the spray's numerical wisps otherwise keep most of the valley's tiles active.
+  trace_cutoff: 1.0e-6
   material: {rho0: 1000, c0: 1500, s: 0, gamma0: 0, viscosity: 0.001}
   boundaries: {x_min: wall, x_max: wall, y_min: wall, y_max: wall, z_min: wall, z_max: open}
   water:

@@ -29,6 +29,7 @@ rb_test(test_outputs SOURCES io/test_outputs.cpp LIBS rb_io VTK::IOXML VTK::IOPa
 rb_test(test_eos SOURCES euler/test_eos.cpp LIBS rb_euler)
 rb_test(test_plic SOURCES euler/test_plic.cpp LIBS rb_euler)
 rb_test(test_moving_solid_closure SOURCES euler/test_moving_solid_closure.cpp LIBS rb_euler)
+rb_test(test_decomposition SOURCES euler/test_decomposition.cpp LIBS rb_euler)
 rb_test(test_water_grid SOURCES euler/test_water_grid.cpp LIBS rb_euler RANKS 2 4)
 rb_test(test_water_solver SOURCES euler/test_water_solver.cpp LIBS rb_euler RANKS 2)
 # The rank-count invariance of a dam break also on 4 ranks (only that test: 4 ranks on 2 cores are slow).

@@ -134,6 +134,15 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
       water_grid = std::make_shared<rb::euler::WaterGrid>(comm, *cfg.euler, cfg.gravity);
       driver.add(water_grid);
     }
+    if (size > 1) {
+      const rb::euler::RankLayout& l = water_grid->layout();
+      if (water_grid->layout_box_imbalance() > 0)
+        spdlog::info("euler: {}, balanced on the initial water's active tiles: estimated cost of the busiest rank / "
+                     "mean {:.2f} (equal boxes, {}: {:.2f})",
+                     l.describe(), l.imbalance(), water_grid->layout_box(), water_grid->layout_box_imbalance());
+      else
+        spdlog::info("euler: {}, equal boxes (euler.decomposition: box, or euler.active_tiles: false)", l.describe());
+    }
     // Impulse-wave heights and arrival times (DESIGN.md §4), from the water's columns.
     driver.add(std::make_shared<rb::euler::WaveMetrics>(comm, water_grid, cfg.metrics.wave));
   }

@@ -127,6 +127,11 @@ CaseConfig build(const YAML::Node& root, const std::string& file) {
     }
     ec.interface_plic = e["interface"].as<std::string>() == "plic";
     ec.active_tiles = e["active_tiles"].as<bool>();
+    ec.decomposition = e["decomposition"].as<std::string>() == "box" ? EulerConfig::Decomposition::Box
+                                                                     : EulerConfig::Decomposition::Water;
+    ec.trace_cutoff = e["trace_cutoff"].as<double>();
+    if (const YAML::Node r = e["ranks"]; r.IsDefined() && !r.IsNull())
+      for (std::size_t a = 0; a < 3; ++a) ec.ranks[a] = r[a].as<long>();
     if (const YAML::Node gs = e["gauges"]; gs.IsDefined()) {
       for (std::size_t i = 0; i < gs.size(); ++i) {
         const std::string key = "euler.gauges[" + std::to_string(i) + "]";

@@ -68,6 +68,13 @@ struct EulerConfig {
   std::vector<WaterGauge> gauges;
   bool interface_plic = true;  ///< remap interface reconstruction: PLIC (true) or THINC/SW (false)
   bool active_tiles = true;    ///< the kernels skip tiles of void at rest (bitwise the same state)
+  /// Rank layout of the grid: balanced on the estimated cost of the initial water's active tiles,
+  /// or equal boxes of the smallest exchanged surface (euler/decomposition.hpp).
+  enum class Decomposition { Water, Box } decomposition = Decomposition::Water;
+  /// Trace cutoff: an isolated cell holding less water than this fraction of its open volume is
+  /// emptied, its mass and energy booked (0: never).
+  double trace_cutoff = 0;
+  Int3 ranks{0, 0, 0};  ///< ranks per axis (their product = the run's rank count); 0, 0, 0: chosen
 
   Index cell_count() const { return cells[0] * cells[1] * cells[2]; }
   Vec3 upper() const {

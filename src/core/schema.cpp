@@ -128,6 +128,10 @@ Spec make_schema() {
                     {"sphere", {vec3("center", "", "m", "centre"), gt(real("radius", "", "m", "radius"), 0.0)}}};
   water.variant_doc = "box: axis-aligned box [min, max]\nbelow: half-space z < level\nsphere: ball of the given centre and radius";
 
+  Spec euler_ranks = ge(int3("ranks", "", "ranks along x, y, z (px py pz; their product must be the run's rank "
+                                           "count); absent: chosen by euler.decomposition"),
+                        1);
+  euler_ranks.presence = Presence::Optional;
   root.push_back(map(
       "euler", Presence::Optional, "Eulerian water on a fixed Cartesian grid (DESIGN.md §2.1). Absent: no water.",
       {vec3("origin", "", "m", "lower corner of the grid"),
@@ -147,6 +151,19 @@ Spec make_schema() {
                "work only on tiles of 16 x 4 x 4 cells that hold water or touch such a tile (the rest is void at "
                "rest: the same result, bitwise, at a cost proportional to the wet part of the grid); false: every "
                "cell every step"),
+       choice("decomposition", "water", {"water", "box"},
+              "rank layout of the grid on several ranks (DESIGN.md §5): water balances the estimated cost of the "
+              "tiles the initial water makes active (split points per axis and the factorisation px x py x pz "
+              "chosen for the least loaded busiest rank); box: equal boxes of the smallest exchanged surface. "
+              "The results do not depend on it beyond round-off"),
+       euler_ranks,
+       lt(ge(real("trace_cutoff", "0", "-",
+                   "trace removal: a cell whose water fills less than this fraction of its open volume, and whose 26 "
+                   "neighbours' water does too (isolated mist, not the edge of a body of water), is emptied after "
+                   "each step; the mass goes to the history column water_trace_removed_kg, its energy to the "
+                   "ledger term Etrace_water (docs/euler.md \"Traces\"). 0: never (mass conserved to round-off)"),
+              0.0),
+          1e-3),
        water,
        list("gauges", Presence::Optional,
             "Water-depth gauges: history column depth_<name>_m = h x (sum of alpha) over the column of cells "

@@ -55,34 +55,45 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity,
   params_.rho_free = density_for_pressure(eos_, std::max(0.0, cfg.material.p_min));
   for (int f = 0; f < 6; ++f) params_.faces[std::size_t(f)] = face_kind(cfg.boundaries[std::size_t(f)]);
 
-  // Rank layout: the factorisation px·py·pz of the rank count with the smallest exchanged surface
-  // among those that give every rank at least `width` cells along each axis that is split (the
+  // Rank layout (euler.decomposition, euler/decomposition.hpp): `water` balances the estimated
+  // cost of the active tiles over the ranks, `box` takes equal boxes of the smallest exchanged
+  // surface. Either way every rank gets at least `width` cells along each split axis (the
   // remap's stencil; PETSc requires it).
   constexpr long width = 3;
-  int size = 1;
+  int size = 1, rank = 0;
   MPI_Comm_size(comm_, &size);
-  long best[3] = {0, 0, 0};
-  double best_surface = INFINITY;
-  for (long px = 1; px <= size; ++px)
-    for (long py = 1; px * py <= size; ++py) {
-      if (size % (px * py) != 0) continue;
-      const long pz = size / (px * py);
-      const long p[3] = {px, py, pz};
-      bool ok = true;
-      for (int a = 0; a < 3; ++a) ok = ok && (p[a] == 1 || cfg.cells[std::size_t(a)] / p[a] >= width);
-      if (!ok) continue;
-      const double nx = double(cfg.cells[0]) / double(px), ny = double(cfg.cells[1]) / double(py),
-                   nz = double(cfg.cells[2]) / double(pz);
-      const double surface = nx * ny + ny * nz + nx * nz;
-      if (surface < best_surface) best_surface = surface, best[0] = px, best[1] = py, best[2] = pz;
-    }
-  if (best[0] == 0)
+  MPI_Comm_rank(comm_, &rank);
+  const std::array<long, 3> n_cells{cfg.cells[0], cfg.cells[1], cfg.cells[2]};
+  // Without active tiles every cell costs the same: equal boxes.
+  const bool by_water = size > 1 && cfg.decomposition == EulerConfig::Decomposition::Water && cfg.active_tiles;
+  const std::vector<float> cost = by_water ? layout_cost(solid, rank, size) : std::vector<float>{};
+  // One ghost-slab cell costs about a tenth of an active cell (packed and unpacked once per exchange).
+  const std::array<long, 3> fixed{cfg.ranks[0], cfg.ranks[1], cfg.ranks[2]};
+  if (fixed[0] > 0 && fixed[0] * fixed[1] * fixed[2] != size)
+    throw Error(fmt::format("euler.ranks: {} x {} x {} = {} ranks, but the run has {}", fixed[0], fixed[1], fixed[2],
+                            fixed[0] * fixed[1] * fixed[2], size));
+  layout_ = choose_rank_layout(n_cells, size, width, cost, kLayoutGhostCost, fixed);
+  if (layout_.ranks[0] == 0 && fixed[0] > 0)
+    throw Error(fmt::format("euler.ranks: {} x {} x {} leaves a rank fewer than {} cells along a split axis of the grid "
+                            "{} x {} x {}",
+                            fixed[0], fixed[1], fixed[2], width, cfg.cells[0], cfg.cells[1], cfg.cells[2]));
+  if (layout_.ranks[0] == 0)
     throw Error(fmt::format("euler.cells: the grid {} x {} x {} is too small for {} ranks: every rank needs at least {} "
                             "cells along each axis it is split on; run on fewer ranks",
                             cfg.cells[0], cfg.cells[1], cfg.cells[2], size, width));
+  if (by_water) {
+    // The same factorisation with equal boxes, for the log's comparison.
+    RankLayout equal = choose_rank_layout(n_cells, size, width, {}, kLayoutGhostCost, fixed);
+    score_rank_layout(equal, n_cells, width, cost, kLayoutGhostCost);
+    layout_box_imbalance_ = equal.imbalance();
+    layout_box_ = equal.describe();
+  }
+  std::array<std::vector<PetscInt>, 3> lcells;
+  for (std::size_t a = 0; a < 3; ++a) lcells[a].assign(layout_.cells[a].begin(), layout_.cells[a].end());
   RB_PETSC(DMDACreate3d(comm_, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DM_BOUNDARY_GHOSTED, DMDA_STENCIL_BOX,
-                        PetscInt(cfg.cells[0]), PetscInt(cfg.cells[1]), PetscInt(cfg.cells[2]), PetscInt(best[0]),
-                        PetscInt(best[1]), PetscInt(best[2]), 1, PetscInt(width), nullptr, nullptr, nullptr, &da_));
+                        PetscInt(cfg.cells[0]), PetscInt(cfg.cells[1]), PetscInt(cfg.cells[2]),
+                        PetscInt(layout_.ranks[0]), PetscInt(layout_.ranks[1]), PetscInt(layout_.ranks[2]), 1,
+                        PetscInt(width), lcells[0].data(), lcells[1].data(), lcells[2].data(), &da_));
   RB_PETSC(DMSetUp(da_));
   PetscInt xs, ys, zs, xm, ym, zm, gxs, gys, gzs, gxm, gym, gzm;
   RB_PETSC(DMDAGetCorners(da_, &xs, &ys, &zs, &xm, &ym, &zm));
@@ -161,6 +172,65 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity,
   box_.tiled = cfg.active_tiles;
   if (solid) sample_solid(*solid);
   initial_state(solid);
+}
+
+std::vector<float> WaterGrid::layout_cost(const StaticSolid* solid, int rank, int size) const {
+  const std::array<long, 3> n{cfg_.cells[0], cfg_.cells[1], cfg_.cells[2]};
+  const std::size_t cells = std::size_t(n[0] * n[1] * n[2]);
+  const auto idx = [&](long i, long j, long k) { return std::size_t((k * n[1] + j) * n[0] + i); };
+  const double h = cfg_.h, grid_top = cfg_.upper()[2];
+  // 1. Cells whose centre holds initial water (inside a primitive, outside the solid); the tiles of
+  //    the global grid dealt to the ranks in turn.
+  std::vector<unsigned char> wet(cells, 0);
+  long tile = 0;
+  for (long tk = 0; tk < n[2]; tk += kTile[2])
+    for (long tj = 0; tj < n[1]; tj += kTile[1])
+      for (long ti = 0; ti < n[0]; ti += kTile[0]) {
+        if (tile++ % size != rank) continue;
+        const long lo[3] = {ti, tj, tk};
+        const long hi[3] = {std::min(ti + kTile[0], n[0]), std::min(tj + kTile[1], n[1]), std::min(tk + kTile[2], n[2])};
+        Vec3 blo, bhi;
+        for (std::size_t a = 0; a < 3; ++a)
+          blo[a] = cfg_.origin[a] + h * double(lo[a]), bhi[a] = cfg_.origin[a] + h * double(hi[a]);
+        const StaticSolid::Box kind = solid ? solid->classify(blo, bhi) : StaticSolid::Box::Free;
+        if (kind == StaticSolid::Box::Solid) continue;
+        for (long k = lo[2]; k < hi[2]; ++k)
+          for (long j = lo[1]; j < hi[1]; ++j)
+            for (long i = lo[0]; i < hi[0]; ++i) {
+              const Vec3 x = cell_center(i, j, k);
+              bool in = false;
+              for (const auto& r : cfg_.water) in = in || !std::isnan(top_if_inside(r, x, grid_top));
+              if (in && kind == StaticSolid::Box::Cut) in = !solid->inside(x);
+              wet[idx(i, j, k)] = in ? 1 : 0;
+            }
+      }
+  for (std::size_t off = 0; off < cells; off += std::size_t(1) << 30) {
+    const int count = int(std::min(cells - off, std::size_t(1) << 30));
+    MPI_Allreduce(MPI_IN_PLACE, wet.data() + off, count, MPI_UNSIGNED_CHAR, MPI_MAX, comm_);
+  }
+  // 2. The active tiles: the wet cells dilated by one tile along each axis (a running count per
+  //    line of cells).
+  std::vector<unsigned char> out(cells);
+  for (std::size_t a = 0; a < 3; ++a) {
+    const long len = n[a], r = kTile[a];
+    const std::size_t b = (a + 1) % 3, c = (a + 2) % 3;
+    std::vector<long> cum(std::size_t(len) + 1);
+    for (long q = 0; q < n[c]; ++q)
+      for (long p = 0; p < n[b]; ++p) {
+        const auto at = [&](long t) {
+          std::array<long, 3> ijk{};
+          ijk[a] = t, ijk[b] = p, ijk[c] = q;
+          return idx(ijk[0], ijk[1], ijk[2]);
+        };
+        for (long t = 0; t < len; ++t) cum[std::size_t(t) + 1] = cum[std::size_t(t)] + wet[at(t)];
+        for (long t = 0; t < len; ++t)
+          out[at(t)] = cum[std::size_t(std::min(len, t + r + 1))] > cum[std::size_t(std::max(0L, t - r))] ? 1 : 0;
+      }
+    wet.swap(out);
+  }
+  std::vector<float> cost(cells);
+  for (std::size_t q = 0; q < cells; ++q) cost[q] = wet[q] ? 1.0f : float(kLayoutVoidCost);
+  return cost;
 }
 
 WaterGrid::~WaterGrid() {
@@ -646,10 +716,49 @@ void WaterGrid::advance(const StepContext& s) {
     remaining[std::size_t(d)] = false;
     exchange({m_, W_, E_, u_[0], u_[1], u_[2]});
   }
-  remap_dissipation_ += ke_before - local_kinetic_energy();
+  const double ke_after = local_kinetic_energy();
+  remap_dissipation_ += ke_before - ke_after;
+  if (cfg_.trace_cutoff > 0) remove_traces(ke_after);
   update_tiles(false);
   compute_stress();
   ++step_;
+}
+
+void WaterGrid::remove_traces(double ke_before) {
+  FieldPtrs f = acquire();
+  const double V = cfg_.h * cfg_.h * cfg_.h, full = cfg_.trace_cutoff * cfg_.material.rho0 * V;
+  // The cutoff of cell c: a fraction of its open volume (θ V with a static solid).
+  const auto cutoff = [&](std::size_t c) { return f.theta ? full * f.theta[c] : full; };
+  // Decided on the state after the remap (ghosts current), then applied: the order of the cells
+  // does not matter, and a cell and its neighbour across a rank boundary see the same values.
+  trace_cells_.clear();
+  const long sy = box_.stride(1), sz = box_.stride(2);
+  for_rows(box_, box_.os, box_.oe, [&](long j, long k, long i0, long i1) {
+    for (long i = i0; i < i1; ++i) {
+      const std::size_t c = box_.idx(i, j, k);
+      if (!(f.m[c] > 0 || f.W[c] > 0) || f.m[c] >= cutoff(c)) continue;
+      bool isolated = true;
+      for (long dk = -1; dk <= 1 && isolated; ++dk)
+        for (long dj = -1; dj <= 1 && isolated; ++dj)
+          for (long di = -1; di <= 1 && isolated; ++di) {
+            const std::size_t q = std::size_t(long(c) + dk * sz + dj * sy + di);
+            isolated = f.m[q] < cutoff(q) || (f.m[q] == 0 && f.W[q] == 0);
+          }
+      if (isolated) trace_cells_.push_back({i, j, k});
+    }
+  });
+  double dm = 0, de = 0;
+  for (const auto& ijk : trace_cells_) {
+    const std::size_t c = box_.idx(ijk[0], ijk[1], ijk[2]);
+    const Vec3 x = cell_center(ijk[0], ijk[1], ijk[2]);
+    dm += f.m[c];
+    de += f.E[c] - f.m[c] * (gravity_[0] * x[0] + gravity_[1] * x[1] + gravity_[2] * x[2]);
+    f.m[c] = f.W[c] = f.E[c] = 0;
+  }
+  exchange({m_, W_, E_});
+  trace_mass_ += dm;
+  // The faces of the emptied cells lose their share of the face mass, and with it kinetic energy.
+  trace_energy_ += de + (ke_before - local_kinetic_energy());
 }
 
 std::array<double*, 3> WaterGrid::external_face_force() {
@@ -861,12 +970,14 @@ void WaterGrid::energy(Ledger& ledger) const {
   ledger.add("remap_dissipation", Ledger::Role::Dissipated, remap_dissipation_);
   ledger.add("viscous_dissipation", Ledger::Role::Dissipated, viscous_dissipation_);
   ledger.add("Eout_water", Ledger::Role::Dissipated, outflow_energy_);
+  if (cfg_.trace_cutoff > 0) ledger.add("Etrace_water", Ledger::Role::Dissipated, trace_energy_);
   ledger.add("free_surface_work_water", Ledger::Role::Work, free_surface_work_);
 }
 
 void WaterGrid::history(HistoryRow& row) const {
   row.set("water_mass_kg", local_mass());
   row.set("water_outflow_kg", outflow_mass_);
+  if (cfg_.trace_cutoff > 0) row.set("water_trace_removed_kg", trace_mass_);
   double vol = 0;
   for (double a : alpha()) vol += a;
   row.set("water_volume_m3", vol * cfg_.h * cfg_.h * cfg_.h);

@@ -24,6 +24,7 @@
 
 #include "core/case.hpp"
 #include "core/module.hpp"
+#include "euler/decomposition.hpp"
 #include "euler/remap.hpp"
 #include "euler/static_solid.hpp"
 
@@ -56,10 +57,22 @@ class WaterGrid final : public Module {
   void save_state(StateWriter& w) const override;
   void load_state(StateReader& r) override;
 
+  /// The rank layout of the grid (euler.decomposition) and, when it was balanced on the water, the
+  /// estimated imbalance (most loaded rank / mean) equal boxes would have had, and their layout.
+  const RankLayout& layout() const { return layout_; }
+  double layout_box_imbalance() const { return layout_box_imbalance_; }
+  const std::string& layout_box() const { return layout_box_; }
+  /// Cost per step of one ghost-slab cell relative to one active cell (the layout's estimate).
+  static constexpr double kLayoutGhostCost = 0.1;
+  /// Cost per step of a cell outside every active tile relative to one active cell.
+  static constexpr double kLayoutVoidCost = 0.05;
+
   /// This rank's owned cells [begin, end) per axis.
   Int3 begin() const { return {box_.os[0], box_.os[1], box_.os[2]}; }
   Int3 end() const { return {box_.oe[0], box_.oe[1], box_.oe[2]}; }
   std::size_t local_cells() const;
+  /// Water mass removed as traces on this rank so far [kg] (euler.trace_cutoff).
+  double local_trace_mass() const { return trace_mass_; }
   /// Water mass on this rank [kg].
   double local_mass() const;
   /// Momentum of the water on this rank [kg m/s]: Σ over owned faces of M_f u_f per axis.
@@ -133,6 +146,10 @@ class WaterGrid final : public Module {
   void sample_solid(const StaticSolid& solid);
   std::array<double, 2> cut_cell_water(long i, long j, long k, const StaticSolid& solid) const;
   void initial_state(const StaticSolid* solid);
+  /// The estimated cost per step of every cell of the whole grid (x fastest) for the rank layout:
+  /// 1 in the tiles the initial water makes active (its cells dilated by one tile), kLayoutVoidCost
+  /// elsewhere. Each rank samples a share of the tiles; the result is the same on every rank.
+  std::vector<float> layout_cost(const StaticSolid* solid, int rank, int size) const;
   void exchange(std::initializer_list<Vec> vecs);
   FieldPtrs acquire();
   void release();
@@ -143,6 +160,11 @@ class WaterGrid final : public Module {
   /// inactive tiles if `zero_all_inactive`) is set to zero, so that an inactive tile is exact void
   /// at rest and the kernels may skip it.
   void update_tiles(bool zero_all_inactive);
+  /// Trace removal (euler.trace_cutoff, docs/euler.md "Traces"): empties every owned cell whose
+  /// water is below the cutoff and whose 26 neighbours' water is too; books its mass, its
+  /// internal and potential energy and the kinetic energy of its faces (from ke_before, the
+  /// kinetic energy of the state before). Collective (one exchange).
+  void remove_traces(double ke_before);
 
   MPI_Comm comm_;
   EulerConfig cfg_;
@@ -187,12 +209,17 @@ class WaterGrid final : public Module {
   double viscous_dissipation_ = 0;  ///< J, cumulative work of the viscous forces (−Σ F·u Δt)
   double outflow_mass_ = 0, outflow_energy_ = 0;
   double free_surface_work_ = 0;  ///< J, cumulative kinetic energy given by the free-surface condition
+  double trace_mass_ = 0, trace_energy_ = 0;  ///< kg, J: cumulative traces removed (euler.trace_cutoff)
+  std::vector<std::array<long, 3>> trace_cells_;  ///< scratch of remove_traces (capacity kept)
   double solid_open_volume_ = 0;  ///< m³, open volume Σ θ V of the whole grid (all ranks)
   // Static solid (empty without one): θ per cell and ã per face of the ghosted box (remap.hpp).
   std::vector<double> theta_;
   std::array<std::vector<double>, 3> ap_;
   std::vector<double> fill0_, share0_;  ///< per cell of the ghosted box (remap.hpp FieldPtrs)
   long step_ = 0;
+  RankLayout layout_;
+  double layout_box_imbalance_ = 0;
+  std::string layout_box_;
 };
 
 }  // namespace rb::euler

@@ -70,6 +70,8 @@ void WaterGrid::save_state(StateWriter& w) const {
   w.per_rank("outflow_mass_kg", outflow_mass_);
   w.per_rank("outflow_energy_J", outflow_energy_);
   w.per_rank("free_surface_work_J", free_surface_work_);
+  w.per_rank("trace_mass_kg", trace_mass_);
+  w.per_rank("trace_energy_J", trace_energy_);
 }
 
 void WaterGrid::load_state(StateReader& r) {
@@ -97,6 +99,9 @@ void WaterGrid::load_state(StateReader& r) {
   outflow_mass_ = r.per_rank_share("outflow_mass_kg");
   outflow_energy_ = r.per_rank_share("outflow_energy_J");
   free_surface_work_ = r.per_rank_share("free_surface_work_J");
+  // Written since session 21; a checkpoint from before removed no traces.
+  trace_mass_ = r.has("trace_mass_kg") ? r.per_rank_share("trace_mass_kg") : 0.0;
+  trace_energy_ = r.has("trace_energy_J") ? r.per_rank_share("trace_energy_J") : 0.0;
   // As at the end of a step: ghosts of every field, the active tiles of the state (inactive ones
   // are exact void at rest, as in the uninterrupted run), then the stress of the state.
   exchange({m_, W_, E_, P_, u_[0], u_[1], u_[2], ub_[0], ub_[1], ub_[2]});

@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "core/case.hpp"
+#include "core/error.hpp"
 #include "core/history.hpp"
 #include "euler/water_grid.hpp"
 
@@ -103,6 +105,44 @@ TEST(WaterGrid, WaterMassDoesNotDependOnTheRankCount) {
   EXPECT_GT(m1, 0);
   // Every rank owns a non-empty box when the grid has at least as many cells as ranks.
   EXPECT_GT(parallel.local_cells(), 0u);
+}
+
+TEST(WaterGrid, TwoRanksShareATroughOfWaterNotTheBox) {
+  // A trough of water (x in [40, 56) of 128 cells, all y, the lowest 4 of 8 layers). Equal boxes
+  // cut x at 64 and leave all the water to one rank; the default layout (euler.decomposition:
+  // water) balances the cost of the water's active tiles, so both ranks hold part of it. The mass
+  // is the serial one either way.
+  int size = 1, rank = 0;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (size != 2) GTEST_SKIP() << "needs 2 ranks";
+  auto e = grid({128, 16, 8}, 0.1, 1);
+  e.water.push_back({rb::WaterRegion::Type::Box, {4.0, 0.0, 0.0}, {5.6, 1.6, 0.4}, 0});
+  rb::euler::WaterGrid serial(MPI_COMM_SELF, e, {0, 0, -9.81});
+  const double m1 = serial.local_mass();
+  for (auto d : {rb::EulerConfig::Decomposition::Water, rb::EulerConfig::Decomposition::Box}) {
+    e.decomposition = d;
+    rb::euler::WaterGrid g(MPI_COMM_WORLD, e, {0, 0, -9.81});
+    const double share = g.local_mass() / m1;
+    EXPECT_NEAR(global_sum(g.local_mass(), MPI_COMM_WORLD), m1, 1e-12 * m1);
+    if (d == rb::EulerConfig::Decomposition::Water) {
+      EXPECT_GT(share, 0.25) << "rank " << rank << ": " << g.layout().describe();
+      EXPECT_LT(share, 0.75) << "rank " << rank << ": " << g.layout().describe();
+      EXPECT_GT(g.layout_box_imbalance(), 1.3);  // what equal boxes would have cost
+    } else {
+      EXPECT_TRUE(share == 0 || std::abs(share - 1) < 1e-12) << "rank " << rank << " holds " << share;
+      EXPECT_EQ(g.layout().cells[0], (std::vector<long>{64, 64}));
+    }
+  }
+  // A factorisation that does not match the rank count is a one-line input error.
+  e.ranks = {1, 1, 1};
+  try {
+    rb::euler::WaterGrid g(MPI_COMM_WORLD, e, {0, 0, -9.81});
+    ADD_FAILURE() << "euler.ranks 1 x 1 x 1 accepted on 2 ranks";
+  } catch (const rb::Error& err) {
+    EXPECT_NE(std::string(err.what()).find("euler.ranks: 1 x 1 x 1 = 1 ranks, but the run has 2"), std::string::npos)
+        << err.what();
+  }
 }
 
 TEST(WaterGrid, StableStepIsTheCflBoundAtRest) {

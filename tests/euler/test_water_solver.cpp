@@ -251,6 +251,9 @@ double sphere_advection_error(long n) {
   e.samples = 8;
   e.material.viscosity = 0;
   e.water.push_back({rb::WaterRegion::Type::Sphere, {0.15, 0.15, 0.15}, {0, 0, 0}, R});
+  // The two grids are compared cell by cell on each rank: the same layout for both (equal boxes),
+  // not one balanced on each grid's own water.
+  e.decomposition = rb::EulerConfig::Decomposition::Box;
   rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, 0});
   w.set_face_velocity([&](const rb::Vec3&, int) { return u; });
   Runner r{w};
@@ -278,6 +281,9 @@ TEST(WaterSolver, ActiveTilesGiveBitwiseTheSameState) {
   // another order and may differ in the last digits): a dam break in a box mostly of void.
   auto e = grid({48, 4, 40}, 0.01, 30);
   e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.04, 0.2}, 0});
+  // Compared cell by cell on each rank: the same layout for both (without active tiles the
+  // layout is equal boxes).
+  e.decomposition = rb::EulerConfig::Decomposition::Box;
   auto e_dense = e;
   e_dense.active_tiles = false;
   rb::euler::WaterGrid tiled(MPI_COMM_WORLD, e, {0, 0, -9.81});
@@ -332,4 +338,96 @@ TEST(WaterSolver, EnergyLedgerClosesThroughRunUpAndOutflow) {
               100 * worst / ep0, 100 * out / m);
   EXPECT_GT(out, 1e-3 * m);  // the surge did leave through the top
   EXPECT_LT(worst, 0.01 * ep0);
+}
+
+// Trace removal (euler.trace_cutoff, docs/euler.md "Traces"). A pool 3 cells deep, one cell above
+// it holding a trace of water (one sample of 10³: α = 1e-3) that touches the pool's top layer,
+// and one isolated trace of the same size high above. With a cutoff of 2e-3 the isolated trace
+// (and whatever it passes to the cell below in its first step) is emptied, the one at the pool's
+// edge is not; the mass removed is the isolated trace's, the energy ledger closes with the
+// removed energy booked, and the grid's mass plus the removed mass is conserved to round-off.
+TEST(WaterSolver, AnIsolatedTraceIsRemovedAndBookedButTheEdgeOfThePoolIsNot) {
+  const double h = 0.01;
+  auto e = grid({16, 4, 12}, h, 30.0, 10);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.03});
+  e.water.push_back({rb::WaterRegion::Type::Box, {0.040, 0.020, 0.030}, {0.041, 0.021, 0.031}, 0});  // edge
+  auto without_isolated = e;
+  e.water.push_back({rb::WaterRegion::Type::Box, {0.100, 0.020, 0.090}, {0.101, 0.021, 0.091}, 0});  // isolated
+  e.trace_cutoff = 2e-3;
+  rb::euler::WaterGrid w(MPI_COMM_WORLD, e, {0, 0, -9.81});
+  rb::euler::WaterGrid ref(MPI_COMM_WORLD, without_isolated, {0, 0, -9.81});
+  const double m0 = sum(w.local_mass()), trace = m0 - sum(ref.local_mass());
+  // ρ α V, ρ = ρ0 (1 + p/(ρ0 c0²)) at its hydrostatic pressure (c0 = 30 m/s: 5e-5 above ρ0)
+  EXPECT_NEAR(trace, 1000.0 * 1e-3 * h * h * h, 1e-4 * trace);
+  const auto l0 = rb::test::ledger_sums(w);
+  // The isolated trace's energy at rest: its potential energy m g z (cell centre at z = 0.095 m).
+  const double e_trace = trace * 9.81 * 0.095;
+  Runner r{w};
+  for (int n = 0; n < 20; ++n) r.step();
+  const double removed = sum(w.local_trace_mass()), m1 = sum(w.local_mass());
+  const auto l1 = rb::test::ledger_sums(w);
+  std::printf("traces: removed %.6g kg (the isolated trace %.6g kg); |m + removed - m0| = %.3g of m0; ledger "
+              "|E - E0| = %.3g J, Etrace %.6g J (its energy at rest %.6g J)\n",
+              removed, trace, std::abs(m1 + removed - m0) / m0, std::abs(l1.total - l0.total),
+              l1.terms.at("Etrace_water"), e_trace);
+  EXPECT_NEAR(m1 + removed, m0, 1e-13 * m0);
+  EXPECT_NEAR(removed, trace, 1e-9 * trace);  // the isolated one only: the edge trace is kept
+  EXPECT_NEAR(l1.terms.at("Etrace_water"), e_trace, 0.02 * e_trace);  // plus the little kinetic energy it gained
+  EXPECT_LT(std::abs(l1.total - l0.total), 1e-3 * e_trace);  // booked: the ledger closes
+}
+
+TEST(WaterSolver, TraceRemovalLeavesAStillPoolBitwiseAlone) {
+  // A still pool has no isolated traces: with or without the cutoff the state is the same, bit for
+  // bit, and nothing is removed.
+  auto e = grid({12, 4, 10}, 0.01, 30.0, 4);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.0537});
+  auto ec = e;
+  ec.trace_cutoff = 1e-4;
+  rb::euler::WaterGrid a(MPI_COMM_WORLD, e, {0, 0, -9.81}), b(MPI_COMM_WORLD, ec, {0, 0, -9.81});
+  Runner ra{a}, rb_{b};
+  for (int n = 0; n < 200; ++n) ra.step(), rb_.step();
+  EXPECT_EQ(sum(b.local_trace_mass()), 0.0);
+  const auto x = a.alpha(), y = b.alpha();
+  ASSERT_EQ(x.size(), y.size());
+  long differ = 0;
+  for (std::size_t c = 0; c < x.size(); ++c) differ += x[c] != y[c];
+  for (int d = 0; d < 3; ++d) {
+    const auto u = a.face_velocity(d), v = b.face_velocity(d);
+    for (std::size_t c = 0; c < u.size(); ++c) differ += u[c] != v[c];
+  }
+  EXPECT_EQ(sum(double(differ)), 0.0);
+}
+
+TEST(WaterSolver, TraceRemovalInADamBreakKeepsMassAndLedger) {
+  // The dam break of ActiveTilesGiveBitwiseTheSameState with a cutoff of 1e-6: the grid's mass plus
+  // the removed mass stays m0 to round-off, the removed mass is below 1e-6 of m0, the ledger (the
+  // removed energy booked) closes as well as without the cutoff, and the active part of the grid
+  // is no larger. (Over these 400 steps it removes next to nothing; the river case's spray is
+  // where it matters: docs/performance.md, session 21.)
+  auto e = grid({48, 4, 40}, 0.01, 30);
+  e.water.push_back({rb::WaterRegion::Type::Box, {0, 0, 0}, {0.1, 0.04, 0.2}, 0});
+  auto ec = e;
+  ec.trace_cutoff = 1e-6;
+  rb::euler::WaterGrid a(MPI_COMM_WORLD, e, {0, 0, -9.81}), b(MPI_COMM_WORLD, ec, {0, 0, -9.81});
+  const double m0 = sum(b.local_mass()), ep0 = m0 * 9.81 * 0.1;
+  const double e0a = rb::test::ledger_sums(a).total, e0b = rb::test::ledger_sums(b).total;
+  Runner ra{a}, rb_{b};
+  double worst_a = 0, worst_b = 0, worst_m = 0;
+  for (int n = 0; n < 400; ++n) {
+    ra.step(), rb_.step();
+    worst_m = std::max(worst_m, std::abs(sum(b.local_mass()) + sum(b.local_trace_mass()) - m0));
+    if (n % 20 == 19) {
+      worst_a = std::max(worst_a, std::abs(rb::test::ledger_sums(a).total - e0a));
+      worst_b = std::max(worst_b, std::abs(rb::test::ledger_sums(b).total - e0b));
+    }
+  }
+  const double removed = sum(b.local_trace_mass());
+  const double cells_a = sum(double(a.active_cells())), cells_b = sum(double(b.active_cells()));
+  std::printf("dam break with traces removed: %.3g of the mass removed; |m + removed - m0| <= %.3g m0; ledger %.4f "
+              "%% (without: %.4f %%) of Ep0; active cells %.0f (without: %.0f)\n",
+              removed / m0, worst_m / m0, 100 * worst_b / ep0, 100 * worst_a / ep0, cells_b, cells_a);
+  EXPECT_LT(worst_m, 1e-12 * m0);
+  EXPECT_LT(removed, 1e-6 * m0);
+  EXPECT_LT(worst_b, worst_a + 1e-4 * ep0);
+  EXPECT_LE(cells_b, cells_a);
 }

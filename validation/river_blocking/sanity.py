@@ -5,8 +5,9 @@ Usage: /usr/bin/python3 validation/river_blocking/sanity.py RUN_DIR [RUN_DIR ...
        [--slope-deg 45] [--mu 0.2] [--g 9.81] [--release-s 1.0]
 
 Checks, per run (each a line PASS/FAIL with the measured figure), over every history row:
-  * water mass: |m(t) + outflow(t) - m(0)| / m(0) <= 1e-12 (round-off; issue #3's bound) (water_mass_kg, water_outflow_kg: what left
-    through the open top is counted);
+  * water mass: |m(t) + outflow(t) + removed(t) - m(0)| / m(0) <= 1e-12 (round-off; issue #3's bound)
+    (water_mass_kg, water_outflow_kg: what left through the open top, water_trace_removed_kg: the
+    isolated traces removed by euler.trace_cutoff, when the run has that column);
   * block mass: |M(t) - M(0)| / M(0) <= 1e-12 (blocks_mass_kg);
   * energy balance: |energy_error_J| / the potential energy the blocks have released so far
     (max over t' <= t of Ep_blocks(release) - Ep_blocks(t'), from the release on, where it exceeds
@@ -16,7 +17,7 @@ Checks, per run (each a line PASS/FAIL with the measured figure), over every his
     along-slope acceleration of its centre of mass, a least-squares fit of s(t) = s0 + v0 t + a t^2/2,
     equals g (sin θ - μ cos θ) within 1 %; its rotational kinetic energy stays below 1e-3 of the
     translational; its centre moves off the slope's plane (along the normal) by less than 0.01 m.
-Reports (not checked): v-bar and the water's kinetic energy at the end.
+Reports (not checked): v-bar and the water's kinetic energy at the end; the trace mass removed.
 Exit status 0 when every check of every run passes, 1 otherwise.
 """
 import argparse
@@ -48,8 +49,10 @@ def check(run, a):
         out.append((name, (fmt.format(value) + unit), ("<= " + fmt.format(limit) + unit), "PASS" if good else "FAIL"))
 
     m0 = h["water_mass_kg"][0]
-    verdict("water mass + outflow, max relative drift",
-            float(np.max(np.abs(h["water_mass_kg"] + h["water_outflow_kg"] - m0)) / m0), 1e-12)
+    # Rows written before the column existed (a run restarted from an older checkpoint) removed nothing.
+    removed = np.nan_to_num(h.get("water_trace_removed_kg", np.zeros_like(t)), nan=0.0)
+    verdict("water mass + outflow + removed traces, max relative drift",
+            float(np.max(np.abs(h["water_mass_kg"] + h["water_outflow_kg"] + removed - m0)) / m0), 1e-12)
     M = h["blocks_mass_kg"]
     verdict("block mass, max relative drift", float(np.max(np.abs(M - M[0])) / M[0]), 1e-12)
     rel = t >= a.release_s
@@ -65,6 +68,9 @@ def check(run, a):
             ("v-bar at the end", f"{h['v_bar_blocks_m_s'][-1]:.3g} m/s"),
             ("Ek of the water at the end", f"{h['Ek_water_J'][-1]:.4g} J"),
             ("end time", f"{t[-1]:.2f} s")]
+    if "water_trace_removed_kg" in h:
+        info.append(("water removed as traces (euler.trace_cutoff) by the end",
+                     f"{removed[-1]:.4g} kg = {removed[-1] / m0:.3g} of the water"))
     if int(h["blocks"][0]) == 1:  # k = 0
         th = math.radians(a.slope_deg)
         d = np.array([math.cos(th), 0.0, -math.sin(th)])  # down the source slope (it rises towards -x)
