@@ -149,17 +149,15 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
   std::shared_ptr<rb::lagrange::Solids> solids;
   if (cfg.lagrange) {
     // Blocks owned by the ranks (docs/lagrange.md "Parallel") where every module on them supports
-    // it: the blocks, their contact and cohesive interfaces do; the water coupling and structures
-    // keep every block on rank 0 for now.
+    // it: the blocks, their contact, cohesive interfaces and water coupling do; structures keep
+    // every block on rank 0 for now.
     rb::lagrange::SolidsOptions so = rb::lagrange::solids_options(cfg);
     {
-      const bool water = cfg.coupling && cfg.euler;
       const bool structures = !cfg.lagrange->structures.empty();
-      so.distribute = size > 1 && !water && !structures;
+      so.distribute = size > 1 && !structures;
       // Each rank's checkpoint holds its copy of every block and its own contact points: such a
       // run continues on the rank count that wrote it.
-      if (ckpt && !water && !structures && ckpt->header().ranks != size &&
-          std::max(size, ckpt->header().ranks) > 1)
+      if (ckpt && !structures && ckpt->header().ranks != size && std::max(size, ckpt->header().ranks) > 1)
         throw rb::InputError(ro.checkpoint, "",
                              fmt::format("written on {} rank(s) with the blocks owned by the ranks; restart it on {} rank(s) "
                                          "(mpirun -n {})",
@@ -168,8 +166,7 @@ int run_case(const rb::CaseConfig& loaded, const std::string& out_override, bool
         spdlog::info("blocks: owned by the {} ranks in slabs of about equal element counts, each rank holding a copy "
                      "of every block", size);
       else if (size > 1)
-        spdlog::info("blocks: all on rank 0 of {} ({} not distributed yet)", size,
-                     water ? "the water coupling is" : "structures are");
+        spdlog::info("blocks: all on rank 0 of {} (structures are not distributed yet)", size);
     }
     solids = std::make_shared<rb::lagrange::Solids>(comm, *cfg.lagrange, so);
     driver.add(solids);

@@ -57,6 +57,12 @@ double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 struct FsiCoupling::Impl {
   MPI_Comm comm = MPI_COMM_NULL;
   int rank = 0;
+  // Blocks distributed over the ranks (lagrange/solids.hpp: every rank holds the whole mesh and,
+  // after each step, every node's x and v): every rank then builds and evaluates the points' and
+  // samples' geometry itself (the same on all, no broadcast) and applies the forces (the solids
+  // use those on their owned nodes). Otherwise rank 0 holds the blocks and broadcasts.
+  bool replicated = false;
+  bool lead() const { return rank == 0 || replicated; }
   std::shared_ptr<euler::WaterGrid> water;
   std::shared_ptr<lagrange::Solids> solids;
   FsiOptions opt;
@@ -265,7 +271,7 @@ struct FsiCoupling::Impl {
   /// from the water are put outside the grid (no stencil: skipped, their penetration reset).
   void gather_geometry() {
     const std::size_t np = pt_face.size();
-    if (rank == 0) {
+    if (lead()) {
       const auto X = solids->positions();
       const auto V = solids->velocities();
       std::int32_t face = -1;
@@ -299,7 +305,7 @@ struct FsiCoupling::Impl {
         g[6] = nA[0] * w, g[7] = nA[1] * w, g[8] = nA[2] * w;
       }
     }
-    if (!geo.empty()) MPI_Bcast(geo.data(), int(geo.size()), MPI_DOUBLE, 0, comm);
+    if (!geo.empty() && !replicated) MPI_Bcast(geo.data(), int(geo.size()), MPI_DOUBLE, 0, comm);
   }
   std::vector<double> point_weight;  // rank 0
 
@@ -307,7 +313,7 @@ struct FsiCoupling::Impl {
   /// current state, broadcast.
   void volume_samples(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, std::vector<double>& v) {
     x.clear(), y.clear(), z.clear(), v.clear();
-    if (rank == 0) {
+    if (lead()) {
       const auto X = solids->positions();
       const auto& hex = solids->mesh().hex;
       std::int64_t elem = -1;
@@ -335,6 +341,7 @@ struct FsiCoupling::Impl {
         x.push_back(px), y.push_back(py), z.push_back(pz), v.push_back(std::abs(det) * vs_w[s]);
       }
     }
+    if (replicated) return;
     long ns = long(v.size());
     MPI_Bcast(&ns, 1, MPI_LONG, 0, comm);
     if (rank != 0) x.assign(std::size_t(ns), 0), y.assign(std::size_t(ns), 0), z.assign(std::size_t(ns), 0), v.assign(std::size_t(ns), 0);
@@ -352,9 +359,8 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
     : p_(std::make_unique<Impl>()) {
   Impl& I = *p_;
   I.comm = comm;
-  RB_CHECK(!solids || !solids->distributed(),
-           "fsi: the blocks are owned by several ranks; the water coupling needs them on rank 0 (not distributed yet)");
   MPI_Comm_rank(comm, &I.rank);
+  I.replicated = solids && solids->distributed();
   I.water = std::move(water);
   I.solids = std::move(solids);
   I.opt = options;
@@ -368,7 +374,7 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
   I.d_h = I.opt.hardening_depth > 0 ? I.opt.hardening_depth * I.h : INFINITY;
   for (int f = 0; f < 6; ++f) I.open[std::size_t(f)] = ec.boundaries[std::size_t(f)] == BoundaryKind::Open;
 
-  if (I.rank == 0) {
+  if (I.lead()) {
     const lagrange::BlockMesh& m = I.solids->mesh();
     // Exterior faces: element faces that appear once among the elements of their block.
     std::map<std::array<std::int64_t, 4>, std::pair<int, std::array<std::int64_t, 4>>> seen;
@@ -437,7 +443,7 @@ FsiCoupling::FsiCoupling(MPI_Comm comm, std::shared_ptr<euler::WaterGrid> water,
     }
   }
   long np = long(I.pt_face.size());
-  MPI_Bcast(&np, 1, MPI_LONG, 0, comm);
+  if (!I.replicated) MPI_Bcast(&np, 1, MPI_LONG, 0, comm);
   n_points_ = std::size_t(np);
   I.d.assign(n_points_, 0.0);
   I.e_spring.assign(n_points_, 0.0);
@@ -637,8 +643,9 @@ void FsiCoupling::compute_forces(const StepContext& s) {
         I.dt_where = fmt::format("face of axis {} at local index {}", "xyz"[dd], q);
       }
     }
-  // 3. Rank 0: the opposite force on the blocks' face nodes, and their springs.
-  if (I.rank == 0) {
+  // 3. Rank 0 (every rank when the blocks are distributed): the opposite force on the blocks' face
+  //    nodes, and their springs.
+  if (I.lead()) {
     auto fe = I.solids->external_force();
     auto gw = I.solids->gershgorin_workspace();
     for (std::size_t p = 0; p < np; ++p) {
@@ -693,7 +700,7 @@ void FsiCoupling::advance(const StepContext& s) {
   for (int d = 0; d < 3; ++d)
     for (const std::size_t c : I.touched[std::size_t(d)]) ww += fext[std::size_t(d)][c] * f.ub[std::size_t(d)][c] * s.dt;
   MPI_Allreduce(MPI_IN_PLACE, &ww, 1, MPI_DOUBLE, MPI_SUM, I.comm);
-  if (I.rank != 0) return;
+  if (!I.lead()) return;
   I.work_water_J += ww;
   // The first half of the solids' work of this step, with the final Δt_mid (the step may have
   // shrunk after the forces): −½ F(n)·v(n−½) Δt_mid.

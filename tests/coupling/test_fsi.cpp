@@ -650,3 +650,87 @@ TEST(Fsi, AFloatingSlabSettlesAtTheArchimedesDraft) {
   EXPECT_LT(Frms, 0.05 * W);
   EXPECT_LT(leak, 0.005 * Ab * d_eq);
 }
+
+// The blocks owned by the ranks (SolidsOptions::distribute, the default of a run on several ranks)
+// with the water coupling: every rank builds the coupling points of the whole mesh from its copy
+// of every node and applies the forces, of which each rank's solids use those on their own nodes.
+// Four cubes (2³ elements each) falling at 1 m/s into a pool that 2 ranks share,
+// the cubes spread along x so that each rank owns two: the result must be the one-rank result,
+// and that of the same 2-rank run with every block on rank 0, to round-off.
+namespace {
+struct BlocksRun {
+  std::vector<double> z, vz;  // per block: mean node z and vz
+  Vec3 F{};
+  double mw = 0;
+  long steps = 0;
+  std::size_t owned = 0;
+};
+BlocksRun blocks_into_pool(MPI_Comm comm, const std::string& tag, bool distribute) {
+  const double h = 0.05;
+  auto e = rb::test::water_grid_config({32, 8, 10}, h, 50, 4);
+  e.water.push_back({rb::WaterRegion::Type::Below, {}, {}, 0.3});
+  e.boundaries[5] = rb::BoundaryKind::Open;
+  const Vec3 g{0, 0, -kG};
+  auto water = std::make_shared<rb::euler::WaterGrid>(comm, e, g);
+  int me = 0;
+  MPI_Comm_rank(comm, &me);
+  const double xs[4] = {0.302, 0.553, 0.904, 1.255};
+  BlockMesh m;
+  if (distribute || me == 0)  // distributed: every rank holds the whole mesh
+    for (int b = 0; b < 4; ++b) m.add_brick({xs[b], 0.153, 0.31 + 0.01 * b}, {xs[b] + 0.1, 0.253, 0.41 + 0.01 * b}, {2, 2, 2}, 0);
+  SolidsOptions o;
+  o.gravity_m_s2 = g;
+  o.distribute = distribute;
+  auto s = std::make_shared<Solids>(comm, std::move(m), std::vector{StVenantKirchhoff::from_young_poisson(1e8, 0.25, 2000)}, o);
+  for (Index q = 0; q < s->n_nodes(); ++q) s->velocities().z[std::size_t(q)] = -1.0;
+  s->evaluate_state();
+  auto fsi = std::make_shared<rb::coupling::FsiCoupling>(comm, water, s);
+  rb::CaseConfig cfg = config("blocks_" + tag, 1.0);
+  cfg.time.max_steps = 300;
+  rb::test::MemoryOutputs out;
+  Driver d(comm, cfg, out);
+  d.add(water), d.add(s), d.add(fsi);
+  BlocksRun r;
+  r.steps = d.run().steps;
+  r.owned = s->owned_block_count();
+  // Every rank holds every node's x and v when distributed, rank 0 all of them otherwise.
+  r.z.assign(4, 0.0), r.vz.assign(4, 0.0);
+  if (distribute || me == 0) {
+    const auto X = s->positions();
+    const auto V = s->velocities();
+    const std::size_t per = X.z.size() / 4;  // 27 nodes per block, in block order
+    for (std::size_t q = 0; q < X.z.size(); ++q) r.z[q / per] += X.z[q] / double(per), r.vz[q / per] += V.z[q] / double(per);
+  }
+  r.F = fsi->force_on_solids();
+  r.mw = water->local_mass();
+  MPI_Allreduce(MPI_IN_PLACE, &r.mw, 1, MPI_DOUBLE, MPI_SUM, comm);
+  return r;
+}
+}  // namespace
+
+TEST(Fsi, BlocksOwnedByTheRanksGiveTheResultOfBlocksOnOneRank) {
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (size != 2) GTEST_SKIP() << "needs 2 ranks";
+  BlocksRun one;
+  if (rank() == 0) one = blocks_into_pool(MPI_COMM_SELF, "1", false);
+  MPI_Barrier(MPI_COMM_WORLD);
+  const BlocksRun held = blocks_into_pool(MPI_COMM_WORLD, "held", false);
+  const BlocksRun dist = blocks_into_pool(MPI_COMM_WORLD, "dist", true);
+  EXPECT_EQ(dist.owned, 2u) << "each rank owns two of the four blocks";
+  if (rank() != 0) return;
+  std::printf("[distributed] 300 steps: block z %.12f %.12f %.12f %.12f (one rank %.12f ... %.12f), Fz %.10g vs %.10g "
+              "vs %.10g N\n",
+              dist.z[0], dist.z[1], dist.z[2], dist.z[3], one.z[0], one.z[3], one.F[2], held.F[2], dist.F[2]);
+  EXPECT_LT(dist.z[0], 0.36 - 0.01) << "the first cube has not entered the water";
+  EXPECT_GT(std::abs(dist.F[2]), 0.01 * 4 * 2000 * 0.001 * kG) << "no coupling force";
+  for (const BlocksRun* r : {&held, &dist}) {
+    EXPECT_EQ(r->steps, one.steps);
+    for (int b = 0; b < 4; ++b) {
+      EXPECT_NEAR(r->z[std::size_t(b)], one.z[std::size_t(b)], 1e-12) << "block " << b;
+      EXPECT_NEAR(r->vz[std::size_t(b)], one.vz[std::size_t(b)], 1e-10) << "block " << b;
+    }
+    EXPECT_NEAR(r->F[2], one.F[2], 1e-9 * (1 + std::abs(one.F[2])));
+    EXPECT_NEAR(r->mw, one.mw, 1e-12 * one.mw);
+  }
+}
