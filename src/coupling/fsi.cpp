@@ -82,6 +82,11 @@ struct FsiCoupling::Impl {
 
   // every rank, per point
   std::vector<double> d, geo, res;
+  // The points inside the grid this step and the last (gather_geometry puts the points of faces away
+  // from the water outside it): the same lists on every rank, since geo is. Only they are zeroed,
+  // evaluated and summed over the ranks (all points were: 27 MB per step for k = 19).
+  std::vector<std::uint32_t> live, live_prev;
+  std::vector<double> res_packed;
   std::vector<double> e_spring;  // the stored energy of each point's spring at the last evaluation [J]
   // faces written last step, per axis (local indices), and their stiffness sums
   std::array<std::vector<std::size_t>, 3> touched;
@@ -510,7 +515,18 @@ void FsiCoupling::compute_forces(const StepContext& s) {
   }
   I.gather_geometry();
   // 1. Owners: penetration and force of their points.
-  std::fill(I.res.begin(), I.res.end(), 0.0);
+  I.live.swap(I.live_prev);
+  I.live.clear();
+  for (std::size_t p = 0; p < np; ++p) {
+    const double* g = &I.geo[kGeo * p];
+    bool in = true;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double q = (g[a] - I.origin[a]) / I.h;
+      in = in && q >= 0 && q <= double(I.n[a]);
+    }
+    if (in) I.live.push_back(std::uint32_t(p));
+  }
+  for (const std::uint32_t p : I.live_prev) std::fill_n(&I.res[kRes * p], kRes, 0.0);
   Impl::Stencil st;
   // Leakage control: the water a cell holds beyond its open volume, W − (θ − φ) V, is a volumetric
   // strain of the water that the block compresses into its own volume. It acts as the pressure
@@ -543,7 +559,7 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     }
     return p;
   };
-  for (std::size_t p = 0; p < np; ++p) {
+  for (const std::uint32_t p : I.live) {
     const double* g = &I.geo[kGeo * p];
     const Vec3 x{g[0], g[1], g[2]};
     if (!I.owns_cell(x) || !I.stencil(x, f, st)) continue;
@@ -586,7 +602,14 @@ void FsiCoupling::compute_forces(const StepContext& s) {
     // Only the axes that have water can take the force (equal and opposite on both sides).
     for (int dd = 0; dd < 3; ++dd) r[2 + dd] = st.sum[std::size_t(dd)] > 0 ? Fn * nn[std::size_t(dd)] : 0.0;
   }
-  if (np > 0) MPI_Allreduce(MPI_IN_PLACE, I.res.data(), int(I.res.size()), MPI_DOUBLE, MPI_SUM, I.comm);
+  if (!I.live.empty()) {
+    I.res_packed.resize(kRes * I.live.size());
+    for (std::size_t q = 0; q < I.live.size(); ++q)
+      std::copy_n(&I.res[kRes * I.live[q]], kRes, &I.res_packed[kRes * q]);
+    MPI_Allreduce(MPI_IN_PLACE, I.res_packed.data(), int(I.res_packed.size()), MPI_DOUBLE, MPI_SUM, I.comm);
+    for (std::size_t q = 0; q < I.live.size(); ++q)
+      std::copy_n(&I.res_packed[kRes * q], kRes, &I.res[kRes * I.live[q]]);
+  }
   // 2. Every rank: the water's share on its own faces; the stiffness for the stable step.
   Vec3 F_solid{0, 0, 0};
   double pen_max = 0, stored = 0, leak_power = 0;
