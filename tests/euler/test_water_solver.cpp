@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -38,6 +39,20 @@ void in_lockstep(rb::euler::WaterGrid& serial, rb::euler::WaterGrid& parallel, l
     t += dt, dt_prev = dt;
     after();
   }
+}
+
+// How many owned values (α, and u on every axis) differ between two grids of one layout, over
+// all ranks: 0 when they are the same bit for bit.
+double differing_values(const rb::euler::WaterGrid& a, const rb::euler::WaterGrid& b) {
+  const auto x = a.alpha(), y = b.alpha();
+  EXPECT_EQ(x.size(), y.size());
+  long differ = 0;
+  for (std::size_t c = 0; c < std::min(x.size(), y.size()); ++c) differ += x[c] != y[c];
+  for (int d = 0; d < 3; ++d) {
+    const auto u = a.face_velocity(d), v = b.face_velocity(d);
+    for (std::size_t c = 0; c < std::min(u.size(), v.size()); ++c) differ += u[c] != v[c];
+  }
+  return sum(double(differ));
 }
 
 }  // namespace
@@ -301,17 +316,10 @@ TEST(WaterSolver, ActiveTilesGiveBitwiseTheSameState) {
     t += dt, dt_prev = dt;
   }
   EXPECT_GT(max(tiled.local_max_speed()), 0.5);  // it collapsed and ran out
-  const auto a = tiled.alpha(), b = dense.alpha();
-  ASSERT_EQ(a.size(), b.size());
-  long differ = 0;
-  for (std::size_t c = 0; c < a.size(); ++c) differ += a[c] != b[c];
-  for (int d = 0; d < 3; ++d) {
-    const auto u = tiled.face_velocity(d), v = dense.face_velocity(d);
-    for (std::size_t c = 0; c < u.size(); ++c) differ += u[c] != v[c];
-  }
+  long differ_p = 0;
   const auto p = tiled.pressure(), q = dense.pressure();
-  for (std::size_t c = 0; c < p.size(); ++c) differ += p[c] != q[c];
-  EXPECT_EQ(sum(double(differ)), 0.0);
+  for (std::size_t c = 0; c < p.size(); ++c) differ_p += p[c] != q[c];
+  EXPECT_EQ(differing_values(tiled, dense) + sum(double(differ_p)), 0.0);
   std::printf("active tiles: %.0f of %.0f cells at the start, %.0f after %d steps\n", active0, all,
               sum(double(tiled.active_cells())), 400);
 }
@@ -387,15 +395,7 @@ TEST(WaterSolver, TraceRemovalLeavesAStillPoolBitwiseAlone) {
   Runner ra{a}, rb_{b};
   for (int n = 0; n < 200; ++n) ra.step(), rb_.step();
   EXPECT_EQ(sum(b.local_trace_mass()), 0.0);
-  const auto x = a.alpha(), y = b.alpha();
-  ASSERT_EQ(x.size(), y.size());
-  long differ = 0;
-  for (std::size_t c = 0; c < x.size(); ++c) differ += x[c] != y[c];
-  for (int d = 0; d < 3; ++d) {
-    const auto u = a.face_velocity(d), v = b.face_velocity(d);
-    for (std::size_t c = 0; c < u.size(); ++c) differ += u[c] != v[c];
-  }
-  EXPECT_EQ(sum(double(differ)), 0.0);
+  EXPECT_EQ(differing_values(a, b), 0.0);
 }
 
 TEST(WaterSolver, TraceRemovalInADamBreakKeepsMassAndLedger) {

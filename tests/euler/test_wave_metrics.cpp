@@ -47,7 +47,10 @@ TEST(WaveMetrics, GridIsSplitAlongZOnTwoRanks) {
     EXPECT_EQ(water->begin()[0], 0);
     EXPECT_EQ(water->end()[0], 4);
     EXPECT_EQ(water->end()[1] - water->begin()[1], 4);
-    EXPECT_EQ(water->end()[2] - water->begin()[2], 8);
+    // Split along z (the only axis with room for 2 × 3 cells), where the water's cost balances
+    // (euler.decomposition: water), not necessarily 8 + 8: each rank holds part of every column.
+    EXPECT_GT(water->end()[2] - water->begin()[2], 2);
+    EXPECT_LT(water->end()[2] - water->begin()[2], 14);
   }
 }
 
