@@ -66,12 +66,12 @@ WaterGrid::WaterGrid(MPI_Comm comm, const EulerConfig& cfg, const Vec3& gravity,
   const std::array<long, 3> n_cells{cfg.cells[0], cfg.cells[1], cfg.cells[2]};
   // Without active tiles every cell costs the same: equal boxes.
   const bool by_water = size > 1 && cfg.decomposition == EulerConfig::Decomposition::Water && cfg.active_tiles;
-  const std::vector<float> cost = by_water ? layout_cost(solid, rank, size) : std::vector<float>{};
-  // One ghost-slab cell costs about a tenth of an active cell (packed and unpacked once per exchange).
   const std::array<long, 3> fixed{cfg.ranks[0], cfg.ranks[1], cfg.ranks[2]};
   if (fixed[0] > 0 && fixed[0] * fixed[1] * fixed[2] != size)
     throw Error(fmt::format("euler.ranks: {} x {} x {} = {} ranks, but the run has {}", fixed[0], fixed[1], fixed[2],
                             fixed[0] * fixed[1] * fixed[2], size));
+  const std::vector<float> cost = by_water ? layout_cost(solid, rank, size) : std::vector<float>{};
+  // One ghost-slab cell costs about a tenth of an active cell (packed and unpacked once per exchange).
   layout_ = choose_rank_layout(n_cells, size, width, cost, kLayoutGhostCost, fixed);
   if (layout_.ranks[0] == 0 && fixed[0] > 0)
     throw Error(fmt::format("euler.ranks: {} x {} x {} leaves a rank fewer than {} cells along a split axis of the grid "
@@ -178,7 +178,7 @@ std::vector<float> WaterGrid::layout_cost(const StaticSolid* solid, int rank, in
   const std::array<long, 3> n{cfg_.cells[0], cfg_.cells[1], cfg_.cells[2]};
   const std::size_t cells = std::size_t(n[0] * n[1] * n[2]);
   const auto idx = [&](long i, long j, long k) { return std::size_t((k * n[1] + j) * n[0] + i); };
-  const double h = cfg_.h, grid_top = cfg_.upper()[2];
+  const double h = cfg_.h;
   // 1. Cells whose centre holds initial water (inside a primitive, outside the solid); the tiles of
   //    the global grid dealt to the ranks in turn.
   std::vector<unsigned char> wet(cells, 0);
@@ -198,8 +198,7 @@ std::vector<float> WaterGrid::layout_cost(const StaticSolid* solid, int rank, in
           for (long j = lo[1]; j < hi[1]; ++j)
             for (long i = lo[0]; i < hi[0]; ++i) {
               const Vec3 x = cell_center(i, j, k);
-              bool in = false;
-              for (const auto& r : cfg_.water) in = in || !std::isnan(top_if_inside(r, x, grid_top));
+              bool in = in_initial_water(x);
               if (in && kind == StaticSolid::Box::Cut) in = !solid->inside(x);
               wet[idx(i, j, k)] = in ? 1 : 0;
             }
@@ -325,13 +324,24 @@ std::size_t WaterGrid::local_cells() const {
   return std::size_t((box_.oe[0] - box_.os[0]) * (box_.oe[1] - box_.os[1]) * (box_.oe[2] - box_.os[2]));
 }
 
+bool WaterGrid::in_initial_water(const Vec3& x) const {
+  const double grid_top = cfg_.upper()[2];
+  for (const auto& r : cfg_.water)
+    if (!std::isnan(top_if_inside(r, x, grid_top))) return true;
+  return false;
+}
+
+double WaterGrid::potential_per_kg(long i, long j, long k) const {
+  const Vec3 x = cell_center(i, j, k);
+  return -(gravity_[0] * x[0] + gravity_[1] * x[1] + gravity_[2] * x[2]);
+}
+
 Vec3 WaterGrid::cell_center(long i, long j, long k) const {
   return {cfg_.origin[0] + cfg_.h * (double(i) + 0.5), cfg_.origin[1] + cfg_.h * (double(j) + 0.5),
           cfg_.origin[2] + cfg_.h * (double(k) + 0.5)};
 }
 
 WaterGrid::SampleCounts WaterGrid::count_samples(long i, long j, long k, const StaticSolid* solid) const {
-  const double grid_top = cfg_.upper()[2];
   const int ns = cfg_.samples;
   SampleCounts n;
   n.total = ns * ns * ns;
@@ -341,8 +351,7 @@ WaterGrid::SampleCounts WaterGrid::count_samples(long i, long j, long k, const S
         const Vec3 x{cfg_.origin[0] + cfg_.h * (double(i) + (si + 0.5) / ns),
                      cfg_.origin[1] + cfg_.h * (double(j) + (sj + 0.5) / ns),
                      cfg_.origin[2] + cfg_.h * (double(k) + (sk + 0.5) / ns)};
-        bool wet = false;
-        for (const auto& r : cfg_.water) wet = wet || !std::isnan(top_if_inside(r, x, grid_top));
+        const bool wet = in_initial_water(x);
         const double rock = solid ? solid->occupancy(x) : 0.0;
         n.open += 1.0 - rock;
         if (wet) n.open_wet += 1.0 - rock, n.rock_wet += rock;
@@ -708,9 +717,7 @@ void WaterGrid::advance(const StepContext& s) {
             // inside); its kinetic energy is part of the remap's kinetic-energy change.
             std::array<long, 3> donor{i, j, k};
             if (side == 1) donor[std::size_t(d)] -= 1;
-            const Vec3 x = cell_center(donor[0], donor[1], donor[2]);
-            outflow_energy_ += (side == 0 ? -fe_[c] : fe_[c]) -
-                               dm * (gravity_[0] * x[0] + gravity_[1] * x[1] + gravity_[2] * x[2]);
+            outflow_energy_ += (side == 0 ? -fe_[c] : fe_[c]) + dm * potential_per_kg(donor[0], donor[1], donor[2]);
           }
     }
     remaining[std::size_t(d)] = false;
@@ -750,9 +757,8 @@ void WaterGrid::remove_traces(double ke_before) {
   double dm = 0, de = 0;
   for (const auto& ijk : trace_cells_) {
     const std::size_t c = box_.idx(ijk[0], ijk[1], ijk[2]);
-    const Vec3 x = cell_center(ijk[0], ijk[1], ijk[2]);
     dm += f.m[c];
-    de += f.E[c] - f.m[c] * (gravity_[0] * x[0] + gravity_[1] * x[1] + gravity_[2] * x[2]);
+    de += f.E[c] + f.m[c] * potential_per_kg(ijk[0], ijk[1], ijk[2]);
     f.m[c] = f.W[c] = f.E[c] = 0;
   }
   exchange({m_, W_, E_});
@@ -960,8 +966,7 @@ void WaterGrid::energy(Ledger& ledger) const {
     for (long j = box_.os[1]; j < box_.oe[1]; ++j)
       for (long i = box_.os[0]; i < box_.oe[0]; ++i) {
         const std::size_t c = box_.idx(i, j, k);
-        const Vec3 x = cell_center(i, j, k);
-        ep -= f.m[c] * (gravity_[0] * x[0] + gravity_[1] * x[1] + gravity_[2] * x[2]);
+        ep += f.m[c] * potential_per_kg(i, j, k);
         ei += f.E[c];
       }
   ledger.add("Ek_water", Ledger::Role::Stored, local_kinetic_energy());

@@ -137,6 +137,10 @@ class WaterGrid final : public Module {
 
  private:
   Vec3 cell_center(long i, long j, long k) const;
+  /// True if x lies in one of the initial water's primitives (euler.water), solid or not.
+  bool in_initial_water(const Vec3& x) const;
+  /// Potential energy per kilogram of water at the centre of cell (i, j, k) [J/kg]: −g·x.
+  double potential_per_kg(long i, long j, long k) const;
   /// Sub-cell samples (cfg.samples per axis) of cell (i, j, k): how many lie in the initial water,
   /// outside the solid (all of them without one), and in both; in the water inside the solid.
   struct SampleCounts {
